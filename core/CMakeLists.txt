@@ -1,0 +1,52 @@
+# aspect::core is one library per module (folder), so the dependency graph between modules is
+# explicit and a module builds and tests on its own. Nothing here includes Qt.
+
+function(aspect_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(aspect_${name} STATIC ${M_SOURCES})
+  add_library(aspect::${name} ALIAS aspect_${name})
+  target_include_directories(aspect_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(aspect_${name} PUBLIC ${M_DEPS} PRIVATE aspect_warnings ${M_PRIVATE_DEPS})
+  set_target_properties(aspect_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+aspect_module(util
+  SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp
+  DEPS Eigen3::Eigen)
+
+aspect_module(mesh
+  SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp
+  DEPS aspect::util
+  PRIVATE_DEPS tinyobjloader::tinyobjloader_double)
+
+aspect_module(subd
+  SOURCES src/subd/limit_surface.cpp
+  DEPS aspect::mesh
+  PRIVATE_DEPS aspect_opensubdiv TBB::tbb)
+
+aspect_module(manifold
+  SOURCES src/manifold/blend.cpp src/manifold/chart_maps.cpp src/manifold/atlas.cpp
+          src/manifold/frame.cpp
+  DEPS aspect::subd
+  PRIVATE_DEPS TBB::tbb)
+
+aspect_module(camera
+  SOURCES src/camera/camera.cpp
+  DEPS aspect::util nlohmann_json::nlohmann_json)
+
+aspect_module(raycast
+  SOURCES src/raycast/tessellation.cpp src/raycast/ray_scene.cpp
+  DEPS aspect::subd aspect::camera
+  PRIVATE_DEPS embree TBB::tbb)
+
+aspect_module(io
+  SOURCES src/io/image_io.cpp
+  DEPS aspect::util
+  PRIVATE_DEPS PkgConfig::OIIO)
+
+add_library(aspect_core INTERFACE)
+add_library(aspect::core ALIAS aspect_core)
+target_link_libraries(aspect_core INTERFACE
+  aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io)
+
+add_subdirectory(cli)

@@ -1,0 +1,71 @@
+#pragma once
+// A pinhole (or orthographic) camera as a value type: intrinsics K in pixels and the rigid
+// transform cameraFromWorld (x_cam = R X + t, camera looks along +z, x right, y down: the
+// photogrammetry convention). Pixel (0,0) is the top-left pixel with its centre at (0.5, 0.5).
+
+#include <filesystem>
+#include <optional>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "aspect/util/expected.h"
+#include "aspect/util/math.h"
+
+namespace aspect::camera {
+
+struct CameraRay {
+  Vec3 origin;
+  Vec3 direction;  // unit length
+};
+
+class Camera {
+ public:
+  // Looks from `eye` at `target`; `up` fixes the roll; vertical field of view in degrees.
+  static Expected<Camera> lookAt(const Vec3& eye, const Vec3& target, const Vec3& up,
+                                 double fovYDegrees, int width, int height);
+  // Orthographic: `heightWorld` is the height of the view in world units.
+  static Expected<Camera> orthographicLookAt(const Vec3& eye, const Vec3& target, const Vec3& up,
+                                             double heightWorld, int width, int height);
+  // x = K (R X + t).
+  static Expected<Camera> fromKRt(const Mat3& K, const Mat3& R, const Vec3& t, int width,
+                                  int height);
+
+  // Parses camera JSON (DESIGN.md section 5); errors name `sourceName` and the field.
+  static Expected<Camera> fromJson(const nlohmann::json& json, const std::string& sourceName);
+  static Expected<Camera> load(const std::filesystem::path& path);
+  nlohmann::json toJson() const;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  bool orthographic() const { return orthographic_; }
+  const Mat3& K() const { return K_; }
+  const Mat3& cameraFromWorldRotation() const { return R_; }
+  const Vec3& cameraFromWorldTranslation() const { return t_; }
+  Eigen::Isometry3d cameraFromWorld() const;
+  Eigen::Isometry3d worldFromCamera() const;
+  Vec3 position() const;  // the eye (for orthographic cameras, the centre of the view plane)
+  Vec3 forward() const;   // world direction of the optical axis
+
+  // The ray through continuous pixel coordinates (px, py); (i + 0.5, j + 0.5) is pixel (i, j)'s
+  // centre.
+  CameraRay ray(double px, double py) const;
+  // Pixel coordinates of a world point and its depth along the optical axis; nullopt behind.
+  std::optional<Vec2> project(const Vec3& world, double* depth = nullptr) const;
+
+  // The same view at another resolution (intrinsics scaled).
+  Camera resized(int width, int height) const;
+
+ private:
+  Camera() = default;
+  Mat3 K_ = Mat3::Identity(), Kinv_ = Mat3::Identity();
+  Mat3 R_ = Mat3::Identity();
+  Vec3 t_ = Vec3::Zero();
+  int width_ = 0, height_ = 0;
+  bool orthographic_ = false;
+  double orthoPixelSize_ = 0.0;  // world units per pixel for orthographic views
+};
+
+// A camera that frames `bounds` from a three-quarter view above, for quick pictures.
+Camera framingCamera(const Bounds3& bounds, int width, int height);
+
+}  // namespace aspect::camera

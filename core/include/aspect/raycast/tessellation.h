@@ -1,0 +1,54 @@
+#pragma once
+// A watertight triangle tessellation of the limit surface for ray casting: every ptex face becomes
+// a regular grid, and grid vertices on shared boundaries (mesh edges, n-gon spokes, corners) are
+// evaluated once and shared, so neighbouring faces meet without cracks. Each triangle remembers its
+// ptex face and the (u, v) of its corners, so a hit maps back to the exact surface parameter.
+
+#include <cstdint>
+#include <vector>
+
+#include "aspect/subd/limit_surface.h"
+
+namespace aspect::raycast {
+
+struct TessellationOptions {
+  // Largest allowed distance between a triangle and the limit surface, as a fraction of the
+  // bounding-box diagonal. The grid density is chosen from it (using second derivatives).
+  double relativeTolerance = 2e-4;
+  int minSegmentsPerEdge = 2;  // per full mesh edge; always even
+  int maxSegmentsPerEdge = 64;
+};
+
+struct TriangleParam {
+  int ptexFace = -1;
+  float u[3] = {0, 0, 0};
+  float v[3] = {0, 0, 0};
+};
+
+class Tessellation {
+ public:
+  static Tessellation build(const subd::LimitSurface& surface,
+                            const TessellationOptions& options = {});
+
+  // xyz per vertex, plus 16 bytes of readable padding at the end (Embree reads past the last).
+  const std::vector<float>& vertices() const { return vertices_; }
+  int vertexCount() const { return vertexCount_; }
+  const std::vector<uint32_t>& triangles() const { return triangles_; }  // 3 indices each
+  int triangleCount() const { return static_cast<int>(params_.size()); }
+  const TriangleParam& param(int triangle) const { return params_[triangle]; }
+  int segmentsPerEdge() const { return segmentsPerEdge_; }
+  double tolerance() const { return tolerance_; }  // absolute, world units
+
+  // The ptex coordinate of barycentric (b1, b2) in a triangle (Embree's u, v).
+  subd::PtexCoord ptexAt(int triangle, float b1, float b2) const;
+
+ private:
+  std::vector<float> vertices_;
+  int vertexCount_ = 0;
+  std::vector<uint32_t> triangles_;
+  std::vector<TriangleParam> params_;
+  int segmentsPerEdge_ = 0;
+  double tolerance_ = 0.0;
+};
+
+}  // namespace aspect::raycast

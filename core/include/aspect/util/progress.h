@@ -1,0 +1,12 @@
+#pragma once
+// Long operations report progress and can be cancelled; the callback is Qt-free so the editor and
+// the CLI can both drive it.
+
+#include <functional>
+
+namespace aspect {
+
+// Called with a fraction in [0, 1]; returning false asks the operation to stop early.
+using ProgressCallback = std::function<bool(double fraction)>;
+
+}  // namespace aspect

@@ -1,0 +1,43 @@
+# One test program per core module, mirroring core/: tests/core/<module>/<file>_test.cpp tests
+# core/src/<module>/<file>.cpp. Assets are passed in as compile definitions.
+include(GoogleTest)
+
+function(aspect_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} aspect_test_support GTest::gtest_main
+                                        aspect_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_library(aspect_test_support STATIC support/test_meshes.cpp)
+target_include_directories(aspect_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(aspect_test_support PUBLIC aspect::mesh GTest::gtest PRIVATE aspect_warnings)
+target_compile_definitions(aspect_test_support PUBLIC
+  ASPECT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  ASPECT_TEST_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+
+aspect_add_test(util_tests
+  SOURCES core/util/atomic_file_test.cpp
+  DEPS aspect::util)
+aspect_add_test(mesh_tests
+  SOURCES core/mesh/control_mesh_test.cpp core/mesh/obj_io_test.cpp
+  DEPS aspect::mesh)
+aspect_add_test(subd_tests
+  SOURCES core/subd/limit_surface_test.cpp
+  DEPS aspect::subd aspect_opensubdiv embree)
+aspect_add_test(manifold_tests
+  SOURCES core/manifold/blend_test.cpp core/manifold/chart_maps_test.cpp
+          core/manifold/atlas_test.cpp core/manifold/frame_test.cpp
+  DEPS aspect::manifold)
+aspect_add_test(camera_tests
+  SOURCES core/camera/camera_test.cpp
+  DEPS aspect::camera)
+aspect_add_test(raycast_tests
+  SOURCES core/raycast/tessellation_test.cpp core/raycast/ray_scene_test.cpp
+  DEPS aspect::raycast aspect::manifold)
+aspect_add_test(cli_tests
+  SOURCES core/cli/cli_test.cpp
+  DEPS aspect::util)
+target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
+add_dependencies(cli_tests aspect)

@@ -1,0 +1,102 @@
+#include "test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace aspect::test {
+
+std::filesystem::path examplePath(const std::string& name) {
+  return std::filesystem::path(ASPECT_EXAMPLES_DIR) / name;
+}
+
+std::filesystem::path assetPath(const std::string& name) {
+  return std::filesystem::path(ASPECT_TEST_ASSETS_DIR) / name;
+}
+
+mesh::ControlMesh loadExample(const std::string& name) {
+  auto mesh = mesh::readObj(examplePath(name));
+  if (!mesh.ok()) {
+    ADD_FAILURE() << "cannot load example " << name << ": " << mesh.error().message;
+    return build(cubeData());
+  }
+  return std::move(mesh).value();
+}
+
+mesh::ControlMesh build(mesh::MeshData data) {
+  auto mesh = mesh::ControlMesh::create(std::move(data), "test mesh");
+  if (!mesh.ok()) {
+    ADD_FAILURE() << "test mesh refused: " << mesh.error().message;
+    // A valid mesh keeps the calling test running to report its own failures.
+    return std::move(mesh::ControlMesh::create(cubeData(), "cube")).value();
+  }
+  return std::move(mesh).value();
+}
+
+mesh::MeshData cubeData() {
+  mesh::MeshData d;
+  d.positions = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                 {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+  d.faceVertices = {0, 3, 2, 1, 4, 5, 6, 7, 0, 1, 5, 4, 1, 2, 6, 5, 2, 3, 7, 6, 3, 0, 4, 7};
+  d.faceSizes.assign(6, 4);
+  return d;
+}
+
+mesh::MeshData torusData(int m, int n, double R, double r) {
+  mesh::MeshData d;
+  for (int i = 0; i < m; ++i) {
+    double a = 2 * kPi * i / m;
+    for (int j = 0; j < n; ++j) {
+      double b = 2 * kPi * j / n;
+      d.positions.push_back(
+          {(R + r * std::cos(b)) * std::cos(a), (R + r * std::cos(b)) * std::sin(a), r * std::sin(b)});
+    }
+  }
+  auto id = [&](int i, int j) { return ((i + m) % m) * n + (j + n) % n; };
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) {
+      d.faceVertices.insert(d.faceVertices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      d.faceSizes.push_back(4);
+    }
+  return d;
+}
+
+mesh::MeshData gridData(int k) {
+  mesh::MeshData d;
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) d.positions.push_back({double(i) / k, double(j) / k, 0.0});
+  auto id = [&](int i, int j) { return j * (k + 1) + i; };
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      d.faceVertices.insert(d.faceVertices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      d.faceSizes.push_back(4);
+    }
+  return d;
+}
+
+mesh::MeshData pyramidData() {
+  mesh::MeshData d;
+  d.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {0, 0, 1.5}};
+  d.faceVertices = {0, 3, 2, 1, 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4};
+  d.faceSizes = {4, 3, 3, 3, 3};
+  return d;
+}
+
+mesh::MeshData pentagonalPrismData() {
+  mesh::MeshData d;
+  for (int z = 0; z < 2; ++z)
+    for (int i = 0; i < 5; ++i) {
+      double a = 2 * kPi * i / 5;
+      d.positions.push_back({std::cos(a), std::sin(a), z ? 1.0 : -1.0});
+    }
+  d.faceVertices = {4, 3, 2, 1, 0, 5, 6, 7, 8, 9};
+  d.faceSizes = {5, 5};
+  for (int i = 0; i < 5; ++i) {
+    int j = (i + 1) % 5;
+    d.faceVertices.insert(d.faceVertices.end(), {i, j, j + 5, i + 5});
+    d.faceSizes.push_back(4);
+  }
+  return d;
+}
+
+}  // namespace aspect::test

@@ -1,0 +1,33 @@
+#pragma once
+// Shared mesh fixtures for the tests: the bundled examples and small meshes built in code.
+
+#include <filesystem>
+#include <string>
+
+#include "aspect/mesh/control_mesh.h"
+
+namespace aspect::test {
+
+std::filesystem::path examplePath(const std::string& name);  // examples/<name>
+std::filesystem::path assetPath(const std::string& name);    // tests/assets/<name>
+
+// Loads a bundled example (e.g. "cube.obj") and fails the test if it does not load.
+mesh::ControlMesh loadExample(const std::string& name);
+
+// Builds a mesh from data and fails the test if it is refused.
+mesh::ControlMesh build(mesh::MeshData data);
+
+mesh::MeshData cubeData();
+// A torus of m x n quads (R major, r minor radius), closed, genus 1.
+mesh::MeshData torusData(int m, int n, double R = 2.0, double r = 0.7);
+// An open k x k grid of quads in the z=0 plane over [0,1]^2 (a disk with one boundary loop).
+mesh::MeshData gridData(int k);
+// A square pyramid with a triangle fan sides and a quad base (triangles, valence 3 and 4).
+mesh::MeshData pyramidData();
+// A pentagonal prism: two pentagons and five quads (n-gons of size 5).
+mesh::MeshData pentagonalPrismData();
+
+// All closed example meshes by file name.
+inline const char* kClosedExamples[] = {"cube.obj", "torus.obj", "genus2.obj", "fish.obj"};
+
+}  // namespace aspect::test
