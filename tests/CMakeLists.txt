@@ -41,3 +41,6 @@ aspect_add_test(cli_tests
   DEPS aspect::util)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
+aspect_add_test(io_tests
+  SOURCES core/io/image_io_test.cpp
+  DEPS aspect::io)

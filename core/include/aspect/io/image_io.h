@@ -1,0 +1,34 @@
+#pragma once
+// Every image in and out goes through OpenImageIO. In memory, images are linear-light float RGBA;
+// 8-bit files (PNG, JPEG) are sRGB and converted once, here, at the edge.
+
+#include <filesystem>
+#include <vector>
+
+#include "aspect/util/expected.h"
+
+namespace aspect::io {
+
+struct ImageRGBA {
+  int width = 0, height = 0;
+  std::vector<float> pixels;  // linear RGBA, row-major, top row first; alpha straight (not premultiplied)
+
+  ImageRGBA() = default;
+  ImageRGBA(int w, int h) : width(w), height(h), pixels(size_t(w) * size_t(h) * 4, 0.0f) {}
+  float* at(int x, int y) { return pixels.data() + (size_t(y) * width + x) * 4; }
+  const float* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * 4; }
+};
+
+// Writes by extension: .png/.jpg/.jpeg/.tif 8-bit sRGB (JPEG drops alpha, quality 90), .exr half
+// float linear (zip). Written to a temporary and renamed, so a failure leaves nothing behind.
+Status writeImage(const ImageRGBA& image, const std::filesystem::path& path);
+
+// Reads any format OpenImageIO reads. 8-bit and 16-bit integer data is taken as sRGB and decoded to
+// linear; float data is taken as linear. Grey becomes RGB; missing alpha becomes 1.
+Expected<ImageRGBA> readImage(const std::filesystem::path& path);
+
+// sRGB transfer functions (exact piecewise curve).
+float srgbToLinear(float v);
+float linearToSrgb(float v);
+
+}  // namespace aspect::io
