@@ -48,14 +48,15 @@ mesh::MeshData torusData(int m, int n, double R, double r) {
     double a = 2 * kPi * i / m;
     for (int j = 0; j < n; ++j) {
       double b = 2 * kPi * j / n;
-      d.positions.push_back(
-          {(R + r * std::cos(b)) * std::cos(a), (R + r * std::cos(b)) * std::sin(a), r * std::sin(b)});
+      d.positions.push_back({(R + r * std::cos(b)) * std::cos(a),
+                             (R + r * std::cos(b)) * std::sin(a), r * std::sin(b)});
     }
   }
   auto id = [&](int i, int j) { return ((i + m) % m) * n + (j + n) % n; };
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < n; ++j) {
-      d.faceVertices.insert(d.faceVertices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      d.faceVertices.insert(d.faceVertices.end(),
+                            {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
       d.faceSizes.push_back(4);
     }
   return d;
@@ -68,7 +69,8 @@ mesh::MeshData gridData(int k) {
   auto id = [&](int i, int j) { return j * (k + 1) + i; };
   for (int j = 0; j < k; ++j)
     for (int i = 0; i < k; ++i) {
-      d.faceVertices.insert(d.faceVertices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      d.faceVertices.insert(d.faceVertices.end(),
+                            {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
       d.faceSizes.push_back(4);
     }
   return d;

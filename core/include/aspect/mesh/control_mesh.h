@@ -120,7 +120,9 @@ class ControlMesh {
   const std::string& sourceName() const { return sourceName_; }
 
  private:
-  size_t ringSize(int v) const { return static_cast<size_t>(ringOffsets_[v + 1] - ringOffsets_[v]); }
+  size_t ringSize(int v) const {
+    return static_cast<size_t>(ringOffsets_[v + 1] - ringOffsets_[v]);
+  }
 
   std::string sourceName_;
   std::vector<Vec3> positions_;
