@@ -2,6 +2,7 @@
 // A pinhole (or orthographic) camera as a value type: intrinsics K in pixels and the rigid
 // transform cameraFromWorld (x_cam = R X + t, camera looks along +z, x right, y down: the
 // photogrammetry convention). Pixel (0,0) is the top-left pixel with its centre at (0.5, 0.5).
+// Orthographic cameras map x_cam to pixels affinely: pixel = K (x_cam.x, x_cam.y, 1).
 
 #include <filesystem>
 #include <optional>
@@ -12,6 +13,11 @@
 #include "aspect/util/math.h"
 
 namespace aspect::camera {
+
+using Mat34 = Eigen::Matrix<double, 3, 4>;
+
+// Images are at most this many pixels wide and high.
+inline constexpr int kMaxImageSize = 16384;
 
 struct CameraRay {
   Vec3 origin;
@@ -26,13 +32,20 @@ class Camera {
   // Orthographic: `heightWorld` is the height of the view in world units.
   static Expected<Camera> orthographicLookAt(const Vec3& eye, const Vec3& target, const Vec3& up,
                                              double heightWorld, int width, int height);
-  // x = K (R X + t).
+  // x = K (R X + t). R must be a rotation (orthonormal, det +1) within 1e-6 (it is then made
+  // exactly orthonormal); K upper triangular with positive focal lengths (scaled so K(2,2) = 1).
   static Expected<Camera> fromKRt(const Mat3& K, const Mat3& R, const Vec3& t, int width,
                                   int height);
+  // The paper's camera matrix, pixel ~ P [X 1]: decomposed into K [R | t] (RQ decomposition,
+  // signs fixed so that K has a positive diagonal and det R = +1). Refuses a singular P.
+  static Expected<Camera> fromP(const Mat34& P, int width, int height);
 
-  // Parses camera JSON (DESIGN.md section 5); errors name `sourceName` and the field.
+  // Parses camera JSON (DESIGN.md section 5); errors start with `sourceName` and name the field.
+  // Unknown fields are refused (they are usually typos).
   static Expected<Camera> fromJson(const nlohmann::json& json, const std::string& sourceName);
   static Expected<Camera> load(const std::filesystem::path& path);
+  // The eye/target/up form when the intrinsics allow it (square pixels, no skew, centred
+  // principal point), otherwise K/R/t; fromJson reads it back to the same camera.
   nlohmann::json toJson() const;
 
   int width() const { return width_; }
@@ -52,17 +65,17 @@ class Camera {
   // Pixel coordinates of a world point and its depth along the optical axis; nullopt behind.
   std::optional<Vec2> project(const Vec3& world, double* depth = nullptr) const;
 
-  // The same view at another resolution (intrinsics scaled).
+  // The same view at another resolution (intrinsics scaled); sizes in [1, kMaxImageSize].
   Camera resized(int width, int height) const;
 
  private:
+  friend class CameraBuilder;
   Camera() = default;
   Mat3 K_ = Mat3::Identity(), Kinv_ = Mat3::Identity();
   Mat3 R_ = Mat3::Identity();
   Vec3 t_ = Vec3::Zero();
   int width_ = 0, height_ = 0;
   bool orthographic_ = false;
-  double orthoPixelSize_ = 0.0;  // world units per pixel for orthographic views
 };
 
 // A camera that frames `bounds` from a three-quarter view above, for quick pictures.

@@ -1,0 +1,417 @@
+#include "aspect/camera/camera.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace aspect::camera {
+namespace {
+
+using nlohmann::json;
+
+Camera perspective() {
+  return Camera::lookAt({3, 2, 5}, {0.2, -0.1, 0.3}, {0, 1, 0}, 40, 640, 480).value();
+}
+
+Camera orthographic() {
+  return Camera::orthographicLookAt({-2, 4, 1}, {0.5, 0, -0.5}, {0, 0, 1}, 3.5, 300, 200).value();
+}
+
+Camera general() {
+  Mat3 K;
+  K << 812.5, 1.5, 331.0, 0, 790.25, 245.5, 0, 0, 1;
+  const Mat3 R = Eigen::AngleAxisd(0.7, Vec3(0.3, -1.0, 0.4).normalized()).toRotationMatrix();
+  return Camera::fromKRt(K, R, Vec3(0.4, -0.2, 6.0), 640, 500).value();
+}
+
+// Every pixel-space point through which a camera's ray passes projects back onto it.
+void expectRaysProjectBack(const Camera& camera, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> px(0.0, camera.width()), py(0.0, camera.height()),
+      depth(0.01, 50.0);
+  for (int i = 0; i < 2000; ++i) {
+    const double x = px(rng), y = py(rng);
+    const CameraRay ray = camera.ray(x, y);
+    ASSERT_NEAR(ray.direction.norm(), 1.0, 1e-12);
+    const double k = depth(rng);
+    double d = 0.0;
+    const auto p = camera.project(ray.origin + k * ray.direction, &d);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_NEAR(p->x(), x, 1e-9);
+    EXPECT_NEAR(p->y(), y, 1e-9);
+    EXPECT_GT(d, 0.0);
+  }
+}
+
+TEST(Camera, PerspectiveRaysProjectBackToTheirPixel) {
+  expectRaysProjectBack(perspective(), 1);
+}
+TEST(Camera, OrthographicRaysProjectBackToTheirPixel) {
+  expectRaysProjectBack(orthographic(), 2);
+}
+TEST(Camera, KRtRaysProjectBackToTheirPixel) {
+  expectRaysProjectBack(general(), 3);
+}
+
+TEST(Camera, RaysStartAtTheEyeOrOnTheViewPlane) {
+  const Camera p = perspective();
+  EXPECT_LT((p.ray(10.5, 20.5).origin - Vec3(3, 2, 5)).norm(), 1e-12);
+  const Camera o = orthographic();
+  for (double x : {0.5, 150.0, 299.5}) {
+    const CameraRay r = o.ray(x, 17.25);
+    EXPECT_LT((r.direction - o.forward()).norm(), 1e-15);
+    EXPECT_NEAR((r.origin - o.position()).dot(o.forward()), 0.0, 1e-12);
+  }
+  // The orthographic view is height_world tall.
+  EXPECT_NEAR((o.ray(10, 0).origin - o.ray(10, 200).origin).norm(), 3.5, 1e-12);
+}
+
+TEST(Camera, LookAtConventions) {
+  const Vec3 eye(3, 2, 5), target(0.2, -0.1, 0.3);
+  const Camera c = perspective();
+  const auto centre = c.project(target);
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_NEAR(centre->x(), 320.0, 1e-9);
+  EXPECT_NEAR(centre->y(), 240.0, 1e-9);
+  EXPECT_LT((c.position() - eye).norm(), 1e-12);
+  EXPECT_LT((c.forward() - (target - eye).normalized()).norm(), 1e-12);
+  // World up goes toward smaller y, and the right of the view toward larger x.
+  const Vec3 right = (target - eye).cross(Vec3::UnitY()).normalized();
+  const auto above = c.project(target + 0.1 * Vec3::UnitY());
+  const auto toRight = c.project(target + 0.1 * right);
+  ASSERT_TRUE(above && toRight);
+  EXPECT_LT(above->y(), centre->y());
+  EXPECT_NEAR(above->x(), centre->x(), 1e-6 * 320);
+  EXPECT_GT(toRight->x(), centre->x());
+  EXPECT_NEAR(toRight->y(), centre->y(), 1e-9);
+  // Vertical field of view: the top and bottom image edges are 20 degrees off the axis.
+  const CameraRay top = c.ray(320, 0), bottom = c.ray(320, 480);
+  EXPECT_NEAR(std::acos(top.direction.dot(bottom.direction)) * 180 / kPi, 40.0, 1e-9);
+  // Square pixels.
+  EXPECT_EQ(c.K()(0, 0), c.K()(1, 1));
+  // Right-handed camera frame: x right, y down, z forward.
+  EXPECT_NEAR(c.cameraFromWorldRotation().determinant(), 1.0, 1e-12);
+  const Camera o = orthographic();
+  const auto oc = o.project(Vec3(0.5, 0, -0.5));
+  ASSERT_TRUE(oc.has_value());
+  EXPECT_NEAR(oc->x(), 150.0, 1e-9);
+  EXPECT_NEAR(oc->y(), 100.0, 1e-9);
+  EXPECT_LT(o.project(Vec3(0.5, 0, 1.5))->y(), 100.0);  // world up (+z) is toward smaller y
+}
+
+TEST(Camera, BehindTheCameraDoesNotProject) {
+  const Camera c = perspective();
+  EXPECT_FALSE(c.project(c.position() - c.forward()).has_value());
+  EXPECT_FALSE(c.project(c.position()).has_value());
+  double depth = 0;
+  EXPECT_TRUE(c.project(c.position() + 2.5 * c.forward(), &depth).has_value());
+  EXPECT_NEAR(depth, 2.5, 1e-12);
+  const Camera o = orthographic();
+  EXPECT_FALSE(o.project(o.position() - 0.1 * o.forward()).has_value());
+  EXPECT_TRUE(o.project(o.position() + 0.1 * o.forward()).has_value());
+}
+
+TEST(Camera, TransformsAreInverse) {
+  const Camera c = general();
+  const Vec3 X(0.3, -1.2, 2.0);
+  EXPECT_LT((c.worldFromCamera() * (c.cameraFromWorld() * X) - X).norm(), 1e-12);
+  EXPECT_LT((c.cameraFromWorld() * c.position()).norm(), 1e-12);
+  EXPECT_LT((c.cameraFromWorld().linear() * c.forward() - Vec3::UnitZ()).norm(), 1e-12);
+}
+
+TEST(Camera, ResizedScalesIntrinsics) {
+  for (const Camera& c : {perspective(), orthographic(), general()}) {
+    const Camera r = c.resized(c.width() * 2, c.height() / 2);
+    EXPECT_EQ(r.width(), c.width() * 2);
+    EXPECT_EQ(r.height(), c.height() / 2);
+    const Vec3 X = c.position() + 3.0 * c.forward() + Vec3(0.1, 0.2, -0.1);
+    const auto a = c.project(X), b = r.project(X);
+    ASSERT_TRUE(a && b);
+    EXPECT_NEAR(b->x(), a->x() * 2, 1e-9);
+    EXPECT_NEAR(b->y(), a->y() * (double(c.height() / 2) / c.height()), 1e-9);
+    expectRaysProjectBack(r, 4);
+  }
+}
+
+void expectSameCamera(const Camera& a, const Camera& b) {
+  EXPECT_EQ(a.width(), b.width());
+  EXPECT_EQ(a.height(), b.height());
+  EXPECT_EQ(a.orthographic(), b.orthographic());
+  EXPECT_LT((a.K() - b.K()).cwiseAbs().maxCoeff(), 1e-9 * a.K().cwiseAbs().maxCoeff());
+  EXPECT_LT((a.cameraFromWorldRotation() - b.cameraFromWorldRotation()).cwiseAbs().maxCoeff(),
+            1e-12);
+  EXPECT_LT((a.cameraFromWorldTranslation() - b.cameraFromWorldTranslation()).norm(), 1e-12);
+  for (double px : {0.5, 100.25}) {
+    const CameraRay ra = a.ray(px, 33.5), rb = b.ray(px, 33.5);
+    EXPECT_LT((ra.origin - rb.origin).norm(), 1e-10);
+    EXPECT_LT((ra.direction - rb.direction).norm(), 1e-12);
+  }
+}
+
+TEST(Camera, JsonRoundTrip) {
+  const Camera resizedOrtho = orthographic().resized(500, 200);  // non-square pixels
+  for (const Camera& c :
+       {perspective(), orthographic(), general(), resizedOrtho, perspective().resized(333, 111)}) {
+    const json j = c.toJson();
+    // Through text, as a file would go.
+    auto back = Camera::fromJson(json::parse(j.dump()), "round.json");
+    ASSERT_TRUE(back.ok()) << back.error().message << "\n" << j.dump();
+    expectSameCamera(c, *back);
+  }
+  // Cameras made by lookAt are written in the readable form.
+  const json j = perspective().toJson();
+  EXPECT_TRUE(j.contains("eye") && j.contains("fov_y_deg"));
+  EXPECT_NEAR(j["fov_y_deg"].get<double>(), 40.0, 1e-12);
+  EXPECT_TRUE(general().toJson().contains("K"));
+}
+
+TEST(Camera, ParsesEveryForm) {
+  auto a = Camera::fromJson(
+      json::parse(R"({"width": 640, "height": 480, "eye": [3, 2, 5], "target": [0.2, -0.1, 0.3],
+                      "up": [0, 1, 0], "fov_y_deg": 40})"),
+      "a.json");
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  expectSameCamera(*a, perspective());
+
+  auto o = Camera::fromJson(
+      json::parse(R"({"width": 300, "height": 200, "eye": [-2, 4, 1], "target": [0.5, 0, -0.5],
+                      "up": [0, 0, 1], "orthographic": true, "height_world": 3.5})"),
+      "o.json");
+  ASSERT_TRUE(o.ok()) << o.error().message;
+  expectSameCamera(*o, orthographic());
+
+  const Camera g = general();
+  json k = {{"width", 640}, {"height", 500}};
+  for (int r = 0; r < 3; ++r) {
+    k["K"].push_back({g.K()(r, 0), g.K()(r, 1), g.K()(r, 2)});
+    const Mat3& R = g.cameraFromWorldRotation();
+    k["R"].push_back({R(r, 0), R(r, 1), R(r, 2)});
+    k["t"].push_back(g.cameraFromWorldTranslation()(r));
+  }
+  auto kc = Camera::fromJson(k, "k.json");
+  ASSERT_TRUE(kc.ok()) << kc.error().message;
+  expectSameCamera(*kc, g);
+}
+
+TEST(Camera, DecomposesP) {
+  const Camera g = general();
+  Mat34 Rt;
+  Rt << g.cameraFromWorldRotation(), g.cameraFromWorldTranslation();
+  const Mat34 P = g.K() * Rt;
+  // P is homogeneous: any non-zero scale, including a negative one, is the same camera.
+  for (double scale : {1.0, 0.001, -3.0}) {
+    auto c = Camera::fromP(scale * P, 640, 500);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    expectSameCamera(*c, g);
+  }
+  json j = {{"width", 640}, {"height", 500}};
+  for (int r = 0; r < 3; ++r) j["P"].push_back({P(r, 0), P(r, 1), P(r, 2), P(r, 3)});
+  auto c = Camera::fromJson(json::parse(j.dump()), "p.json");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  expectSameCamera(*c, g);
+  expectRaysProjectBack(*c, 5);
+
+  Mat34 singular = P;
+  singular.row(2) = singular.row(0);
+  auto s = Camera::fromP(singular, 640, 500);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("singular"), std::string::npos) << s.error().message;
+}
+
+TEST(Camera, FromKRtRefusesInvalidInput) {
+  const Camera g = general();
+  const Mat3 K = g.K(), R = g.cameraFromWorldRotation();
+  const Vec3 t = g.cameraFromWorldTranslation();
+  EXPECT_TRUE(Camera::fromKRt(K, R, t, 640, 500).ok());
+  EXPECT_FALSE(Camera::fromKRt(K, -R, t, 640, 500).ok());        // det -1
+  EXPECT_FALSE(Camera::fromKRt(K, 1.01 * R, t, 640, 500).ok());  // not orthonormal
+  Mat3 lower = K;
+  lower(1, 0) = 3;
+  EXPECT_FALSE(Camera::fromKRt(lower, R, t, 640, 500).ok());
+  Mat3 negative = K;
+  negative(0, 0) = -800;
+  EXPECT_FALSE(Camera::fromKRt(negative, R, t, 640, 500).ok());
+  Mat3 nanK = K;
+  nanK(0, 2) = std::nan("");
+  EXPECT_FALSE(Camera::fromKRt(nanK, R, t, 640, 500).ok());
+  EXPECT_FALSE(
+      Camera::fromKRt(K, R, Vec3(0, std::numeric_limits<double>::infinity(), 0), 640, 500).ok());
+  EXPECT_FALSE(Camera::fromKRt(K, R, t, 0, 500).ok());
+  EXPECT_FALSE(Camera::fromKRt(K, R, t, 640, kMaxImageSize + 1).ok());
+  // Slightly off rotations (as printed by other tools) are accepted and made exact.
+  Mat3 noisy = R;
+  noisy(0, 0) += 3e-7;
+  auto c = Camera::fromKRt(K, noisy, t, 640, 500);
+  ASSERT_TRUE(c.ok());
+  const Mat3& exact = c->cameraFromWorldRotation();
+  EXPECT_LT((exact * exact.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+}
+
+TEST(Camera, LookAtRefusesDegenerateViews) {
+  EXPECT_FALSE(Camera::lookAt({1, 1, 1}, {1, 1, 1}, {0, 1, 0}, 40, 64, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, 0}, {0, 5, 0}, {0, 1, 0}, 40, 64, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, 0}, {0, 5, 0}, {0, 0, 0}, 40, 64, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 0, 64, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 180, 64, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 40, -1, 64).ok());
+  EXPECT_FALSE(Camera::lookAt({0, 0, std::nan("")}, {0, 0, 0}, {0, 1, 0}, 40, 64, 64).ok());
+  EXPECT_FALSE(Camera::orthographicLookAt({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 0, 64, 64).ok());
+  EXPECT_TRUE(Camera::lookAt({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 179, 64, 64).ok());
+}
+
+struct Refusal {
+  const char* json;
+  const char* field;  // must appear (quoted) in the message
+};
+
+TEST(Camera, JsonRefusesEveryMalformedField) {
+  const std::string base = R"("width": 64, "height": 48, )";
+  const std::string look = R"("eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0], )";
+  const std::string krt =
+      R"("K": [[100, 0, 32], [0, 100, 24], [0, 0, 1]], "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], )";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {base + look + R"("fov_y_deg": 0)", "fov_y_deg"},
+      {base + look + R"("fov_y_deg": 180)", "fov_y_deg"},
+      {base + look + R"("fov_y_deg": "40")", "fov_y_deg"},
+      {base + look + R"("fov_y_deg": null)", "fov_y_deg"},
+      {base + look.substr(0, look.size() - 2), "fov_y_deg"},  // missing
+      {R"("height": 48, )" + look + R"("fov_y_deg": 40)", "width"},
+      {R"("width": 0, "height": 48, )" + look + R"("fov_y_deg": 40)", "width"},
+      {R"("width": 64.5, "height": 48, )" + look + R"("fov_y_deg": 40)", "width"},
+      {R"("width": 64, "height": 16385, )" + look + R"("fov_y_deg": 40)", "height"},
+      {R"("width": 64, "height": -3, )" + look + R"("fov_y_deg": 40)", "height"},
+      {R"("width": 64, "height": "48", )" + look + R"("fov_y_deg": 40)", "height"},
+      {base + R"("eye": [0, 0], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40)", "eye"},
+      {base + R"("eye": [0, 0, 0], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40)",
+       "target"},
+      {base + R"("eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 2], "fov_y_deg": 40)", "up"},
+      {base + R"("eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 0], "fov_y_deg": 40)", "up"},
+      {base + R"("eye": [0, 0, 5], "target": [0, "a", 0], "up": [0, 1, 0], "fov_y_deg": 40)",
+       "target"},
+      {base + R"("eye": [0, 0, 5], "up": [0, 1, 0], "fov_y_deg": 40)", "target"},
+      {base + look + R"("orthographic": true, "height_world": -1)", "height_world"},
+      {base + look + R"("orthographic": true)", "height_world"},
+      {base + look + R"("orthographic": true, "height_world": 2, "fov_y_deg": 40)", "fov_y_deg"},
+      {base + look + R"("orthographic": "yes", "height_world": 2)", "orthographic"},
+      {base + look + R"("fov_y_deg": 40, "height_world": 2)", "height_world"},
+      {base + look + R"("fov_y_deg": 40, "fov": 40)", "fov"},
+      {base + krt + R"("t": [0, 0, 5], "eye": [0, 0, 5])", "K"},
+      {base + krt + R"("t": [0, 0])", "t"},
+      {base + krt.substr(0, krt.find("\"R\"")) + R"("t": [0, 0, 5])", "R"},
+      {base +
+           R"("K": [[100, 0, 32], [0, 100, 24], [0, 0, 1]], "R": [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "t": [0, 0, 5])",
+       "R"},
+      {base +
+           R"("K": [[100, 0, 32], [0, 100, 24], [0, 0, 1]], "R": [[1, 0, 0], [0, 2, 0], [0, 0, 1]], "t": [0, 0, 5])",
+       "R"},
+      {base +
+           R"("K": [[100, 0, 32], [5, 100, 24], [0, 0, 1]], "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 5])",
+       "K"},
+      {base +
+           R"("K": [[-100, 0, 32], [0, 100, 24], [0, 0, 1]], "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 5])",
+       "K"},
+      {base +
+           R"("K": [[100, 0, 32], [0, 100, 24]], "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 5])",
+       "K"},
+      {base + R"("P": [[100, 0, 32, 0], [0, 100, 24, 0], [0, 0, 1]])", "P"},
+      {base + R"("P": [[100, 0, 32, 0], [0, 100, 24, 0], [0, 0, 0, 1]])", "P"},
+      {base + R"("P": [[100, 0, 32, 0], [0, 100, 24, 0], [0, 0, 1, 5]], "orthographic": true)",
+       "orthographic"},
+  };
+  for (const auto& [body, field] : cases) {
+    const std::string text = "{" + body + "}";
+    auto c = Camera::fromJson(json::parse(text), "cam.json");
+    ASSERT_FALSE(c.ok()) << "accepted: " << text;
+    const std::string& m = c.error().message;
+    EXPECT_EQ(m.rfind("cam.json: ", 0), 0u) << m;
+    EXPECT_NE(m.find("\"" + field + "\""), std::string::npos) << "for " << text << ": " << m;
+  }
+  // Not an object, no form at all.
+  EXPECT_FALSE(Camera::fromJson(json::array(), "cam.json").ok());
+  auto none = Camera::fromJson(json::parse(R"({"width": 4, "height": 4})"), "cam.json");
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().message.rfind("cam.json: ", 0), 0u);
+  // A non-finite number built in code (JSON text cannot hold one).
+  json j = json::parse("{" + base + look + R"("fov_y_deg": 40})");
+  j["fov_y_deg"] = std::nan("");
+  auto nanFov = Camera::fromJson(j, "cam.json");
+  ASSERT_FALSE(nanFov.ok());
+  EXPECT_EQ(nanFov.error().message, "cam.json: field \"fov_y_deg\" must be a number in (0, 180)");
+}
+
+TEST(Camera, LoadNamesTheFile) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("aspect_camera_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto good = dir / "good.json", bad = dir / "bad.json";
+  std::ofstream(good) << perspective().toJson().dump(2);
+  std::ofstream(bad) << "{\"width\": 3,";
+  auto c = Camera::load(good);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  expectSameCamera(*c, perspective());
+  auto b = Camera::load(bad);
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(b.error().message.rfind(bad.string() + ": ", 0), 0u) << b.error().message;
+  const auto huge = dir / "huge.json";
+  std::ofstream(huge) << R"({"width": 8, "height": 8, "eye": [0, 0, 1e999], "target": [0, 0, 0],
+                             "up": [0, 1, 0], "fov_y_deg": 40})";
+  auto h = Camera::load(huge);
+  ASSERT_FALSE(h.ok());
+  EXPECT_EQ(h.error().message.rfind(huge.string() + ": ", 0), 0u) << h.error().message;
+  auto missing = Camera::load(dir / "missing.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("missing.json"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Camera, FramingCameraSeesTheWholeBoundingSphere) {
+  Bounds3 b;
+  b.add({-1, -2, 0.5});
+  b.add({3, 1, 2});
+  for (auto [w, h] : {std::pair{512, 512}, {800, 300}, {200, 600}}) {
+    const Camera c = framingCamera(b, w, h);
+    EXPECT_EQ(c.width(), w);
+    EXPECT_EQ(c.height(), h);
+    const auto centre = c.project(b.center());
+    ASSERT_TRUE(centre);
+    EXPECT_NEAR(centre->x(), w / 2.0, 1e-9);
+    EXPECT_NEAR(centre->y(), h / 2.0, 1e-9);
+    // Above, in front and to the right of the centre.
+    const Vec3 toEye = c.position() - b.center();
+    EXPECT_GT(toEye.x(), 0);
+    EXPECT_GT(toEye.y(), 0);
+    EXPECT_GT(toEye.z(), 0);
+    // Every point of the bounding sphere projects inside the image, with a margin, and fills it.
+    const double r = 0.5 * b.diagonal();
+    std::mt19937 rng(6);
+    std::normal_distribution<double> n;
+    double minX = w, maxX = 0, minY = h, maxY = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 p = b.center() + r * Vec3(n(rng), n(rng), n(rng)).normalized();
+      const auto q = c.project(p);
+      ASSERT_TRUE(q);
+      minX = std::min(minX, q->x());
+      maxX = std::max(maxX, q->x());
+      minY = std::min(minY, q->y());
+      maxY = std::max(maxY, q->y());
+    }
+    EXPECT_GT(minX, 0);
+    EXPECT_LT(maxX, w);
+    EXPECT_GT(minY, 0);
+    EXPECT_LT(maxY, h);
+    EXPECT_GT(std::max((maxX - minX) / w, (maxY - minY) / h), 0.7);
+  }
+  // An empty box still gives a usable camera.
+  EXPECT_EQ(framingCamera(Bounds3{}, 64, 64).width(), 64);
+}
+
+}  // namespace
+}  // namespace aspect::camera
