@@ -101,4 +101,22 @@ mesh::MeshData pentagonalPrismData() {
   return d;
 }
 
+mesh::MeshData fanDiskData(int k) {
+  mesh::MeshData d;
+  d.positions.push_back({0, 0, 0.2});
+  for (int i = 0; i < k; ++i) {
+    for (int half = 0; half < 2; ++half) {
+      double a = 2 * kPi * (i + 0.5 * half) / k;
+      double r = half ? 1.3 : 1.0;
+      d.positions.push_back({r * std::cos(a), r * std::sin(a), 0.2 - 0.15 * r * r});
+    }
+  }
+  auto edgeMid = [&](int i) { return 1 + 2 * (i % k); };
+  for (int i = 0; i < k; ++i) {
+    d.faceVertices.insert(d.faceVertices.end(), {0, edgeMid(i), edgeMid(i) + 1, edgeMid(i + 1)});
+    d.faceSizes.push_back(4);
+  }
+  return d;
+}
+
 }  // namespace aspect::test

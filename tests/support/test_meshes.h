@@ -27,6 +27,9 @@ mesh::MeshData pyramidData();
 // A pentagonal prism: two pentagons and five quads (n-gons of size 5).
 mesh::MeshData pentagonalPrismData();
 
+// An open disk of k quads around one interior vertex of valence k (vertex 0), gently curved.
+mesh::MeshData fanDiskData(int k);
+
 // All closed example meshes by file name.
 inline const char* kClosedExamples[] = {"cube.obj", "torus.obj", "genus2.obj", "fish.obj"};
 
