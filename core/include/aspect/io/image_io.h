@@ -11,7 +11,8 @@ namespace aspect::io {
 
 struct ImageRGBA {
   int width = 0, height = 0;
-  std::vector<float> pixels;  // linear RGBA, row-major, top row first; alpha straight (not premultiplied)
+  // Linear RGBA, row-major, top row first; alpha straight (not premultiplied).
+  std::vector<float> pixels;
 
   ImageRGBA() = default;
   ImageRGBA(int w, int h) : width(w), height(h), pixels(size_t(w) * size_t(h) * 4, 0.0f) {}
@@ -21,10 +22,13 @@ struct ImageRGBA {
 
 // Writes by extension: .png/.jpg/.jpeg/.tif 8-bit sRGB (JPEG drops alpha, quality 90), .exr half
 // float linear (zip). Written to a temporary and renamed, so a failure leaves nothing behind.
+// 8-bit files keep alpha straight (colour under alpha 0 survives); EXR stores colour premultiplied,
+// as OpenEXR defines, and readImage divides it out again (colour under alpha 0 reads as 0).
 Status writeImage(const ImageRGBA& image, const std::filesystem::path& path);
 
 // Reads any format OpenImageIO reads. 8-bit and 16-bit integer data is taken as sRGB and decoded to
-// linear; float data is taken as linear. Grey becomes RGB; missing alpha becomes 1.
+// linear; float data is taken as linear. Grey becomes RGB; missing alpha becomes 1. Errors name the
+// file and the reason (no such file, not an image, truncated).
 Expected<ImageRGBA> readImage(const std::filesystem::path& path);
 
 // sRGB transfer functions (exact piecewise curve).

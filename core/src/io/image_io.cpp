@@ -1,0 +1,349 @@
+#include "aspect/io/image_io.h"
+
+#include <OpenImageIO/half.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <system_error>
+
+#include "aspect/util/atomic_file.h"
+#include "aspect/util/log.h"
+
+namespace aspect::io {
+namespace fs = std::filesystem;
+namespace {
+
+// Largest pixel count read or written: 2^30 pixels of RGBA float are 16 GiB already.
+constexpr int64_t kMaxPixels = int64_t(1) << 30;
+
+enum class FileKind { Png, Jpeg, Tiff, Exr, Unknown };
+
+std::string lowercaseExtension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+FileKind kindOf(const fs::path& path) {
+  const std::string ext = lowercaseExtension(path);
+  if (ext == ".png") return FileKind::Png;
+  if (ext == ".jpg" || ext == ".jpeg") return FileKind::Jpeg;
+  if (ext == ".tif" || ext == ".tiff") return FileKind::Tiff;
+  if (ext == ".exr") return FileKind::Exr;
+  return FileKind::Unknown;
+}
+
+// One line, no trailing blanks: OIIO stacks several messages with newlines.
+std::string trimmed(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\n' || c == '\r') {
+      if (!out.empty() && out.back() != ' ') out += "; ";
+    } else {
+      out.push_back(c);
+    }
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  return out.empty() ? std::string("unknown reason") : out;
+}
+
+bool soundsTruncated(const std::string& message) {
+  std::string lower = message;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return lower.find("premature end") != std::string::npos ||
+         lower.find("end of file") != std::string::npos ||
+         lower.find("truncat") != std::string::npos;
+}
+
+// OIIO reports errors against the temporary name; the user only knows the real one.
+std::string mentionTarget(std::string message, const fs::path& temp, const fs::path& target) {
+  const std::string from = temp.string();
+  const std::string to = target.string();
+  for (size_t at = message.find(from); at != std::string::npos;
+       at = message.find(from, at + to.size())) {
+    message.replace(at, from.size(), to);
+  }
+  return trimmed(message);
+}
+
+// Linear values at which the 8-bit sRGB code steps up: code k is chosen for
+// thresholds[k-1] <= v < thresholds[k], which is round-to-nearest in sRGB space.
+const std::array<float, 255>& encodeThresholds() {
+  static const std::array<float, 255> thresholds = [] {
+    std::array<float, 255> t{};
+    for (int k = 0; k < 255; ++k) {
+      const double s = (k + 0.5) / 255.0;
+      t[size_t(k)] = float(s <= 0.04045 ? s / 12.92 : std::pow((s + 0.055) / 1.055, 2.4));
+    }
+    return t;
+  }();
+  return thresholds;
+}
+
+uint8_t encodeSrgb8(float linear) {
+  if (!(linear > 0.0f)) return 0;  // also NaN
+  const auto& t = encodeThresholds();
+  return uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+}
+
+uint8_t encodeUnit8(float v) {
+  if (!(v > 0.0f)) return 0;
+  if (v >= 1.0f) return 255;
+  return uint8_t(std::lround(v * 255.0f));
+}
+
+Status validate(const ImageRGBA& image, const fs::path& path) {
+  if (image.width <= 0 || image.height <= 0) {
+    return Error{path.string() + ": cannot write an empty image (" + std::to_string(image.width) +
+                 " x " + std::to_string(image.height) + ")"};
+  }
+  if (int64_t(image.width) * int64_t(image.height) > kMaxPixels) {
+    return Error{path.string() + ": image too large to write (" + std::to_string(image.width) +
+                 " x " + std::to_string(image.height) + ")"};
+  }
+  if (image.pixels.size() != size_t(image.width) * size_t(image.height) * 4) {
+    return Error{path.string() + ": image has " + std::to_string(image.pixels.size()) +
+                 " floats, expected " + std::to_string(image.width) + " x " +
+                 std::to_string(image.height) + " x 4"};
+  }
+  return {};
+}
+
+Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp,
+                     const fs::path& target) {
+  const size_t count = size_t(image.width) * size_t(image.height);
+  const int channels = kind == FileKind::Jpeg ? 3 : 4;
+  OIIO::ImageSpec spec;
+  std::vector<uint8_t> bytes;
+  std::vector<half> halves;
+  const void* data = nullptr;
+
+  if (kind == FileKind::Exr) {
+    // OpenEXR stores associated (premultiplied) alpha; in memory it is straight.
+    spec = OIIO::ImageSpec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+    spec.attribute("compression", "zip");
+    spec.attribute("oiio:ColorSpace", "Linear");
+    halves.resize(count * 4);
+    for (size_t i = 0; i < count; ++i) {
+      const float* p = image.pixels.data() + i * 4;
+      const float a = p[3];
+      for (int c = 0; c < 3; ++c) halves[i * 4 + size_t(c)] = half(p[c] * a);
+      halves[i * 4 + 3] = half(a);
+    }
+    data = halves.data();
+  } else {
+    spec = OIIO::ImageSpec(image.width, image.height, channels, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (kind == FileKind::Jpeg) {
+      spec.attribute("Compression", "jpeg:90");
+    } else {
+      // Our alpha is straight; without this OIIO would un-premultiply it on the way out.
+      spec.attribute("oiio:UnassociatedAlpha", 1);
+    }
+    bytes.resize(count * size_t(channels));
+    for (size_t i = 0; i < count; ++i) {
+      const float* p = image.pixels.data() + i * 4;
+      uint8_t* q = bytes.data() + i * size_t(channels);
+      for (int c = 0; c < 3; ++c) q[c] = encodeSrgb8(p[c]);
+      if (channels == 4) q[3] = encodeUnit8(p[3]);
+    }
+    data = bytes.data();
+  }
+
+  auto out = OIIO::ImageOutput::create(temp.string());
+  if (!out) {
+    return Error{target.string() +
+                 ": cannot write image: " + mentionTarget(OIIO::geterror(), temp, target)};
+  }
+  auto failure = [&](const char* what) -> Status {
+    return Error{target.string() + ": " + what + ": " +
+                 mentionTarget(out->geterror(), temp, target)};
+  };
+  if (!out->open(temp.string(), spec)) return failure("cannot write image");
+  if (!out->write_image(kind == FileKind::Exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8,
+                        data)) {
+    Status failed = failure("cannot write image data");
+    out->close();
+    return failed;
+  }
+  if (!out->close()) return failure("cannot finish writing image");
+  return {};
+}
+
+bool isIntegerType(OIIO::TypeDesc type) {
+  switch (type.basetype) {
+    case OIIO::TypeDesc::UINT8:
+    case OIIO::TypeDesc::INT8:
+    case OIIO::TypeDesc::UINT16:
+    case OIIO::TypeDesc::INT16:
+    case OIIO::TypeDesc::UINT32:
+    case OIIO::TypeDesc::INT32:
+    case OIIO::TypeDesc::UINT64:
+    case OIIO::TypeDesc::INT64:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Decoding tables for 8-bit and 16-bit codes.
+const std::vector<float>& decodeTable(int bits) {
+  static const std::vector<float> table8 = [] {
+    std::vector<float> t(256);
+    for (size_t k = 0; k < t.size(); ++k) t[k] = srgbToLinear(float(double(k) / 255.0));
+    return t;
+  }();
+  static const std::vector<float> table16 = [] {
+    std::vector<float> t(65536);
+    for (size_t k = 0; k < t.size(); ++k) t[k] = srgbToLinear(float(double(k) / 65535.0));
+    return t;
+  }();
+  return bits == 8 ? table8 : table16;
+}
+
+}  // namespace
+
+float srgbToLinear(float v) {
+  if (v <= 0.04045f) return v / 12.92f;
+  return std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+float linearToSrgb(float v) {
+  if (v <= 0.0031308f) return v * 12.92f;
+  return 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+Status writeImage(const ImageRGBA& image, const fs::path& path) {
+  const FileKind kind = kindOf(path);
+  if (kind == FileKind::Unknown) {
+    return Error{path.string() + ": unknown image format '" + path.extension().string() +
+                 "' (write .png, .jpg, .jpeg, .tif, .tiff or .exr)"};
+  }
+  if (Status valid = validate(image, path); !valid.ok()) return valid;
+  return replaceFileAtomically(
+      path, [&](const fs::path& temp) -> Status { return writeWithOiio(image, kind, temp, path); });
+}
+
+Expected<ImageRGBA> readImage(const fs::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) return Error{name + ": cannot read image: no such file"};
+  if (fs::is_directory(status)) return Error{name + ": cannot read image: it is a directory"};
+  if (fs::is_regular_file(status) && fs::file_size(path, ec) == 0 && !ec) {
+    return Error{name + ": cannot read image: the file is empty"};
+  }
+
+  // Ask for the stored alpha as it is; associated (premultiplied) files are divided below.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) {
+    const std::string why = trimmed(OIIO::geterror());
+    if (soundsTruncated(why))
+      return Error{name + ": cannot read image: the file is truncated (" + why + ")"};
+    return Error{name + ": cannot read image: not an image file or unsupported format (" + why +
+                 ")"};
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.deep) return Error{name + ": cannot read image: deep images are not supported"};
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1 || spec.nchannels <= 0) {
+    return Error{name + ": cannot read image: unsupported dimensions " +
+                 std::to_string(spec.width) + " x " + std::to_string(spec.height) + " x " +
+                 std::to_string(spec.depth) + " with " + std::to_string(spec.nchannels) +
+                 " channels"};
+  }
+  if (int64_t(spec.width) * int64_t(spec.height) > kMaxPixels) {
+    return Error{name + ": cannot read image: too large (" + std::to_string(spec.width) + " x " +
+                 std::to_string(spec.height) + ")"};
+  }
+
+  const int nch = spec.nchannels;
+  const int alpha = spec.alpha_channel >= 0 && spec.alpha_channel < nch ? spec.alpha_channel : -1;
+  // Colour channels: the first three that are not alpha, or one grey channel.
+  std::array<int, 3> rgb{0, 0, 0};
+  {
+    int found = 0;
+    for (int c = 0; c < nch && found < 3; ++c) {
+      if (c != alpha) rgb[size_t(found++)] = c;
+    }
+    if (found == 0) {
+      return Error{name + ": cannot read image: it has only an alpha channel"};
+    }
+    if (found < 3) rgb = {rgb[0], rgb[0], rgb[0]};  // grey (a 2-colour-channel file reads as grey)
+  }
+  const bool associated = alpha >= 0 && spec.get_int_attribute("oiio:UnassociatedAlpha", 0) == 0;
+
+  const size_t count = size_t(spec.width) * size_t(spec.height);
+  ImageRGBA image(spec.width, spec.height);
+  const bool integer = isIntegerType(spec.format);
+  const int bits = integer && spec.format.size() == 1 ? 8 : 16;
+  auto readFailure = [&]() -> Error {
+    return Error{
+        name + ": cannot read image data (truncated or corrupt file?): " + trimmed(in->geterror())};
+  };
+
+  if (integer) {
+    // Integer codes are sRGB: decode exactly through a table. Read as 8 or 16 bit codes.
+    const OIIO::TypeDesc type = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+    const std::vector<float>& table = decodeTable(bits);
+    const float scale = bits == 8 ? 1.0f / 255.0f : 1.0f / 65535.0f;
+    auto convert = [&](const auto* codes) {
+      for (size_t i = 0; i < count; ++i) {
+        const auto* p = codes + i * size_t(nch);
+        float* q = image.pixels.data() + i * 4;
+        const float a = alpha >= 0 ? float(p[alpha]) * scale : 1.0f;
+        for (int c = 0; c < 3; ++c) {
+          if (associated && a > 0.0f) {
+            q[c] = srgbToLinear(std::min(1.0f, float(p[rgb[size_t(c)]]) * scale / a));
+          } else {
+            q[c] = table[p[rgb[size_t(c)]]];
+          }
+        }
+        q[3] = a;
+      }
+    };
+    if (bits == 8) {
+      std::vector<uint8_t> codes(count * size_t(nch));
+      if (!in->read_image(0, 0, 0, nch, type, codes.data())) return readFailure();
+      convert(codes.data());
+    } else {
+      std::vector<uint16_t> codes(count * size_t(nch));
+      if (!in->read_image(0, 0, 0, nch, type, codes.data())) return readFailure();
+      convert(codes.data());
+    }
+  } else {
+    std::vector<float> values(count * size_t(nch));
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())) return readFailure();
+    for (size_t i = 0; i < count; ++i) {
+      const float* p = values.data() + i * size_t(nch);
+      float* q = image.pixels.data() + i * 4;
+      const float a = alpha >= 0 ? p[alpha] : 1.0f;
+      const float unpremultiply = associated && a > 0.0f ? 1.0f / a : 1.0f;
+      for (int c = 0; c < 3; ++c) q[c] = p[rgb[size_t(c)]] * unpremultiply;
+      q[3] = a;
+    }
+  }
+  // Some decoders (libjpeg) fill a truncated file's missing rows with grey and only leave a
+  // message behind. Truncation is refused; anything else (e.g. stray bytes before a marker, common
+  // in camera JPEGs) is passed on as a warning.
+  if (std::string late = in->geterror(); !late.empty()) {
+    late = trimmed(late);
+    if (soundsTruncated(late)) {
+      return Error{name + ": cannot read image data (the file is truncated): " + late};
+    }
+    log(LogLevel::Warning, name + ": " + late);
+  }
+  in->close();
+  return image;
+}
+
+}  // namespace aspect::io

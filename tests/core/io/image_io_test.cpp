@@ -1,0 +1,456 @@
+#include "aspect/io/image_io.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace aspect::io {
+namespace {
+namespace fs = std::filesystem;
+
+// A fresh directory per test, removed afterwards.
+class ImageIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("aspect_image_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  fs::path file(const std::string& name) const { return dir_ / name; }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+void writeBytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// Random linear colours and alpha, including the ends of the range.
+ImageRGBA randomImage(int w, int h, unsigned seed, bool opaque, float maxValue = 1.0f) {
+  ImageRGBA image(w, h);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, maxValue);
+  std::uniform_real_distribution<float> a(0.0f, 1.0f);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      float* p = image.at(x, y);
+      for (int c = 0; c < 3; ++c) p[c] = u(rng);
+      p[3] = opaque ? 1.0f : a(rng);
+    }
+  }
+  image.at(0, 0)[0] = 0.0f;
+  image.at(0, 0)[1] = maxValue;
+  image.at(0, 0)[3] = opaque ? 1.0f : 0.0f;
+  return image;
+}
+
+// An image that is smooth in sRGB space, as photographs are (JPEG-friendly).
+ImageRGBA gradientImage(int w, int h) {
+  ImageRGBA image(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      float* p = image.at(x, y);
+      p[0] = srgbToLinear(float(x) / float(w - 1));
+      p[1] = srgbToLinear(float(y) / float(h - 1));
+      p[2] = srgbToLinear(0.5f + 0.4f * std::sin(float(x + y) * 0.05f));
+      p[3] = 0.5f;
+    }
+  }
+  return image;
+}
+
+// ---- minimal hand-made files, so the test needs no image library of its own -------------------
+
+uint32_t crc32(const std::string& bytes) {
+  uint32_t crc = 0xffffffffu;
+  for (unsigned char b : bytes) {
+    crc ^= b;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  return crc ^ 0xffffffffu;
+}
+
+void putBig32(std::string& s, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) s.push_back(char((v >> shift) & 0xff));
+}
+
+void pngChunk(std::string& png, const std::string& type, const std::string& data) {
+  putBig32(png, uint32_t(data.size()));
+  const std::string body = type + data;
+  png += body;
+  putBig32(png, crc32(body));
+}
+
+// A PNG of colour type 0 (grey) or 4 (grey + alpha), 8 or 16 bits per sample, with stored
+// (uncompressed) deflate blocks.
+std::string greyPng(int w, int h, bool withAlpha, const std::vector<int>& samples, int bits = 8) {
+  const int channels = withAlpha ? 2 : 1;
+  std::string raw;
+  for (int y = 0; y < h; ++y) {
+    raw.push_back('\0');  // filter: none
+    for (int x = 0; x < w * channels; ++x) {
+      const int v = samples[size_t(y * w * channels + x)];
+      if (bits == 16) raw.push_back(char((v >> 8) & 0xff));
+      raw.push_back(char(v & 0xff));
+    }
+  }
+  std::string z = "\x78\x01";
+  for (size_t at = 0; at < raw.size(); at += 65535) {
+    const size_t n = std::min<size_t>(65535, raw.size() - at);
+    z.push_back(at + n >= raw.size() ? '\x01' : '\x00');
+    z.push_back(char(n & 0xff));
+    z.push_back(char(n >> 8));
+    z.push_back(char(~n & 0xff));
+    z.push_back(char((~n >> 8) & 0xff));
+    z += raw.substr(at, n);
+  }
+  uint32_t s1 = 1, s2 = 0;
+  for (unsigned char b : raw) {
+    s1 = (s1 + b) % 65521;
+    s2 = (s2 + s1) % 65521;
+  }
+  putBig32(z, (s2 << 16) | s1);
+
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  putBig32(ihdr, uint32_t(w));
+  putBig32(ihdr, uint32_t(h));
+  ihdr += std::string{char(bits), withAlpha ? '\x04' : '\x00', '\0', '\0', '\0'};
+  pngChunk(png, "IHDR", ihdr);
+  pngChunk(png, "IDAT", z);
+  pngChunk(png, "IEND", "");
+  return png;
+}
+
+// Binary 8-bit netpbm P6: RGB without alpha.
+std::string ppm(int w, int h, const std::vector<int>& samples) {
+  std::string s = "P6\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+  for (int v : samples) s.push_back(char(v & 0xff));
+  return s;
+}
+
+// ---- the sRGB curve ----------------------------------------------------------------------------
+
+TEST(Srgb, KnownValues) {
+  EXPECT_FLOAT_EQ(linearToSrgb(0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(linearToSrgb(1.0f), 1.0f);
+  EXPECT_FLOAT_EQ(srgbToLinear(0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(srgbToLinear(1.0f), 1.0f);
+  // The linear segment and the knee.
+  EXPECT_NEAR(linearToSrgb(0.001f), 0.01292f, 1e-7);
+  EXPECT_NEAR(srgbToLinear(0.02f), 0.02f / 12.92f, 1e-9);
+  EXPECT_NEAR(linearToSrgb(0.0031308f), 0.04045f, 2e-6);
+  EXPECT_NEAR(srgbToLinear(0.04045f), 0.0031308f, 2e-7);
+  // Mid grey and 18% grey.
+  EXPECT_NEAR(srgbToLinear(0.5f), 0.2140411f, 2e-6);
+  EXPECT_NEAR(linearToSrgb(0.5f), 0.7353570f, 2e-6);
+  EXPECT_NEAR(linearToSrgb(0.18f), 0.4613561f, 2e-6);
+  EXPECT_NEAR(srgbToLinear(128.0f / 255.0f), 0.2158605f, 2e-6);
+}
+
+TEST(Srgb, InverseAndMonotone) {
+  float previous = -1.0f;
+  for (int i = 0; i <= 10000; ++i) {
+    const float v = float(i) / 10000.0f;
+    const float s = linearToSrgb(v);
+    EXPECT_NEAR(srgbToLinear(s), v, 2e-6f + 2e-6f * v) << v;
+    EXPECT_NEAR(linearToSrgb(srgbToLinear(v)), v, 2e-6f) << v;
+    EXPECT_GT(s, previous) << v;
+    previous = s;
+  }
+}
+
+// ---- round trips -------------------------------------------------------------------------------
+
+void expectWithinSrgbQuantisation(const ImageRGBA& in, const ImageRGBA& out) {
+  ASSERT_EQ(out.width, in.width);
+  ASSERT_EQ(out.height, in.height);
+  const float tol = 0.5f / 255.0f + 1e-5f;
+  for (int y = 0; y < in.height; ++y) {
+    for (int x = 0; x < in.width; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(linearToSrgb(out.at(x, y)[c]), linearToSrgb(in.at(x, y)[c]), tol)
+            << "pixel " << x << "," << y << " channel " << c;
+      }
+      ASSERT_NEAR(out.at(x, y)[3], in.at(x, y)[3], tol) << "alpha at " << x << "," << y;
+    }
+  }
+}
+
+TEST_F(ImageIoTest, PngRoundTripWithinEightBitQuantisation) {
+  const ImageRGBA in = randomImage(37, 23, 1, /*opaque=*/false);
+  ASSERT_TRUE(writeImage(in, file("a.png")).ok());
+  auto out = readImage(file("a.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  expectWithinSrgbQuantisation(in, *out);
+  // Straight alpha: a colour under alpha 0 survives, alpha 0 stays 0.
+  EXPECT_NEAR(out->at(0, 0)[1], 1.0f, 1e-6f);
+  EXPECT_EQ(out->at(0, 0)[3], 0.0f);
+  // Rewriting the decoded image reproduces the same codes exactly.
+  ASSERT_TRUE(writeImage(*out, file("b.png")).ok());
+  auto again = readImage(file("b.png"));
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->pixels, out->pixels);
+  EXPECT_EQ(entries(), (std::vector<std::string>{"a.png", "b.png"}));  // no temporaries left
+}
+
+TEST_F(ImageIoTest, PngCodesAreRoundedInSrgbSpace) {
+  ImageRGBA in(4, 1);
+  const float codes[4] = {0.0f, 1.0f, 128.0f, 254.6f};  // sRGB code values (x 1/255)
+  for (int x = 0; x < 4; ++x) {
+    for (int c = 0; c < 3; ++c) in.at(x, 0)[c] = srgbToLinear(codes[x] / 255.0f);
+    in.at(x, 0)[3] = 1.0f;
+  }
+  ASSERT_TRUE(writeImage(in, file("codes.png")).ok());
+  auto out = readImage(file("codes.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  const float expected[4] = {0.0f, 1.0f, 128.0f, 255.0f};
+  for (int x = 0; x < 4; ++x) {
+    EXPECT_NEAR(out->at(x, 0)[0], srgbToLinear(expected[x] / 255.0f), 1e-7f) << x;
+  }
+}
+
+TEST_F(ImageIoTest, OutOfRangeValuesAreClampedInEightBitFiles) {
+  ImageRGBA in(3, 1);
+  const float values[3] = {-0.5f, 7.0f, std::nanf("")};
+  for (int x = 0; x < 3; ++x) {
+    for (int c = 0; c < 4; ++c) in.at(x, 0)[c] = values[x];
+  }
+  ASSERT_TRUE(writeImage(in, file("clamp.png")).ok());
+  auto out = readImage(file("clamp.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  EXPECT_EQ(out->at(0, 0)[0], 0.0f);
+  EXPECT_EQ(out->at(0, 0)[3], 0.0f);
+  EXPECT_EQ(out->at(1, 0)[0], 1.0f);
+  EXPECT_EQ(out->at(1, 0)[3], 1.0f);
+  EXPECT_EQ(out->at(2, 0)[0], 0.0f);
+}
+
+TEST_F(ImageIoTest, TiffRoundTripWithinEightBitQuantisation) {
+  const ImageRGBA in = randomImage(16, 9, 2, /*opaque=*/false);
+  ASSERT_TRUE(writeImage(in, file("a.tif")).ok());
+  auto out = readImage(file("a.tif"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  expectWithinSrgbQuantisation(in, *out);
+}
+
+TEST_F(ImageIoTest, ExrRoundTripWithinHalfPrecision) {
+  ImageRGBA in = randomImage(31, 17, 3, /*opaque=*/false, /*maxValue=*/8.0f);
+  for (size_t i = 3; i < in.pixels.size(); i += 4) in.pixels[i] = std::max(in.pixels[i], 0.05f);
+  in.at(1, 0)[0] = 1e-3f;  // small and large values keep their relative precision
+  in.at(1, 0)[1] = 1000.0f;
+  in.at(1, 0)[3] = 1.0f;
+  ASSERT_TRUE(writeImage(in, file("a.exr")).ok());
+  auto out = readImage(file("a.exr"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  ASSERT_EQ(out->width, in.width);
+  ASSERT_EQ(out->height, in.height);
+  // Half has an 11-bit significand (relative step 2^-10); colour is stored premultiplied, so
+  // allow two roundings plus the division by a rounded alpha.
+  for (size_t i = 0; i < in.pixels.size(); ++i) {
+    const float tol = 4.0f * std::abs(in.pixels[i]) / 1024.0f + 1e-6f;
+    ASSERT_NEAR(out->pixels[i], in.pixels[i], tol) << "float " << i;
+  }
+  EXPECT_EQ(entries(), std::vector<std::string>{"a.exr"});
+}
+
+TEST_F(ImageIoTest, ExrKeepsOpaqueValuesExactlyAtHalfPrecision) {
+  ImageRGBA in(2, 1);
+  const float v[8] = {0.25f, 0.5f, 2.0f, 1.0f, 65504.0f, 0.0f, 1.5f, 1.0f};
+  std::copy(v, v + 8, in.pixels.begin());
+  ASSERT_TRUE(writeImage(in, file("exact.exr")).ok());
+  auto out = readImage(file("exact.exr"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  EXPECT_EQ(out->pixels, in.pixels);
+}
+
+TEST_F(ImageIoTest, ExrPixelsWithZeroAlphaReadBackTransparent) {
+  ImageRGBA in(1, 1);
+  in.at(0, 0)[0] = 0.7f;
+  in.at(0, 0)[3] = 0.0f;
+  ASSERT_TRUE(writeImage(in, file("clear.exr")).ok());
+  auto out = readImage(file("clear.exr"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  EXPECT_EQ(out->at(0, 0)[3], 0.0f);
+  EXPECT_TRUE(std::isfinite(out->at(0, 0)[0]));
+}
+
+TEST_F(ImageIoTest, JpegRoundTripIsApproximateAndOpaque) {
+  const ImageRGBA in = gradientImage(64, 48);
+  for (const char* name : {"a.jpg", "b.JPEG"}) {
+    ASSERT_TRUE(writeImage(in, file(name)).ok()) << name;
+    auto out = readImage(file(name));
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    ASSERT_EQ(out->width, 64);
+    ASSERT_EQ(out->height, 48);
+    double sum = 0.0, worst = 0.0;
+    for (int y = 0; y < 48; ++y) {
+      for (int x = 0; x < 64; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          const double e = std::abs(linearToSrgb(out->at(x, y)[c]) - linearToSrgb(in.at(x, y)[c]));
+          sum += e;
+          worst = std::max(worst, e);
+        }
+        ASSERT_EQ(out->at(x, y)[3], 1.0f) << "JPEG has no alpha";
+      }
+    }
+    EXPECT_LT(sum / (64 * 48 * 3), 1.5 / 255.0) << name;
+    EXPECT_LT(worst, 12.0 / 255.0) << name;
+  }
+}
+
+// ---- inputs without colour or alpha ------------------------------------------------------------
+
+TEST_F(ImageIoTest, GreyPngBecomesRgbWithOpaqueAlpha) {
+  const std::vector<int> samples = {0, 64, 128, 255, 10, 200};
+  writeBytes(file("grey.png"), greyPng(3, 2, false, samples));
+  auto out = readImage(file("grey.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  ASSERT_EQ(out->width, 3);
+  ASSERT_EQ(out->height, 2);
+  for (int i = 0; i < 6; ++i) {
+    const float* p = out->at(i % 3, i / 3);
+    const float expected = srgbToLinear(float(samples[size_t(i)]) / 255.0f);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], expected, 1e-7f) << i;
+    EXPECT_EQ(p[3], 1.0f);
+  }
+}
+
+TEST_F(ImageIoTest, GreyAlphaPngKeepsStraightAlpha) {
+  const std::vector<int> samples = {200, 255, 200, 128, 200, 0, 30, 51};
+  writeBytes(file("greya.png"), greyPng(2, 2, true, samples));
+  auto out = readImage(file("greya.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  for (int i = 0; i < 4; ++i) {
+    const float* p = out->at(i % 2, i / 2);
+    const float grey = srgbToLinear(float(samples[size_t(2 * i)]) / 255.0f);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], grey, 1e-6f) << i;
+    EXPECT_NEAR(p[3], float(samples[size_t(2 * i + 1)]) / 255.0f, 1e-7f) << i;
+  }
+}
+
+TEST_F(ImageIoTest, RgbWithoutAlphaGetsOpaqueAlpha) {
+  writeBytes(file("rgb.ppm"), ppm(2, 1, {255, 0, 128, 0, 64, 255}));
+  auto out = readImage(file("rgb.ppm"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  ASSERT_EQ(out->width, 2);
+  ASSERT_EQ(out->height, 1);
+  EXPECT_NEAR(out->at(0, 0)[0], 1.0f, 1e-7f);
+  EXPECT_NEAR(out->at(0, 0)[1], 0.0f, 1e-7f);
+  EXPECT_NEAR(out->at(0, 0)[2], srgbToLinear(128.0f / 255.0f), 1e-7f);
+  EXPECT_NEAR(out->at(1, 0)[1], srgbToLinear(64.0f / 255.0f), 1e-7f);
+  EXPECT_EQ(out->at(0, 0)[3], 1.0f);
+  EXPECT_EQ(out->at(1, 0)[3], 1.0f);
+}
+
+TEST_F(ImageIoTest, SixteenBitGreyIsDecodedFromSrgb) {
+  writeBytes(file("grey16.png"), greyPng(3, 1, false, {0, 32768, 65535}, 16));
+  auto out = readImage(file("grey16.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  EXPECT_NEAR(out->at(0, 0)[0], 0.0f, 1e-7f);
+  EXPECT_NEAR(out->at(1, 0)[1], srgbToLinear(32768.0f / 65535.0f), 1e-6f);
+  EXPECT_NEAR(out->at(2, 0)[2], 1.0f, 1e-6f);
+  EXPECT_EQ(out->at(1, 0)[3], 1.0f);
+}
+
+// ---- refusals ----------------------------------------------------------------------------------
+
+TEST_F(ImageIoTest, MissingFileIsRefusedByName) {
+  auto out = readImage(file("nothing_here.png"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.error().message.find("nothing_here.png"), std::string::npos) << out.error().message;
+  EXPECT_NE(out.error().message.find("no such file"), std::string::npos) << out.error().message;
+}
+
+TEST_F(ImageIoTest, DirectoryIsRefused) {
+  auto out = readImage(dir_);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.error().message.find("directory"), std::string::npos) << out.error().message;
+}
+
+TEST_F(ImageIoTest, GarbageAndEmptyFilesAreRefusedByName) {
+  writeBytes(file("garbage.png"), "this is certainly not a picture\n\x01\x02\x03 just text");
+  writeBytes(file("garbage.exr"), std::string(300, '\x7f'));
+  writeBytes(file("empty.jpg"), "");
+  for (const char* name : {"garbage.png", "garbage.exr", "empty.jpg"}) {
+    auto out = readImage(file(name));
+    ASSERT_FALSE(out.ok()) << name;
+    EXPECT_NE(out.error().message.find(name), std::string::npos) << out.error().message;
+  }
+}
+
+TEST_F(ImageIoTest, TruncatedFilesAreRefused) {
+  const ImageRGBA in = randomImage(64, 64, 4, /*opaque=*/false, 4.0f);
+  for (const char* name : {"cut.png", "cut.exr", "cut.jpg"}) {
+    ASSERT_TRUE(writeImage(in, file(name)).ok()) << name;
+    fs::resize_file(file(name), fs::file_size(file(name)) / 2);
+    auto out = readImage(file(name));
+    ASSERT_FALSE(out.ok()) << name << " read although truncated";
+    EXPECT_NE(out.error().message.find(name), std::string::npos) << out.error().message;
+  }
+  // Cut inside the header.
+  ASSERT_TRUE(writeImage(in, file("head.png")).ok());
+  fs::resize_file(file("head.png"), 40);
+  auto out = readImage(file("head.png"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.error().message.find("truncated"), std::string::npos) << out.error().message;
+}
+
+TEST_F(ImageIoTest, UnknownExtensionIsRefusedAndWritesNothing) {
+  const ImageRGBA in = randomImage(4, 4, 5, true);
+  for (const char* name : {"picture.bmp", "picture", "picture.png.txt"}) {
+    Status s = writeImage(in, file(name));
+    ASSERT_FALSE(s.ok()) << name;
+    EXPECT_NE(s.error().message.find(name), std::string::npos) << s.error().message;
+  }
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(ImageIoTest, FailedWriteLeavesNoFileBehind) {
+  const ImageRGBA in = randomImage(4, 4, 6, true);
+  Status s = writeImage(in, file("no_such_dir/out.png"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("out.png"), std::string::npos) << s.error().message;
+  EXPECT_EQ(s.error().message.find(".tmp-"), std::string::npos) << s.error().message;
+  EXPECT_TRUE(entries().empty());
+
+  ImageRGBA bad(4, 4);
+  bad.pixels.resize(5);  // inconsistent with its size
+  EXPECT_FALSE(writeImage(bad, file("bad.exr")).ok());
+  EXPECT_FALSE(writeImage(ImageRGBA(), file("empty.png")).ok());
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(ImageIoTest, OverwritingReplacesTheWholeFile) {
+  ASSERT_TRUE(writeImage(randomImage(50, 40, 7, false), file("x.png")).ok());
+  const ImageRGBA small = randomImage(3, 2, 8, false);
+  ASSERT_TRUE(writeImage(small, file("x.png")).ok());
+  auto out = readImage(file("x.png"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  expectWithinSrgbQuantisation(small, *out);
+  EXPECT_EQ(entries(), std::vector<std::string>{"x.png"});
+}
+
+}  // namespace
+}  // namespace aspect::io
