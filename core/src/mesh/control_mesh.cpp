@@ -154,6 +154,19 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   m.halfedgeEdge_.assign(nh, -1);
   std::unordered_map<uint64_t, int> edgeOf;
   edgeOf.reserve(size_t(nh));
+  // Count the faces on every edge first: an edge with three faces always has two of them running
+  // the same way, and "non-manifold" is the true reason, not "inconsistent orientation".
+  {
+    std::unordered_map<uint64_t, int> uses;
+    uses.reserve(size_t(nh));
+    for (int h = 0; h < nh; ++h) {
+      const int a = m.halfedgeFrom(h), b = m.halfedgeTo(h);
+      if (++uses[edgeKey(a, b)] == 3)
+        return err.face(m.halfedgeFace_[h],
+                        "edge " + std::to_string(a + 1) + "-" + std::to_string(b + 1) +
+                            " is shared by more than two faces (non-manifold edge)");
+    }
+  }
   for (int h = 0; h < nh; ++h) {
     const int a = m.halfedgeFrom(h), b = m.halfedgeTo(h);
     auto [it, inserted] = edgeOf.try_emplace(edgeKey(a, b), m.edgeCount());
@@ -165,9 +178,6 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
       auto& pair = m.edgeHalfedges_[e];
       const int first = pair[0];
       const std::string edgeName = "edge " + std::to_string(a + 1) + "-" + std::to_string(b + 1);
-      if (pair[1] >= 0)
-        return err.face(m.halfedgeFace_[h],
-                        edgeName + " is shared by more than two faces (non-manifold edge)");
       if (m.halfedgeFrom(first) == a)
         return err.face(m.halfedgeFace_[h],
                         edgeName + " runs the same way as in face " +
