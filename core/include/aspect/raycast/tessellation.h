@@ -12,8 +12,13 @@
 namespace aspect::raycast {
 
 struct TessellationOptions {
-  // Largest allowed distance between a triangle and the limit surface, as a fraction of the
-  // bounding-box diagonal. The grid density is chosen from it (using second derivatives).
+  // Largest allowed distance between a point of a triangle and the limit surface at that
+  // point's ptexAt coordinate, as a fraction of the control mesh's bounding-box diagonal. The
+  // grid density is estimated from second derivatives, then raised until the error measured
+  // on sample cells (every ptex face's corner cells and a spread of others) is within it; if
+  // maxSegmentsPerEdge cannot reach it, a warning is logged. (Next to boundary extraordinary
+  // vertices the ptex error can stay somewhat above the tolerance at any density; the distance
+  // to the surface does not.)
   double relativeTolerance = 2e-4;
   int minSegmentsPerEdge = 2;  // per full mesh edge; always even
   int maxSegmentsPerEdge = 64;
@@ -23,6 +28,15 @@ struct TriangleParam {
   int ptexFace = -1;
   float u[3] = {0, 0, 0};
   float v[3] = {0, 0, 0};
+  // Next to an extraordinary vertex (or an n-gon's centre) the limit surface is far from linear
+  // in (u, v) but close to linear in the vertex's characteristic map w = r^p e^(i q theta)
+  // (DESIGN.md section 3), with (r, theta) polar around that ptex corner. Triangles within a
+  // quarter of the face (max norm) of such a corner interpolate w instead of (u, v): the ptex
+  // coordinate of a hit is then as accurate there as elsewhere (plain interpolation is off by
+  // ~h^p next to the vertex, several times the tolerance). warpCorner: -1 for none, else the
+  // corner 0: (0,0), 1: (1,0), 2: (1,1), 3: (0,1).
+  int8_t warpCorner = -1;
+  float warpP = 1.0f, warpQ = 1.0f;
 };
 
 class Tessellation {
@@ -39,7 +53,8 @@ class Tessellation {
   int segmentsPerEdge() const { return segmentsPerEdge_; }
   double tolerance() const { return tolerance_; }  // absolute, world units
 
-  // The ptex coordinate of barycentric (b1, b2) in a triangle (Embree's u, v).
+  // The ptex coordinate of barycentric (b1, b2) in a triangle (Embree's u, v): the corners'
+  // (u, v) interpolated, in characteristic-map coordinates next to extraordinary vertices.
   subd::PtexCoord ptexAt(int triangle, float b1, float b2) const;
 
  private:

@@ -1,0 +1,453 @@
+#include "aspect/raycast/tessellation.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "aspect/util/check.h"
+#include "aspect/util/log.h"
+
+namespace aspect::raycast {
+namespace {
+
+// Second-derivative samples per ptex face side for choosing the grid density.
+constexpr int kCurvatureSamples = 4;
+// Sampled second derivatives miss peaks between samples (and grow toward extraordinary
+// vertices); the estimate is inflated by this factor.
+constexpr double kCurvatureSafety = 1.5;
+// Points evaluated per batch (bounds the memory of the LimitPoint buffer).
+constexpr size_t kEvaluationBatch = 1 << 16;
+
+// The largest |second derivative of S along a triangle edge direction| (per unit parameter
+// squared) over the samples of one ptex face. The grid triangles' edges run along u, v and the
+// two diagonals, and a linear interpolant over a triangle with edge vectors e_k deviates from a
+// quadratic by at most max_k |e_k^T H e_k| / 6.
+double curvatureBound(const subd::LimitSurface& surface, int ptex) {
+  double bound = 0.0;
+  for (int i = 0; i < kCurvatureSamples; ++i)
+    for (int j = 0; j < kCurvatureSamples; ++j) {
+      const subd::PtexCoord at{ptex, (i + 0.5) / kCurvatureSamples, (j + 0.5) / kCurvatureSamples};
+      const subd::LimitPoint p = surface.evaluateSecondOrder(at);
+      bound = std::max({bound, p.Duu.norm(), p.Dvv.norm(), (p.Duu + 2 * p.Duv + p.Dvv).norm(),
+                        (p.Duu - 2 * p.Duv + p.Dvv).norm()});
+    }
+  return bound;
+}
+
+int evenUp(int n) {
+  return n + (n & 1);
+}
+int evenDown(int n) {
+  return n - (n & 1);
+}
+
+// Characteristic-map exponents (DESIGN.md section 3) of the corners of every ptex face; p = q = 1
+// where the surface is regular (or the corner is tagged, where the map does not apply).
+struct Warp {
+  float p = 1.0f, q = 1.0f;
+  bool active() const { return p != 1.0f || q != 1.0f; }
+};
+using CornerWarps = std::vector<std::array<Warp, 4>>;
+
+Warp interiorWarp(int valence) {
+  const double k = valence;
+  const double lambda = (5.0 + std::cos(2 * kPi / k) +
+                         std::cos(kPi / k) * std::sqrt(2.0 * (9.0 + std::cos(2 * kPi / k)))) /
+                        16.0;
+  return {static_cast<float>(std::log2(1.0 / lambda)), static_cast<float>(4.0 / k)};
+}
+
+// Ptex (u, v) to the polar frame of a corner, with theta in [0, pi/2] over the face, and back.
+Vec2 toCorner(int corner, double u, double v) {
+  switch (corner) {
+    case 0:
+      return {u, v};
+    case 1:
+      return {v, 1.0 - u};
+    case 2:
+      return {1.0 - u, 1.0 - v};
+    default:
+      return {1.0 - v, u};
+  }
+}
+Vec2 fromCorner(int corner, double x, double y) {
+  switch (corner) {
+    case 0:
+      return {x, y};
+    case 1:
+      return {1.0 - y, x};
+    case 2:
+      return {1.0 - x, 1.0 - y};
+    default:
+      return {y, 1.0 - x};
+  }
+}
+
+// The radial exponent of the surface at a ptex corner, measured: |S(r) - S(0)| ~ r^p.
+std::optional<float> measuredExponent(const subd::LimitSurface& surface, int ptex, int corner) {
+  constexpr double kStep = 1.0 / 256;
+  auto at = [&](double r) {
+    const Vec2 uv = fromCorner(corner, r, r);
+    return surface.position({ptex, uv.x(), uv.y()});
+  };
+  const Vec3 origin = at(0.0);
+  const double near = (at(kStep) - origin).norm(), far = (at(2 * kStep) - origin).norm();
+  if (!(near > 0.0) || !(far > 0.0)) return std::nullopt;
+  const double p = std::log2(far / near);
+  if (!(p > 0.3 && p < 3.0)) return std::nullopt;
+  return static_cast<float>(p);
+}
+
+CornerWarps cornerWarps(const subd::LimitSurface& surface) {
+  const mesh::ControlMesh& mesh = surface.mesh();
+  std::vector<unsigned char> tagged(mesh.vertexCount(), 0);
+  for (const auto& c : mesh.creases()) tagged[c.v0] = tagged[c.v1] = 1;
+  for (const auto& c : mesh.corners()) tagged[c.vertex] = 1;
+  auto vertexWarp = [&](int v, int ptex, int corner) -> Warp {
+    const int k = mesh.valence(v);
+    if (tagged[v]) return {};
+    if (!mesh.isBoundaryVertex(v)) return k == 4 ? Warp{} : interiorWarp(k);
+    // k faces fill a half disc around a smooth boundary; a corner (k = 1) stays a corner. The
+    // radial exponent has no closed form used here (and differs between the faces): measured.
+    if (k <= 2) return {};
+    const auto p = measuredExponent(surface, ptex, corner);
+    return p ? Warp{*p, static_cast<float>(2.0 / k)} : Warp{};
+  };
+  CornerWarps warps(mesh.ptexFaceCount());
+  for (int f = 0; f < mesh.faceCount(); ++f) {
+    if (mesh.isHole(f)) continue;
+    const auto verts = mesh.faceVertices(f);
+    const int first = mesh.firstPtexFace(f);
+    if (verts.size() == 4) {
+      for (int c = 0; c < 4; ++c) warps[first][c] = vertexWarp(verts[c], first, c);
+    } else {
+      for (size_t j = 0; j < verts.size(); ++j) {
+        const int ptex = first + static_cast<int>(j);
+        warps[ptex][0] = vertexWarp(verts[j], ptex, 0);
+        warps[ptex][2] = interiorWarp(static_cast<int>(verts.size()));  // the centre
+      }
+    }
+  }
+  return warps;
+}
+
+// Sets the triangle's warp if its centroid is within a quarter of the face (max norm) of a
+// warped corner: that is where plain interpolation is worse than the tolerance predicts, and
+// the warp costs a few transcendental functions per hit.
+constexpr float kWarpRadius = 0.25f;
+
+void assignWarp(const CornerWarps& warps, TriangleParam* t) {
+  const float uc = (t->u[0] + t->u[1] + t->u[2]) / 3, vc = (t->v[0] + t->v[1] + t->v[2]) / 3;
+  const int corner = uc < 0.5f ? (vc < 0.5f ? 0 : 3) : (vc < 0.5f ? 1 : 2);
+  const float du = corner == 0 || corner == 3 ? uc : 1.0f - uc;
+  const float dv = corner < 2 ? vc : 1.0f - vc;
+  const Warp w = std::max(du, dv) < kWarpRadius ? warps[t->ptexFace][corner] : Warp{};
+  t->warpCorner = w.active() ? static_cast<int8_t>(corner) : int8_t{-1};
+  t->warpP = w.p;
+  t->warpQ = w.q;
+}
+
+subd::PtexCoord interpolate(const TriangleParam& t, double b1, double b2) {
+  const double w[3] = {1.0 - b1 - b2, b1, b2};
+  double u = 0.0, v = 0.0;
+  if (t.warpCorner < 0) {
+    for (int k = 0; k < 3; ++k) {
+      u += w[k] * t.u[k];
+      v += w[k] * t.v[k];
+    }
+  } else {
+    const double p = t.warpP, q = t.warpQ;
+    std::complex<double> sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 z = toCorner(t.warpCorner, t.u[k], t.v[k]);
+      const double r = z.norm();
+      if (r > 0.0) sum += w[k] * std::polar(std::pow(r, p), q * std::atan2(z.y(), z.x()));
+    }
+    const double r = std::pow(std::abs(sum), 1.0 / p);
+    const double theta = std::clamp(r > 0.0 ? std::arg(sum) / q : 0.0, 0.0, kPi / 2);
+    const Vec2 uv = fromCorner(t.warpCorner, r * std::cos(theta), r * std::sin(theta));
+    u = uv.x();
+    v = uv.y();
+  }
+  return {t.ptexFace, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
+}
+
+// The two triangles of grid cell (a, b) of a G x G grid on a ptex face, split along the shorter
+// diagonal (of p00-p11 and p10-p01), counter-clockwise in (u, v) so that their normals follow
+// Du x Dv (outward). Corner order of `out[t].u/v` matches `corners[t]` (indices 0..3 for
+// 00, 10, 11, 01).
+void splitCell(int ptex, int a, int b, int G, bool alongMainDiagonal, const CornerWarps& warps,
+               TriangleParam out[2], int corners[2][3]) {
+  const float u0 = float(double(a) / G), v0 = float(double(b) / G), u1 = float(double(a + 1) / G),
+              v1 = float(double(b + 1) / G);
+  const float cu[4] = {u0, u1, u1, u0}, cv[4] = {v0, v0, v1, v1};
+  static constexpr int kMain[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  static constexpr int kOther[2][3] = {{0, 1, 3}, {1, 2, 3}};
+  const auto& pick = alongMainDiagonal ? kMain : kOther;
+  for (int t = 0; t < 2; ++t) {
+    out[t].ptexFace = ptex;
+    for (int k = 0; k < 3; ++k) {
+      corners[t][k] = pick[t][k];
+      out[t].u[k] = cu[pick[t][k]];
+      out[t].v[k] = cv[pick[t][k]];
+    }
+    assignWarp(warps, &out[t]);
+  }
+}
+
+// The largest distance, at a few points of the two triangles of grid cell (a, b), between the
+// triangle and the limit surface at the interpolated ptex coordinate.
+double cellError(const subd::LimitSurface& surface, const CornerWarps& warps, int ptex, int a,
+                 int b, int G) {
+  Vec3 p[4];
+  const double u0 = double(a) / G, v0 = double(b) / G, u1 = double(a + 1) / G,
+               v1 = double(b + 1) / G;
+  p[0] = surface.position({ptex, u0, v0});
+  p[1] = surface.position({ptex, u1, v0});
+  p[2] = surface.position({ptex, u1, v1});
+  p[3] = surface.position({ptex, u0, v1});
+  TriangleParam tris[2];
+  int corners[2][3];
+  splitCell(ptex, a, b, G, (p[0] - p[2]).squaredNorm() <= (p[1] - p[3]).squaredNorm(), warps, tris,
+            corners);
+  double worst = 0.0;
+  constexpr int kLevels = 4;  // barycentric samples i/4, excluding the corners
+  for (int t = 0; t < 2; ++t)
+    for (int i = 0; i <= kLevels; ++i)
+      for (int j = 0; i + j <= kLevels; ++j) {
+        const double b1 = double(i) / kLevels, b2 = double(j) / kLevels, b0 = 1.0 - b1 - b2;
+        if (b0 == 1.0 || b1 == 1.0 || b2 == 1.0) continue;
+        const Vec3 flat = b0 * p[corners[t][0]] + b1 * p[corners[t][1]] + b2 * p[corners[t][2]];
+        worst = std::max(worst, (flat - surface.position(interpolate(tris[t], b1, b2))).norm());
+      }
+  return worst;
+}
+
+// The measured error of an N-segment tessellation: on every ptex face, the four corner cells
+// (next to extraordinary vertices the surface is not C2 and a corner cell is the worst) and a
+// spread of interior cells.
+double measuredError(const subd::LimitSurface& surface, const CornerWarps& warps, int N) {
+  const mesh::ControlMesh& mesh = surface.mesh();
+  return tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, mesh.ptexFaceCount()), 0.0,
+      [&](const tbb::blocked_range<int>& range, double worst) {
+        for (int p = range.begin(); p < range.end(); ++p) {
+          if (!surface.hasSurface(p)) continue;
+          const int G = mesh.faceSize(mesh.ptexFaceOf(p)) == 4 ? N : N / 2;
+          constexpr int kSpread = 4;
+          std::vector<std::pair<int, int>> cells = {{0, 0}, {G - 1, 0}, {G - 1, G - 1}, {0, G - 1}};
+          for (int i = 0; i < kSpread; ++i)
+            for (int j = 0; j < kSpread; ++j)
+              cells.emplace_back((2 * i + 1) * G / (2 * kSpread), (2 * j + 1) * G / (2 * kSpread));
+          for (auto [a, b] : cells) worst = std::max(worst, cellError(surface, warps, p, a, b, G));
+        }
+        return worst;
+      },
+      [](double a, double b) { return std::max(a, b); });
+}
+
+// Segments per full mesh edge so that every ptex face's grid is within `tolerance`: a first
+// guess from second derivatives, then raised until the measured error is within the tolerance.
+int chooseSegments(const subd::LimitSurface& surface, const CornerWarps& warps, double tolerance,
+                   const TessellationOptions& options) {
+  const mesh::ControlMesh& mesh = surface.mesh();
+  const int lo = std::max(2, evenUp(options.minSegmentsPerEdge));
+  const int hi = std::max(lo, evenDown(options.maxSegmentsPerEdge));
+  const int guess = tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, mesh.ptexFaceCount()), 0,
+      [&](const tbb::blocked_range<int>& range, int best) {
+        for (int p = range.begin(); p < range.end(); ++p) {
+          if (!surface.hasSurface(p)) continue;
+          const double c = kCurvatureSafety * curvatureBound(surface, p);
+          // Grid spacing h on the ptex face: error h^2 / 6 * c <= tolerance.
+          const double perSide = std::sqrt(c / (6.0 * tolerance));
+          const bool quad = mesh.faceSize(mesh.ptexFaceOf(p)) == 4;
+          // An n-gon sub-face spans half of each of its two edges.
+          const double perEdge = quad ? perSide : 2.0 * perSide;
+          const int n = perEdge >= hi ? hi : static_cast<int>(std::ceil(perEdge));
+          best = std::max(best, n);
+        }
+        return best;
+      },
+      [](int a, int b) { return std::max(a, b); });
+  int N = std::clamp(evenUp(guess), lo, hi);
+  // The measured error is sampled, so aim a little below the tolerance.
+  constexpr double kTarget = 0.8;
+  for (int round = 0; round < 8; ++round) {
+    const double error = measuredError(surface, warps, N);
+    log(LogLevel::Info, "tessellation: " + std::to_string(N) + " segments per edge (estimate " +
+                            std::to_string(guess) + "): measured error " + std::to_string(error) +
+                            ", tolerance " + std::to_string(tolerance));
+    if (error <= kTarget * tolerance) break;
+    if (N == hi) {
+      log(LogLevel::Warning, "tessellation: " + std::to_string(hi) +
+                                 " segments per edge leave an error of " + std::to_string(error) +
+                                 " above the tolerance " + std::to_string(tolerance));
+      break;
+    }
+    // The error falls like h^2 where the surface is smooth and like h^(4/3) or slower next to
+    // extraordinary vertices; grow by the slower rate.
+    const double grow = std::max(1.15, std::pow(error / (kTarget * tolerance), 0.75));
+    N = std::clamp(evenUp(static_cast<int>(std::ceil(N * grow))), lo, hi);
+  }
+  return N;
+}
+
+// One grid cell: its vertex indices (00, 10, 11, 01) and where it lies on its ptex face.
+struct Cell {
+  int ptex;
+  int a, b, G;
+  uint32_t v[4];
+};
+
+}  // namespace
+
+Tessellation Tessellation::build(const subd::LimitSurface& surface,
+                                 const TessellationOptions& options) {
+  const mesh::ControlMesh& mesh = surface.mesh();
+  Tessellation out;
+  double scale = mesh.bounds().diagonal();
+  if (!(scale > 0.0) || !std::isfinite(scale)) scale = 1.0;
+  out.tolerance_ = options.relativeTolerance * scale;
+  ASPECT_CHECK_MSG(out.tolerance_ > 0.0, "relativeTolerance must be positive");
+  const CornerWarps warps = cornerWarps(surface);
+  const int N = chooseSegments(surface, warps, out.tolerance_, options);
+  out.segmentsPerEdge_ = N;
+  const int half = N / 2;
+
+  // Vertices shared between ptex faces are created once, under a key of the element they lie
+  // on: mesh vertex, (edge, index along the edge from edgeVertex(e, 0)), (n-gon, spoke, index
+  // from the edge midpoint), n-gon centre. Each remembers one ptex coordinate to evaluate.
+  std::vector<int> vertexSlot(mesh.vertexCount(), -1);
+  std::vector<int> edgeSlot(static_cast<size_t>(mesh.edgeCount()) * (N - 1), -1);
+  std::vector<int> centreSlot(mesh.faceCount(), -1);
+  std::vector<int> spokeBase(mesh.faceCount(), -1);
+  std::vector<int> spokeSlot;
+  for (int f = 0; f < mesh.faceCount(); ++f)
+    if (mesh.faceSize(f) != 4 && !mesh.isHole(f) && half > 1) {
+      spokeBase[f] = static_cast<int>(spokeSlot.size());
+      spokeSlot.resize(spokeSlot.size() + static_cast<size_t>(mesh.faceSize(f)) * (half - 1), -1);
+    }
+  std::vector<subd::PtexCoord> coords;
+
+  auto slotIndex = [&](int& slot, const subd::PtexCoord& at) -> uint32_t {
+    if (slot < 0) {
+      slot = static_cast<int>(coords.size());
+      coords.push_back(at);
+    }
+    return static_cast<uint32_t>(slot);
+  };
+  // Point k (0..N) along half-edge h, counted from its first vertex.
+  auto edgePoint = [&](int h, int k, const subd::PtexCoord& at) -> uint32_t {
+    const int from = mesh.halfedgeFrom(h);
+    if (k == 0) return slotIndex(vertexSlot[from], at);
+    if (k == N) return slotIndex(vertexSlot[mesh.halfedgeTo(h)], at);
+    const int e = mesh.halfedgeEdge(h);
+    const int canonical = from == mesh.edgeVertex(e, 0) ? k : N - k;
+    return slotIndex(edgeSlot[static_cast<size_t>(e) * (N - 1) + (canonical - 1)], at);
+  };
+  // Point i (0..half) along spoke j of n-gon f, from the midpoint of edge j to the centre.
+  auto spokePoint = [&](int f, int j, int i, const subd::PtexCoord& at) -> uint32_t {
+    if (i == 0) return edgePoint(mesh.faceOffset(f) + j, half, at);
+    if (i == half) return slotIndex(centreSlot[f], at);
+    return slotIndex(spokeSlot[spokeBase[f] + j * (half - 1) + (i - 1)], at);
+  };
+
+  auto fresh = [&](const subd::PtexCoord& at) {
+    coords.push_back(at);
+    return static_cast<uint32_t>(coords.size() - 1);
+  };
+
+  std::vector<Cell> cells;
+  std::vector<uint32_t> grid;
+  for (int f = 0; f < mesh.faceCount(); ++f) {
+    if (mesh.isHole(f)) continue;
+    const int n = mesh.faceSize(f);
+    const int offset = mesh.faceOffset(f);
+    const bool quad = n == 4;
+    const int G = quad ? N : half;  // segments per ptex face side
+    for (int j = 0; j < (quad ? 1 : n); ++j) {
+      const int ptex = mesh.firstPtexFace(f) + j;
+      grid.assign(static_cast<size_t>(G + 1) * (G + 1), 0);
+      for (int b = 0; b <= G; ++b)
+        for (int a = 0; a <= G; ++a) {
+          const subd::PtexCoord at{ptex, double(a) / G, double(b) / G};
+          uint32_t index;
+          if (quad) {
+            if (b == 0)
+              index = edgePoint(offset + 0, a, at);
+            else if (a == G)
+              index = edgePoint(offset + 1, b, at);
+            else if (b == G)
+              index = edgePoint(offset + 2, G - a, at);
+            else if (a == 0)
+              index = edgePoint(offset + 3, G - b, at);
+            else
+              index = fresh(at);
+          } else {
+            const int prev = (j + n - 1) % n;
+            if (b == 0)  // along edge j, from corner j to its midpoint
+              index = edgePoint(offset + j, a, at);
+            else if (a == 0)  // along edge j-1, from its midpoint to corner j
+              index = edgePoint(offset + prev, N - b, at);
+            else if (a == G)  // spoke j: u = 1, from the midpoint of edge j to the centre
+              index = spokePoint(f, j, b, at);
+            else if (b == G)  // spoke j-1: v = 1
+              index = spokePoint(f, prev, a, at);
+            else
+              index = fresh(at);
+          }
+          grid[static_cast<size_t>(b) * (G + 1) + a] = index;
+        }
+      auto at = [&](int a, int b) { return grid[static_cast<size_t>(b) * (G + 1) + a]; };
+      for (int b = 0; b < G; ++b)
+        for (int a = 0; a < G; ++a)
+          cells.push_back(
+              {ptex, a, b, G, {at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)}});
+    }
+  }
+
+  // Positions, in parallel batches.
+  out.vertexCount_ = static_cast<int>(coords.size());
+  out.vertices_.assign(coords.size() * 3 + 4, 0.0f);  // + 16 bytes of padding for Embree
+  std::vector<subd::LimitPoint> points(std::min(coords.size(), kEvaluationBatch));
+  for (size_t begin = 0; begin < coords.size(); begin += kEvaluationBatch) {
+    const size_t count = std::min(kEvaluationBatch, coords.size() - begin);
+    surface.evaluate(std::span(coords).subspan(begin, count), std::span(points).first(count));
+    for (size_t i = 0; i < count; ++i)
+      for (int k = 0; k < 3; ++k)
+        out.vertices_[3 * (begin + i) + k] = static_cast<float>(points[i].P[k]);
+  }
+
+  // Two triangles per cell, split along the shorter diagonal.
+  auto position = [&](uint32_t v) {
+    return Vec3f(out.vertices_[3 * v], out.vertices_[3 * v + 1], out.vertices_[3 * v + 2]);
+  };
+  out.triangles_.reserve(cells.size() * 6);
+  out.params_.reserve(cells.size() * 2);
+  for (const Cell& c : cells) {
+    const bool main = (position(c.v[0]) - position(c.v[2])).squaredNorm() <=
+                      (position(c.v[1]) - position(c.v[3])).squaredNorm();
+    TriangleParam tris[2];
+    int corners[2][3];
+    splitCell(c.ptex, c.a, c.b, c.G, main, warps, tris, corners);
+    for (int t = 0; t < 2; ++t) {
+      for (int k = 0; k < 3; ++k) out.triangles_.push_back(c.v[corners[t][k]]);
+      out.params_.push_back(tris[t]);
+    }
+  }
+  return out;
+}
+
+subd::PtexCoord Tessellation::ptexAt(int triangle, float b1, float b2) const {
+  return interpolate(params_[triangle], b1, b2);
+}
+
+}  // namespace aspect::raycast
