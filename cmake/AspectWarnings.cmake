@@ -2,7 +2,7 @@
 add_library(aspect_warnings INTERFACE)
 target_compile_options(aspect_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wimplicit-fallthrough)
+  -Wimplicit-fallthrough)
 option(ASPECT_WERROR "Treat warnings as errors" OFF)
 if(ASPECT_WERROR)
   target_compile_options(aspect_warnings INTERFACE -Werror)

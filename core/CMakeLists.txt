@@ -44,9 +44,14 @@ aspect_module(io
   DEPS aspect::util
   PRIVATE_DEPS PkgConfig::OIIO)
 
+aspect_module(render
+  SOURCES src/render/chart_image.cpp
+  DEPS aspect::manifold aspect::raycast aspect::io)
+
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
-  aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io)
+  aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io
+  aspect::render)
 
 add_subdirectory(cli)

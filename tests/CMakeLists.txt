@@ -3,11 +3,14 @@
 include(GoogleTest)
 
 function(aspect_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;DEPS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL core)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_DEPS} aspect_test_support GTest::gtest_main
                                         aspect_warnings)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${T_LABEL})
 endfunction()
 
 add_library(aspect_test_support STATIC support/test_meshes.cpp)
@@ -36,9 +39,13 @@ aspect_add_test(camera_tests
 aspect_add_test(raycast_tests
   SOURCES core/raycast/tessellation_test.cpp core/raycast/ray_scene_test.cpp
   DEPS aspect::raycast aspect::manifold)
+aspect_add_test(render_tests
+  SOURCES core/render/chart_image_test.cpp
+  DEPS aspect::render)
 aspect_add_test(cli_tests
+  LABEL cli
   SOURCES core/cli/cli_test.cpp
-  DEPS aspect::util)
+  DEPS aspect::util nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
 aspect_add_test(io_tests

@@ -424,6 +424,7 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     for (size_t i = 0; i < count; ++i)
       for (int k = 0; k < 3; ++k)
         out.vertices_[3 * (begin + i) + k] = static_cast<float>(points[i].P[k]);
+    for (size_t i = 0; i < count; ++i) out.bounds_.add(points[i].P);
   }
 
   // Two triangles per cell, split along the shorter diagonal.

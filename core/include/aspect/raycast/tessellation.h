@@ -52,6 +52,8 @@ class Tessellation {
   const TriangleParam& param(int triangle) const { return params_[triangle]; }
   int segmentsPerEdge() const { return segmentsPerEdge_; }
   double tolerance() const { return tolerance_; }  // absolute, world units
+  // The bounding box of the limit surface's grid points (tighter than the control mesh's).
+  const Bounds3& bounds() const { return bounds_; }
 
   // The ptex coordinate of barycentric (b1, b2) in a triangle (Embree's u, v): the corners'
   // (u, v) interpolated, in characteristic-map coordinates next to extraordinary vertices.
@@ -64,6 +66,7 @@ class Tessellation {
   std::vector<TriangleParam> params_;
   int segmentsPerEdge_ = 0;
   double tolerance_ = 0.0;
+  Bounds3 bounds_;
 };
 
 }  // namespace aspect::raycast

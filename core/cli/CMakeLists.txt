@@ -1,0 +1,13 @@
+# The `aspect` command line: the headless face of every capability.
+add_executable(aspect
+  main.cpp
+  cli_support.cpp
+  cmd_info.cpp
+  cmd_charts.cpp
+  cmd_bench.cpp
+  bench_geometry.cpp)
+target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree
+                                     aspect_warnings)
+target_compile_definitions(aspect PRIVATE ASPECT_VERSION="${PROJECT_VERSION}"
+                                          ASPECT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                          ASPECT_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

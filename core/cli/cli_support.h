@@ -1,0 +1,49 @@
+#pragma once
+// What every subcommand shares: the bad-input exit path and loading the surface stack.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "aspect/manifold/atlas.h"
+#include "aspect/mesh/control_mesh.h"
+#include "aspect/subd/limit_surface.h"
+
+namespace aspect::cli {
+
+// Exit status for bad input (a file that cannot be used, a malformed argument).
+inline constexpr int kBadInput = 2;
+
+// Thrown by commands for bad input; main prints "aspect: <message>" and exits with 2.
+struct BadInput {
+  std::string message;
+};
+
+// A mesh with its limit surface and atlas, loaded and validated together.
+struct LoadedSurface {
+  mesh::ControlMesh mesh;
+  std::unique_ptr<subd::LimitSurface> limit;
+  std::unique_ptr<manifold::Atlas> atlas;
+};
+
+// Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.
+LoadedSurface loadSurface(const std::filesystem::path& meshPath);
+
+// Unwraps an Expected or throws BadInput with its message.
+template <class T>
+T orBadInput(Expected<T> e) {
+  if (!e.ok()) throw BadInput{e.error().message};
+  return std::move(e).value();
+}
+inline void orBadInput(const Status& s) {
+  if (!s.ok()) throw BadInput{s.error().message};
+}
+
+// Each subcommand registers itself; the callback runs the command.
+void addInfoCommand(CLI::App& app);
+void addChartsCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
+
+}  // namespace aspect::cli

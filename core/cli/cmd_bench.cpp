@@ -1,0 +1,77 @@
+// aspect bench NAME: the benchmark suite, figures as JSON.
+
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include <embree3/rtcore_config.h>
+#include <unistd.h>
+
+#include "aspect/util/atomic_file.h"
+#include "bench.h"
+#include "cli_support.h"
+
+namespace aspect::cli {
+
+nlohmann::json machineDescription() {
+  std::string cpu = "unknown";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  char host[256] = {0};
+  ::gethostname(host, sizeof(host) - 1);
+  return {{"cpu", cpu},
+          {"logical_cores", std::thread::hardware_concurrency()},
+          {"host", host},
+          {"compiler", __VERSION__},
+          {"build_type", ASPECT_BUILD_TYPE},
+          {"embree", RTC_VERSION_STRING}};
+}
+
+double secondsPerRun(const std::function<void()>& body, double minSeconds) {
+  using clock = std::chrono::steady_clock;
+  body();  // warm up: first-touch pages, caches, lazy initialisation
+  int runs = 0;
+  const auto start = clock::now();
+  double elapsed = 0;
+  do {
+    body();
+    ++runs;
+    elapsed = std::chrono::duration<double>(clock::now() - start).count();
+  } while (elapsed < minSeconds);
+  return elapsed / runs;
+}
+
+size_t residentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  size_t pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * size_t(::sysconf(_SC_PAGESIZE));
+}
+
+void addBenchCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench", "Benchmarks; each prints its figures as JSON");
+  cmd->require_subcommand(1);
+  auto* geometry = cmd->add_subcommand(
+      "geometry", "Limit evaluation, ray casting (raw Embree vs. to charts), atlas build");
+  struct Args {
+    std::string mesh = std::string(ASPECT_EXAMPLES_DIR) + "/fish.obj";
+    std::string output;
+    bool quick = false;
+  };
+  auto args = std::make_shared<Args>();
+  geometry->add_option("--mesh", args->mesh, "Input control mesh")->capture_default_str();
+  geometry->add_option("-o,--output", args->output, "Also write the JSON to this file");
+  geometry->add_flag("--quick", args->quick, "Fewer repetitions (smoke test)");
+  geometry->callback([args] {
+    nlohmann::json result = benchGeometry({args->mesh, args->quick});
+    const std::string text = result.dump(2) + "\n";
+    std::fputs(text.c_str(), stdout);
+    if (!args->output.empty()) orBadInput(writeFileAtomically(args->output, text));
+  });
+}
+
+}  // namespace aspect::cli

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Sets up the machine (Debian packages) and builds Aspect in build/release.
+# Usage: scripts/build.sh [extra cmake --build arguments]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/setup.sh
+cmake --preset release > /dev/null
+cmake --build --preset release -j "$(nproc)" "$@"

@@ -1,0 +1,145 @@
+// The command line as a user meets it: exit status, stdout, stderr and the files it writes.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_meshes.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  const fs::path errFile =
+      fs::temp_directory_path() / ("aspect_cli_err_" + std::to_string(::getpid()));
+  const std::string command = std::string(ASPECT_CLI_PATH) + " " + args + " 2>" + errFile.string();
+  CliRun r;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    r.out.append(buffer.data(), n);
+  const int raw = ::pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(errFile);
+  r.err.assign(std::istreambuf_iterator<char>(in), {});
+  fs::remove(errFile);
+  return r;
+}
+
+std::string example(const std::string& name) {
+  return aspect::test::examplePath(name).string();
+}
+std::string asset(const std::string& name) {
+  return aspect::test::assetPath(name).string();
+}
+
+struct Cli : ::testing::Test {
+  fs::path dir = fs::temp_directory_path() / ("aspect_cli_" + std::to_string(::getpid()));
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  }
+};
+
+TEST_F(Cli, InfoJsonHasChartCounts) {
+  CliRun r = run("info " + example("cube.obj") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["charts"]["vertex"], 8);
+  EXPECT_EQ(j["charts"]["edge"], 12);
+  EXPECT_EQ(j["charts"]["face"], 6);
+  EXPECT_EQ(j["charts"]["total"], 26);
+  EXPECT_EQ(j["genus"], 0);
+  EXPECT_EQ(j["boundaries"], 0);
+  EXPECT_EQ(j["extraordinary_vertices"], 8);
+  EXPECT_EQ(j["bounding_box"]["max"][0], 1.0);
+}
+
+TEST_F(Cli, InfoTextOnEveryExample) {
+  for (const char* name : aspect::test::kClosedExamples) {
+    CliRun r = run(std::string("info ") + example(name));
+    EXPECT_EQ(r.status, 0) << name << ": " << r.err;
+    EXPECT_NE(r.out.find("charts"), std::string::npos);
+  }
+  CliRun torus = run("info " + example("torus.obj") + " --json");
+  EXPECT_EQ(nlohmann::json::parse(torus.out)["genus"], 1);
+  CliRun genus2 = run("info " + example("genus2.obj") + " --json");
+  EXPECT_EQ(nlohmann::json::parse(genus2.out)["genus"], 2);
+}
+
+// Bad input: exit status 2, one line on stderr naming the file and the problem, nothing else.
+TEST_F(Cli, BadMeshesAreRefusedWithOneLine) {
+  for (const char* bad :
+       {"nonmanifold_edge.obj", "inconsistent_orientation.obj", "nan_coordinate.obj",
+        "index_out_of_range.obj", "empty.obj", "garbage.obj"}) {
+    const std::string path = asset(std::string("meshes/") + bad);
+    CliRun r = run("info " + path);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  CliRun missing = run("info " + (dir / "missing.obj").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("missing.obj: cannot open"), std::string::npos) << missing.err;
+}
+
+TEST_F(Cli, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("info").status, 2);
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("charts " + example("cube.obj")).status, 2);  // no -o
+  EXPECT_EQ(run("info --help").status, 0);
+}
+
+TEST_F(Cli, ChartsWritesAPicture) {
+  const fs::path out = dir / "charts.png";
+  const std::string cam =
+      write("cam.json",
+            R"({"width": 160, "height": 120, "eye": [3, 2.5, 4], "target": [0, 0, 0],
+                                    "up": [0, 1, 0], "fov_y_deg": 40})");
+  CliRun r = run("charts " + example("cube.obj") + " --camera " + cam + " -o " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_GT(fs::file_size(out), 1000u);
+  EXPECT_NE(r.out.find("26 charts"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, ChartsRefusesBadCamerasAndWritesNothing) {
+  const fs::path out = dir / "never.png";
+  const std::string mesh = example("cube.obj");
+  const std::string badField = write("bad.json", R"({"width": 100, "height": 80, "eye": [3, 2, 4],
+                                                     "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": -5})");
+  const std::string notJson = write("broken.json", "{ this is not json");
+  const std::string away = write("away.json", R"({"width": 100, "height": 80, "eye": [0, 0, 10],
+                                                  "target": [0, 0, 20], "up": [0, 1, 0], "fov_y_deg": 40})");
+  for (const std::string& cam : {badField, notJson, away, (dir / "none.json").string()}) {
+    CliRun r = run("charts " + mesh + " --camera " + cam + " -o " + out.string());
+    EXPECT_EQ(r.status, 2) << cam << ": " << r.out;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(cam), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // An unwritable output is refused too, without leaving temporaries.
+  CliRun r = run("charts " + mesh + " -o " + (dir / "no/such/dir/x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
+            3);  // the cameras
+}
+
+}  // namespace
