@@ -20,8 +20,9 @@ uint64_t edgeKey(int a, int b) {
 
 class ErrorPrefix {
  public:
-  ErrorPrefix(const std::string& source, const std::vector<int>& faceLines)
-      : source_(source), faceLines_(faceLines) {}
+  ErrorPrefix(const std::string& source, const std::vector<int>& faceLines,
+              const std::vector<int>& vertexLines)
+      : source_(source), faceLines_(faceLines), vertexLines_(vertexLines) {}
 
   Error face(int f, const std::string& what) const {
     std::ostringstream os;
@@ -30,11 +31,20 @@ class ErrorPrefix {
     os << ": " << what;
     return Error{os.str()};
   }
+  Error vertex(int v, const std::string& what) const {
+    std::ostringstream os;
+    os << source_ << ": vertex " << v + 1;
+    if (size_t(v) < vertexLines_.size() && vertexLines_[v] > 0)
+      os << " (line " << vertexLines_[v] << ")";
+    os << ' ' << what;
+    return Error{os.str()};
+  }
   Error general(const std::string& what) const { return Error{source_ + ": " + what}; }
 
  private:
   const std::string& source_;
   const std::vector<int>& faceLines_;
+  const std::vector<int>& vertexLines_;
 };
 
 // Union-find over faces, for connected components.
@@ -97,7 +107,7 @@ int ControlMesh::genus() const {
 }
 
 Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sourceName) {
-  const ErrorPrefix err(sourceName, data.faceLines);
+  const ErrorPrefix err(sourceName, data.faceLines, data.vertexLines);
   const int nv = static_cast<int>(data.positions.size());
   const int nf = static_cast<int>(data.faceSizes.size());
 
@@ -113,10 +123,8 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   for (int v = 0; v < nv; ++v) {
     const Vec3& p = data.positions[v];
     for (int c = 0; c < 3; ++c) {
-      if (!std::isfinite(p[c]))
-        return err.general("vertex " + std::to_string(v + 1) + " has a non-finite coordinate");
-      if (std::abs(p[c]) > kMaxCoordinate)
-        return err.general("vertex " + std::to_string(v + 1) + " has a coordinate beyond 1e15");
+      if (!std::isfinite(p[c])) return err.vertex(v, "has a non-finite coordinate");
+      if (std::abs(p[c]) > kMaxCoordinate) return err.vertex(v, "has a coordinate beyond 1e15");
     }
   }
 
@@ -214,10 +222,9 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   m.vertexBoundary_.assign(nv, 0);
   for (int v = 0; v < nv; ++v) {
     if (outgoingCount[v] == 0) continue;
-    const std::string vertexName = "vertex " + std::to_string(v + 1);
     if (boundaryStarts[v] > 1)
-      return err.general(vertexName + " joins " + std::to_string(boundaryStarts[v]) +
-                         " separate fans of faces (non-manifold vertex)");
+      return err.vertex(v, "joins " + std::to_string(boundaryStarts[v]) +
+                               " separate fans of faces (non-manifold vertex)");
     const bool boundary = boundaryStarts[v] == 1;
     m.vertexBoundary_[v] = boundary ? 1 : 0;
     int h = boundary ? boundaryStart[v] : anyOutgoing[v];
@@ -229,7 +236,7 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
       h = m.twin_[m.prevHalfedge(h)];
     } while (h >= 0 && h != out[0]);
     if (count != outgoingCount[v])
-      return err.general(vertexName + " joins separate fans of faces (non-manifold vertex)");
+      return err.vertex(v, "joins separate fans of faces (non-manifold vertex)");
   }
 
   // Boundary loops: from each unvisited boundary half-edge follow the boundary.

@@ -21,8 +21,26 @@ namespace fs = std::filesystem;
 // catches exactly those cases, so a bad file is refused with its line number.
 struct LineScan {
   std::vector<int> faceLines;
+  std::vector<int> vertexLines;
+  std::vector<int> faceSizes;
+  std::vector<CreaseTag> creases;
+  std::vector<CornerTag> corners;
+  std::vector<int> holes;
   Status status;
 };
+
+// Reads a token as an integer or a number; false if it is not entirely one.
+bool parseInt(std::string_view tok, long* out) {
+  auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), *out);
+  return ec == std::errc() && ptr == tok.data() + tok.size();
+}
+
+bool parseNumber(std::string_view tok, double* out) {
+  std::string text(tok);
+  char* end = nullptr;
+  *out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size();
+}
 
 std::string_view nextToken(std::string_view& s) {
   size_t b = s.find_first_not_of(" \t\r");
@@ -51,6 +69,7 @@ LineScan scanLines(const std::string& text, const std::string& name) {
     std::string_view cmd = nextToken(rest);
     if (cmd == "v") {
       ++vertexCount;
+      scan.vertexLines.push_back(lineNumber);
       for (int c = 0; c < 3; ++c) {
         std::string tok(nextToken(rest));
         if (tok.empty())
@@ -63,11 +82,51 @@ LineScan scanLines(const std::string& text, const std::string& name) {
           return fail("vertex " + std::to_string(vertexCount) + ": \"" + tok +
                       "\" is not a number"),
                  scan;
-        if (!std::isfinite(value) || errno == ERANGE)
+        // Underflow (ERANGE with a tiny result) is a zero coordinate, not an error.
+        if (!std::isfinite(value) || (errno == ERANGE && std::abs(value) > 1.0))
           return fail("vertex " + std::to_string(vertexCount) +
                       " has a non-finite or overflowing coordinate \"" + tok + "\""),
                  scan;
       }
+    } else if (cmd == "t") {
+      // OpenSubdiv's tag: t NAME ints/floats/strings followed by that many values.
+      const std::string tagName(nextToken(rest));
+      const std::string counts(nextToken(rest));
+      int ni = 0, nf = 0, ns = 0;
+      if (std::sscanf(counts.c_str(), "%d/%d/%d", &ni, &nf, &ns) != 3 || ni < 0 || nf < 0 || ns < 0)
+        return fail("tag \"" + tagName + "\": \"" + counts +
+                    "\" is not an ints/floats/strings count"),
+               scan;
+      std::vector<long> ints(ni);
+      std::vector<double> floats(nf);
+      for (int i = 0; i < ni; ++i) {
+        std::string_view tok = nextToken(rest);
+        if (!parseInt(tok, &ints[i]) || ints[i] < 0 || ints[i] > std::numeric_limits<int>::max())
+          return fail("tag \"" + tagName + "\": \"" + std::string(tok) + "\" is not an index"),
+                 scan;
+      }
+      for (int i = 0; i < nf; ++i) {
+        std::string_view tok = nextToken(rest);
+        if (!parseNumber(tok, &floats[i]) || !std::isfinite(floats[i]))
+          return fail("tag \"" + tagName + "\": \"" + std::string(tok) + "\" is not a number"),
+                 scan;
+      }
+      if (tagName == "crease") {
+        if (ni < 2 || ni % 2 != 0 || nf < 1)
+          return fail("tag \"crease\" needs pairs of vertex indices and a sharpness"), scan;
+        for (int i = 0; i + 1 < ni; i += 2)  // one sharpness for all pairs, or one per pair
+          scan.creases.push_back(
+              {int(ints[i]), int(ints[i + 1]), float(floats[std::min(i / 2, nf - 1)])});
+      } else if (tagName == "corner") {
+        if (ni < 1 || nf < 1)
+          return fail("tag \"corner\" needs vertex indices and a sharpness"), scan;
+        for (int i = 0; i < ni; ++i)
+          scan.corners.push_back({int(ints[i]), float(floats[std::min(i, nf - 1)])});
+      } else if (tagName == "hole") {
+        if (ni < 1) return fail("tag \"hole\" needs face indices"), scan;
+        for (long f : ints) scan.holes.push_back(int(f));
+      }
+      // Other OpenSubdiv tags (interpolateboundary, ...) are read and ignored.
     } else if (cmd == "f") {
       const int face = static_cast<int>(scan.faceLines.size()) + 1;
       scan.faceLines.push_back(lineNumber);
@@ -96,6 +155,12 @@ LineScan scanLines(const std::string& text, const std::string& name) {
         return fail("face " + std::to_string(face) + " has " + std::to_string(count) +
                     " vertices; a face needs at least 3"),
                scan;
+      // tinyobjloader keeps face sizes in a byte.
+      if (count > 255)
+        return fail("face " + std::to_string(face) + " has " + std::to_string(count) +
+                    " vertices; at most 255 are supported"),
+               scan;
+      scan.faceSizes.push_back(count);
     }
   }
   return scan;
@@ -151,39 +216,15 @@ Expected<ControlMesh> readObj(const fs::path& path) {
         data.faceVertices.push_back(m.indices[offset + i].vertex_index);
       offset += n;
     }
-    for (const tinyobj::tag_t& tag : m.tags) {
-      auto bad = [&](const char* what) {
-        return Error{name + ": tag \"t " + tag.name + "\": " + what};
-      };
-      if (tag.name == "crease") {
-        if (tag.intValues.size() < 2 || tag.floatValues.empty())
-          return bad("needs two vertex indices and a sharpness");
-        // One sharpness for all pairs, or one per pair.
-        for (size_t i = 0; i + 1 < tag.intValues.size(); i += 2) {
-          size_t s = std::min(i / 2, tag.floatValues.size() - 1);
-          data.creases.push_back(
-              {tag.intValues[i], tag.intValues[i + 1], float(tag.floatValues[s])});
-        }
-      } else if (tag.name == "corner") {
-        if (tag.intValues.empty() || tag.floatValues.empty())
-          return bad("needs a vertex index and a sharpness");
-        for (size_t i = 0; i < tag.intValues.size(); ++i) {
-          size_t s = std::min(i, tag.floatValues.size() - 1);
-          data.corners.push_back({tag.intValues[i], float(tag.floatValues[s])});
-        }
-      } else if (tag.name == "hole") {
-        if (tag.intValues.empty()) return bad("needs a face index");
-        for (int f : tag.intValues) data.holes.push_back(f);
-      }
-      // Other OpenSubdiv tags (interpolateboundary, facevaryingpropagatecorners...) are ignored.
-    }
   }
-  // tinyobjloader limits face sizes to 255 (an unsigned char); the scan saw the true count.
-  if (data.faceSizes.size() != scan.faceLines.size())
-    return Error{name + ": " + std::to_string(scan.faceLines.size()) +
-                 " faces in the file but only " + std::to_string(data.faceSizes.size()) +
-                 " could be read (faces of more than 255 vertices are not supported)"};
+  // tinyobjloader repeats every tag in every group, so the tags come from the scan.
+  if (data.faceSizes != scan.faceSizes)
+    return Error{name + ": the faces could not be read consistently"};
+  data.creases = std::move(scan.creases);
+  data.corners = std::move(scan.corners);
+  data.holes = std::move(scan.holes);
   data.faceLines = std::move(scan.faceLines);
+  data.vertexLines = std::move(scan.vertexLines);
   return ControlMesh::create(std::move(data), name);
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "aspect/mesh/control_mesh.h"
@@ -35,7 +36,7 @@ TEST_P(ObjRefusal, NamesFileAndProblem) {
 INSTANTIATE_TEST_SUITE_P(
     BadFiles, ObjRefusal,
     ::testing::Values(BadMesh{"empty.obj", "no faces"}, BadMesh{"only_vertices.obj", "no faces"},
-                      BadMesh{"nan_coordinate.obj", "line"},
+                      BadMesh{"nan_coordinate.obj", "line 2: vertex 1 has a non-finite"},
                       BadMesh{"inf_coordinate.obj", "non-finite"},
                       BadMesh{"huge_coordinate.obj", "beyond 1e15"},
                       BadMesh{"index_out_of_range.obj", "refers to vertex 99"},
@@ -45,7 +46,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadMesh{"nonmanifold_edge.obj", "non-manifold edge"},
                       BadMesh{"nonmanifold_vertex.obj", "non-manifold vertex"},
                       BadMesh{"inconsistent_orientation.obj", "inconsistent orientation"},
-                      BadMesh{"garbage.obj", ""}),
+                      BadMesh{"garbage.obj", "binary file"}),
     [](const ::testing::TestParamInfo<BadMesh>& param) {
       std::string name = param.param.file;
       return name.substr(0, name.find('.'));
@@ -116,6 +117,72 @@ TEST(ObjIo, WriteThenReadRoundTrips) {
   ASSERT_EQ(back->corners().size(), 1u);
   EXPECT_EQ(back->holes(), std::vector<int>{1});
   fs::remove(path);
+}
+
+struct ObjText : ::testing::Test {
+  fs::path path =
+      fs::temp_directory_path() / ("aspect_obj_text_" + std::to_string(::getpid()) + ".obj");
+  void TearDown() override { fs::remove(path); }
+  Expected<ControlMesh> read(const std::string& text) {
+    std::ofstream(path) << text;
+    return readObj(path);
+  }
+  std::string refusal(const std::string& text) {
+    auto m = read(text);
+    return m.ok() ? "accepted" : m.error().message;
+  }
+};
+
+const char* kCubeText =
+    "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+    "g bottom\nf 1 4 3 2\ng top\nf 5 6 7 8\ng sides\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+// tinyobjloader hands every group all the tags seen so far; each tag must count once.
+TEST_F(ObjText, TagsCountOnceAcrossGroups) {
+  auto m =
+      read(std::string(kCubeText) + "t crease 2/1/0 0 1 3\nt hole 1/0/0 2\nt corner 1/1/0 4 2\n");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->creases().size(), 1u);
+  EXPECT_EQ(m->holes(), std::vector<int>{2});
+  EXPECT_EQ(m->corners().size(), 1u);
+}
+
+TEST_F(ObjText, MalformedTagsAreRefusedWithTheirLine) {
+  EXPECT_NE(refusal(std::string(kCubeText) + "t hole 1/0/0 x\n")
+                .find("line 18: tag \"hole\": \"x\" is not an index"),
+            std::string::npos);
+  EXPECT_NE(
+      refusal(std::string(kCubeText) + "t crease 2/1/0 a 1 5\n").find("\"a\" is not an index"),
+      std::string::npos);
+  EXPECT_NE(refusal(std::string(kCubeText) + "t crease 2/1/0 0 1 sharp\n")
+                .find("\"sharp\" is not a number"),
+            std::string::npos);
+  EXPECT_NE(refusal(std::string(kCubeText) + "t crease two\n")
+                .find("is not an ints/floats/strings count"),
+            std::string::npos);
+  EXPECT_NE(refusal(std::string(kCubeText) + "t crease 1/1/0 0 5\n").find("needs pairs"),
+            std::string::npos);
+}
+
+TEST_F(ObjText, HugeFacesAreRefusedNotTruncated) {
+  std::string text;
+  for (int i = 0; i < 300; ++i)
+    text += "v " + std::to_string(std::cos(i * 0.02)) + " " + std::to_string(std::sin(i * 0.02)) +
+            " 0\n";
+  text += "f";
+  for (int i = 1; i <= 300; ++i) text += " " + std::to_string(i);
+  text += "\n";
+  EXPECT_NE(refusal(text).find("line 301: face 1 has 300 vertices; at most 255 are supported"),
+            std::string::npos)
+      << refusal(text);
+}
+
+TEST_F(ObjText, UnderflowIsZeroAndVertexErrorsNameTheirLine) {
+  auto m = read("v 1e-400 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->position(0).x(), 0.0);
+  EXPECT_EQ(refusal("v 0 0 0\nv 1 0 0\nv 0 1e300 0\nf 1 2 3\n"),
+            path.string() + ": vertex 3 (line 3) has a coordinate beyond 1e15");
 }
 
 TEST(ObjIo, NegativeIndicesAreRelative) {

@@ -32,8 +32,9 @@ struct MeshData {
   std::vector<CreaseTag> creases;
   std::vector<CornerTag> corners;
   std::vector<int> holes;  // faces with no limit surface
-  // Optional: the source line of each face, for error messages (empty when unknown).
+  // Optional: the source line of each face and vertex, for error messages (empty when unknown).
   std::vector<int> faceLines;
+  std::vector<int> vertexLines;
 };
 
 // A corner of a face: the face and the index of the vertex within it.
