@@ -20,13 +20,12 @@ aspect_module(mesh
   PRIVATE_DEPS tinyobjloader::tinyobjloader_double)
 
 aspect_module(subd
-  SOURCES src/subd/limit_surface.cpp
+  SOURCES src/subd/limit_surface.cpp src/subd/corner_coordinates.cpp
   DEPS aspect::mesh
   PRIVATE_DEPS aspect_opensubdiv TBB::tbb)
 
 aspect_module(manifold
-  SOURCES src/manifold/blend.cpp src/manifold/chart_maps.cpp src/manifold/atlas.cpp
-          src/manifold/frame.cpp
+  SOURCES src/manifold/blend.cpp src/manifold/atlas.cpp src/manifold/frame.cpp
   DEPS aspect::subd
   PRIVATE_DEPS TBB::tbb)
 

@@ -27,11 +27,10 @@ aspect_add_test(mesh_tests
   SOURCES core/mesh/control_mesh_test.cpp core/mesh/obj_io_test.cpp
   DEPS aspect::mesh)
 aspect_add_test(subd_tests
-  SOURCES core/subd/limit_surface_test.cpp
+  SOURCES core/subd/limit_surface_test.cpp core/subd/corner_coordinates_test.cpp
   DEPS aspect::subd aspect_opensubdiv embree)
 aspect_add_test(manifold_tests
-  SOURCES core/manifold/blend_test.cpp core/manifold/chart_maps_test.cpp
-          core/manifold/atlas_test.cpp core/manifold/frame_test.cpp
+  SOURCES core/manifold/blend_test.cpp core/manifold/atlas_test.cpp core/manifold/frame_test.cpp
   DEPS aspect::manifold)
 aspect_add_test(camera_tests
   SOURCES core/camera/camera_test.cpp

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "aspect/subd/corner_coordinates.h"
 #include "aspect/util/check.h"
 #include "aspect/util/log.h"
 
@@ -48,77 +49,30 @@ int evenDown(int n) {
   return n - (n & 1);
 }
 
-// Characteristic-map exponents (DESIGN.md section 3) of the corners of every ptex face; p = q = 1
-// where the surface is regular (or the corner is tagged, where the map does not apply).
+// Characteristic-map exponents (DESIGN.md section 3, subd/corner_coordinates.h) of the corners
+// of every ptex face; p = q = 1 where the surface is regular, at boundary vertices with one or two
+// faces (the surface is linear in the corner's (x, y) there) and at tagged vertices (the map's
+// single angular scale does not linearise sectors of one or two faces between sharp edges).
 struct Warp {
   float p = 1.0f, q = 1.0f;
   bool active() const { return p != 1.0f || q != 1.0f; }
 };
 using CornerWarps = std::vector<std::array<Warp, 4>>;
 
-Warp interiorWarp(int valence) {
-  const double k = valence;
-  const double lambda = (5.0 + std::cos(2 * kPi / k) +
-                         std::cos(kPi / k) * std::sqrt(2.0 * (9.0 + std::cos(2 * kPi / k)))) /
-                        16.0;
-  return {static_cast<float>(std::log2(1.0 / lambda)), static_cast<float>(4.0 / k)};
-}
-
-// Ptex (u, v) to the polar frame of a corner, with theta in [0, pi/2] over the face, and back.
-Vec2 toCorner(int corner, double u, double v) {
-  switch (corner) {
-    case 0:
-      return {u, v};
-    case 1:
-      return {v, 1.0 - u};
-    case 2:
-      return {1.0 - u, 1.0 - v};
-    default:
-      return {1.0 - v, u};
-  }
-}
-Vec2 fromCorner(int corner, double x, double y) {
-  switch (corner) {
-    case 0:
-      return {x, y};
-    case 1:
-      return {1.0 - y, x};
-    case 2:
-      return {1.0 - x, 1.0 - y};
-    default:
-      return {y, 1.0 - x};
-  }
-}
-
-// The radial exponent of the surface at a ptex corner, measured: |S(r) - S(0)| ~ r^p.
-std::optional<float> measuredExponent(const subd::LimitSurface& surface, int ptex, int corner) {
-  constexpr double kStep = 1.0 / 256;
-  auto at = [&](double r) {
-    const Vec2 uv = fromCorner(corner, r, r);
-    return surface.position({ptex, uv.x(), uv.y()});
-  };
-  const Vec3 origin = at(0.0);
-  const double near = (at(kStep) - origin).norm(), far = (at(2 * kStep) - origin).norm();
-  if (!(near > 0.0) || !(far > 0.0)) return std::nullopt;
-  const double p = std::log2(far / near);
-  if (!(p > 0.3 && p < 3.0)) return std::nullopt;
-  return static_cast<float>(p);
+Warp warpOf(const subd::PolarMap& map) {
+  return {static_cast<float>(map.p), static_cast<float>(map.q)};
 }
 
 CornerWarps cornerWarps(const subd::LimitSurface& surface) {
   const mesh::ControlMesh& mesh = surface.mesh();
+  const std::vector<subd::PolarMap> maps = subd::vertexPolarMaps(mesh);
   std::vector<unsigned char> tagged(mesh.vertexCount(), 0);
   for (const auto& c : mesh.creases()) tagged[c.v0] = tagged[c.v1] = 1;
   for (const auto& c : mesh.corners()) tagged[c.vertex] = 1;
-  auto vertexWarp = [&](int v, int ptex, int corner) -> Warp {
-    const int k = mesh.valence(v);
+  auto vertexWarp = [&](int v) -> Warp {
     if (tagged[v]) return {};
-    if (!mesh.isBoundaryVertex(v)) return k == 4 ? Warp{} : interiorWarp(k);
-    // k faces fill a half disc around a smooth boundary; a corner (k = 1) stays a corner. The
-    // radial exponent has no closed form used here (and differs between the faces): measured.
-    if (k <= 2) return {};
-    const auto p = measuredExponent(surface, ptex, corner);
-    return p ? Warp{*p, static_cast<float>(2.0 / k)} : Warp{};
+    if (mesh.isBoundaryVertex(v) && mesh.valence(v) <= 2) return {};
+    return warpOf(maps[v]);
   };
   CornerWarps warps(mesh.ptexFaceCount());
   for (int f = 0; f < mesh.faceCount(); ++f) {
@@ -126,12 +80,13 @@ CornerWarps cornerWarps(const subd::LimitSurface& surface) {
     const auto verts = mesh.faceVertices(f);
     const int first = mesh.firstPtexFace(f);
     if (verts.size() == 4) {
-      for (int c = 0; c < 4; ++c) warps[first][c] = vertexWarp(verts[c], first, c);
+      for (int c = 0; c < 4; ++c) warps[first][c] = vertexWarp(verts[c]);
     } else {
+      const Warp centre = warpOf(subd::facePolarMap(mesh, f));
       for (size_t j = 0; j < verts.size(); ++j) {
         const int ptex = first + static_cast<int>(j);
-        warps[ptex][0] = vertexWarp(verts[j], ptex, 0);
-        warps[ptex][2] = interiorWarp(static_cast<int>(verts.size()));  // the centre
+        warps[ptex][0] = vertexWarp(verts[j]);
+        warps[ptex][2] = centre;
       }
     }
   }
@@ -166,13 +121,14 @@ subd::PtexCoord interpolate(const TriangleParam& t, double b1, double b2) {
     const double p = t.warpP, q = t.warpQ;
     std::complex<double> sum = 0.0;
     for (int k = 0; k < 3; ++k) {
-      const Vec2 z = toCorner(t.warpCorner, t.u[k], t.v[k]);
+      const Vec2 z = subd::ptexCornerLocal(t.warpCorner, t.u[k], t.v[k]);
       const double r = z.norm();
       if (r > 0.0) sum += w[k] * std::polar(std::pow(r, p), q * std::atan2(z.y(), z.x()));
     }
     const double r = std::pow(std::abs(sum), 1.0 / p);
     const double theta = std::clamp(r > 0.0 ? std::arg(sum) / q : 0.0, 0.0, kPi / 2);
-    const Vec2 uv = fromCorner(t.warpCorner, r * std::cos(theta), r * std::sin(theta));
+    const Vec2 uv =
+        subd::ptexFromCornerLocal(t.warpCorner, r * std::cos(theta), r * std::sin(theta));
     u = uv.x();
     v = uv.y();
   }

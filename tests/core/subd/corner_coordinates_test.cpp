@@ -1,4 +1,4 @@
-#include "aspect/manifold/chart_maps.h"
+#include "aspect/subd/corner_coordinates.h"
 
 #include <gtest/gtest.h>
 
@@ -6,17 +6,17 @@
 
 #include "test_meshes.h"
 
-namespace aspect::manifold {
+namespace aspect::subd {
 namespace {
 
-TEST(ChartMaps, CharacteristicExponentsMatchTheEigenvalues) {
+TEST(CornerCoordinates, CharacteristicExponentsMatchTheEigenvalues) {
   EXPECT_NEAR(characteristicExponent(3), 1.2860, 5e-4);
   EXPECT_NEAR(characteristicExponent(4), 1.0, 1e-12);
   EXPECT_NEAR(characteristicExponent(5), 0.8625, 5e-4);
   EXPECT_GT(characteristicExponent(5), characteristicExponent(6));
 }
 
-TEST(ChartMaps, CornerAndPtexRoundTrip) {
+TEST(CornerCoordinates, CornerAndPtexRoundTrip) {
   mesh::ControlMesh m = test::build(test::pyramidData());  // a quad and triangles
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> U(0.0, 1.0);
@@ -34,7 +34,7 @@ TEST(ChartMaps, CornerAndPtexRoundTrip) {
   }
 }
 
-TEST(ChartMaps, QuadCornersMeetAtTheCentreAndFollowTheirEdges) {
+TEST(CornerCoordinates, QuadCornersMeetAtTheCentreAndFollowTheirEdges) {
   mesh::ControlMesh m = test::build(test::cubeData());
   for (int corner = 0; corner < 4; ++corner) {
     subd::PtexCoord centre = ptexFromCorner(m, {0, corner, 1.0, 1.0});
@@ -50,7 +50,7 @@ TEST(ChartMaps, QuadCornersMeetAtTheCentreAndFollowTheirEdges) {
   EXPECT_DOUBLE_EQ(alongX.v, 0.5);
 }
 
-TEST(ChartMaps, PtexFromCornerJacobianMatchesFiniteDifferences) {
+TEST(CornerCoordinates, PtexFromCornerJacobianMatchesFiniteDifferences) {
   mesh::ControlMesh m = test::build(test::cubeData());
   const double h = 1e-6;
   for (int corner = 0; corner < 4; ++corner) {
@@ -139,4 +139,4 @@ INSTANTIATE_TEST_SUITE_P(Valences, PolarMapTest,
                                            std::pair{3, true}));
 
 }  // namespace
-}  // namespace aspect::manifold
+}  // namespace aspect::subd
