@@ -5,5 +5,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
-cmake --preset release > /dev/null
+# CI builds with warnings as errors, so a warning cannot land unnoticed.
+werror=()
+[ "${CI:-}" = "true" ] && werror=(-DASPECT_WERROR=ON)
+cmake --preset release "${werror[@]}" > /dev/null
 cmake --build --preset release -j "$(nproc)" "$@"

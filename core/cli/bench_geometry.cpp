@@ -57,7 +57,7 @@ nlohmann::json benchGeometry(const BenchOptions& options) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (auto& p : points) {
-    do p = {int(rng() % s.mesh.ptexFaceCount()), U(rng), U(rng)};
+    do p = {int(rng() % s.mesh().ptexFaceCount()), U(rng), U(rng)};
     while (!s.limit->hasSurface(p.face));
   }
   std::vector<subd::LimitPoint> evaluated(queries);
@@ -135,8 +135,8 @@ nlohmann::json benchGeometry(const BenchOptions& options) {
           {"machine", machineDescription()},
           {"inputs",
            {{"mesh", options.mesh.string()},
-            {"faces", s.mesh.faceCount()},
-            {"ptex_faces", s.mesh.ptexFaceCount()},
+            {"faces", s.mesh().faceCount()},
+            {"ptex_faces", s.mesh().ptexFaceCount()},
             {"limit_queries", queries},
             {"image", {size, size}},
             {"rays_per_image", rays},

@@ -21,11 +21,12 @@ struct BadInput {
   std::string message;
 };
 
-// A mesh with its limit surface and atlas, loaded and validated together.
+// A mesh with its limit surface and atlas, loaded and validated together. The limit surface owns
+// the mesh and lives on the heap, so the atlas's reference to it survives moves of this struct.
 struct LoadedSurface {
-  mesh::ControlMesh mesh;
   std::unique_ptr<subd::LimitSurface> limit;
   std::unique_ptr<manifold::Atlas> atlas;
+  const mesh::ControlMesh& mesh() const { return limit->mesh(); }
 };
 
 // Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.

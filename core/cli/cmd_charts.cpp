@@ -20,9 +20,9 @@ void addChartsCommand(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("MESH", args->mesh, "Control mesh (OBJ)")->required();
-  cmd->add_option(
-      "--camera", args->camera,
-      "Camera JSON (DESIGN.md section 5); default: a three-quarter view framing the mesh");
+  cmd->add_option("--camera", args->camera,
+                  "Camera JSON (eye/target/up/fov_y_deg, K/R/t or P; see README); default: a "
+                  "three-quarter view framing the surface");
   cmd->add_option("-o,--output", args->output, "Output image (.png, .jpg, .exr)")->required();
   cmd->add_option("--width", args->width, "Image width (overrides the camera's, scaling it)")
       ->check(CLI::Range(1, camera::kMaxImageSize));
@@ -40,11 +40,18 @@ void addChartsCommand(CLI::App& app) {
     raycast::RayScene scene = orBadInput(raycast::RayScene::create(std::move(tessellation)));
     camera::Camera cam = given ? *given : camera::framingCamera(surfaceBounds, 800, 600);
     if (args->width > 0 || args->height > 0) {
-      const int w =
-          args->width > 0 ? args->width : std::max(1, cam.width() * args->height / cam.height());
-      const int h =
-          args->height > 0 ? args->height : std::max(1, cam.height() * args->width / cam.width());
-      cam = cam.resized(w, h);
+      // One given side keeps the camera's aspect ratio.
+      const long w = args->width > 0
+                         ? args->width
+                         : std::lround(double(cam.width()) * args->height / cam.height());
+      const long h = args->height > 0
+                         ? args->height
+                         : std::lround(double(cam.height()) * args->width / cam.width());
+      if (w < 1 || h < 1 || w > camera::kMaxImageSize || h > camera::kMaxImageSize)
+        throw BadInput{"--width/--height: the picture would be " + std::to_string(w) + "x" +
+                       std::to_string(h) + " pixels; each side must be 1 to " +
+                       std::to_string(camera::kMaxImageSize)};
+      cam = cam.resized(int(w), int(h));
     }
     render::ChartImageOptions options;
     options.supersampling = args->supersampling;

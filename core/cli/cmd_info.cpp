@@ -11,7 +11,7 @@ namespace aspect::cli {
 namespace {
 
 nlohmann::json describe(const LoadedSurface& s, const std::string& path) {
-  const mesh::ControlMesh& m = s.mesh;
+  const mesh::ControlMesh& m = s.mesh();
   const manifold::Atlas& a = *s.atlas;
   std::map<int, int> sizes;
   for (int f = 0; f < m.faceCount(); ++f) ++sizes[m.faceSize(f)];

@@ -1,7 +1,9 @@
 #include "aspect/render/chart_image.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 
 namespace aspect::render {
 namespace {
@@ -50,7 +52,10 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
                                               const camera::Camera& camera,
                                               const ChartImageOptions& options,
                                               const ProgressCallback& progress) {
-  const int ss = std::max(1, options.supersampling);
+  // Supersampling never takes the ray grid past the largest image a camera can have.
+  const int ss =
+      std::clamp(options.supersampling, 1,
+                 std::max(1, camera::kMaxImageSize / std::max(camera.width(), camera.height())));
   const camera::Camera fine = camera.resized(camera.width() * ss, camera.height() * ss);
   io::ImageRGBA image(camera.width(), camera.height());
   std::vector<Vec3> chartColours(atlas.chartCount());
@@ -61,7 +66,8 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
   // A key light above and to the left of the camera, so the shape reads, plus a little ambient.
   const Vec3 light = (fine.worldFromCamera().linear() * Vec3(-0.45, -0.75, -1.0)).normalized();
   const double sampleWeight = 1.0 / (ss * ss);
-  std::atomic<long> donePixels{0};
+  std::mutex progressMutex;  // the callback sees one call at a time, with rising fractions
+  long donePixels = 0;
   const long totalPixels = long(fine.width()) * fine.height();
   std::atomic<bool> cancelled{false};
 
@@ -101,9 +107,11 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
         for (int c = 0; c < 3; ++c) accum[o + c].fetch_add(float(colour[c] * sampleWeight));
         accum[o + 3].fetch_add(float(sampleWeight));
       }
-    const long done = donePixels.fetch_add(long(tile.rect.width()) * tile.rect.height()) +
-                      long(tile.rect.width()) * tile.rect.height();
-    if (progress && !progress(double(done) / totalPixels)) cancelled = true;
+    if (progress) {
+      std::lock_guard lock(progressMutex);
+      donePixels += long(tile.rect.width()) * tile.rect.height();
+      if (!cancelled && !progress(double(donePixels) / totalPixels)) cancelled = true;
+    }
     return !cancelled.load();
   });
   if (!finished || cancelled) return std::nullopt;

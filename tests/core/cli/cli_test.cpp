@@ -142,4 +142,46 @@ TEST_F(Cli, ChartsRefusesBadCamerasAndWritesNothing) {
             3);  // the cameras
 }
 
+TEST_F(Cli, PictureSizesOutOfRangeAreRefused) {
+  const fs::path out = dir / "never.png";
+  const std::string mesh = example("cube.obj");
+  for (const char* size : {"--width 0", "--width 20000", "--height -3"}) {
+    CliRun r = run("charts " + mesh + " " + std::string(size) + " -o " + out.string());
+    EXPECT_EQ(r.status, 2) << size;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // A width that makes the other side, by the camera's aspect ratio, too large.
+  const std::string wide = write("wide.json", R"({"width": 16000, "height": 4, "eye": [3, 2.5, 4],
+                                                  "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40})");
+  CliRun r = run("charts " + mesh + " --camera " + wide + " --height 8000 -o " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--width/--height"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // The largest picture a camera allows still renders (supersampling gives way).
+  CliRun big = run("charts " + mesh + " --camera " + wide + " -o " + out.string());
+  EXPECT_EQ(big.status, 0) << big.err;
+}
+
+TEST_F(Cli, BenchGeometryPrintsItsFigures) {
+  const fs::path json = dir / "bench.json";
+  CliRun r = run("bench geometry --quick --mesh " + example("cube.obj") + " -o " + json.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["benchmark"], "geometry");
+  EXPECT_TRUE(j["machine"].contains("cpu"));
+  EXPECT_EQ(j["inputs"]["faces"], 6);
+  for (const char* key : {"limit_evaluations_per_second", "rays_per_second_raw_embree",
+                          "rays_per_second_to_charts", "cast_to_charts_vs_raw_embree"}) {
+    ASSERT_TRUE(j["figures"].contains(key)) << key;
+    EXPECT_GT(j["figures"][key].get<double>(), 0.0) << key;
+  }
+  EXPECT_NEAR(j["figures"]["cast_to_charts_vs_raw_embree"].get<double>(),
+              j["figures"]["rays_per_second_to_charts"].get<double>() /
+                  j["figures"]["rays_per_second_raw_embree"].get<double>(),
+              1e-9);
+  EXPECT_EQ(j["figures"]["atlas_20k"]["faces"], 20000);
+  EXPECT_EQ(j["figures"]["atlas_20k"]["charts"], 80000);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);
+}
+
 }  // namespace
