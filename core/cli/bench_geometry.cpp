@@ -6,6 +6,7 @@
 #include <random>
 
 #include "aspect/camera/camera.h"
+#include "aspect/mesh/primitives.h"
 #include "aspect/raycast/ray_scene.h"
 #include "bench.h"
 #include "cli_support.h"
@@ -23,25 +24,6 @@ template <class F>
 auto inArena(int threads, F&& f) {
   tbb::task_arena arena(threads);
   return arena.execute(std::forward<F>(f));
-}
-
-// A torus of m x n quads: the 20,000-face control mesh for the atlas build figures.
-mesh::MeshData torusGrid(int m, int n) {
-  mesh::MeshData d;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) {
-      const double a = 2 * kPi * i / m, b = 2 * kPi * j / n;
-      d.positions.push_back(
-          {(3 + std::cos(b)) * std::cos(a), (3 + std::cos(b)) * std::sin(a), std::sin(b)});
-    }
-  auto id = [&](int i, int j) { return ((i + m) % m) * n + (j + n) % n; };
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) {
-      d.faceVertices.insert(d.faceVertices.end(),
-                            {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
-      d.faceSizes.push_back(4);
-    }
-  return d;
 }
 
 }  // namespace
@@ -111,8 +93,8 @@ nlohmann::json benchGeometry(const BenchOptions& options) {
   // Atlas build for a 20,000-face control mesh.
   const size_t rssBefore = residentBytes();
   auto start = clock_type::now();
-  mesh::ControlMesh big =
-      orBadInput(mesh::ControlMesh::create(torusGrid(100, 200), "torus 100x200"));
+  mesh::ControlMesh big = orBadInput(
+      mesh::ControlMesh::create(mesh::torusMeshData(100, 200, 3.0, 1.0), "torus 100x200"));
   const double meshSeconds = secondsSince(start);
   start = clock_type::now();
   subd::LimitSurface bigLimit = orBadInput(subd::LimitSurface::create(big));

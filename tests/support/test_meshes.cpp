@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "aspect/mesh/primitives.h"
+
 namespace aspect::test {
 
 std::filesystem::path examplePath(const std::string& name) {
@@ -43,23 +45,7 @@ mesh::MeshData cubeData() {
 }
 
 mesh::MeshData torusData(int m, int n, double R, double r) {
-  mesh::MeshData d;
-  for (int i = 0; i < m; ++i) {
-    double a = 2 * kPi * i / m;
-    for (int j = 0; j < n; ++j) {
-      double b = 2 * kPi * j / n;
-      d.positions.push_back({(R + r * std::cos(b)) * std::cos(a),
-                             (R + r * std::cos(b)) * std::sin(a), r * std::sin(b)});
-    }
-  }
-  auto id = [&](int i, int j) { return ((i + m) % m) * n + (j + n) % n; };
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) {
-      d.faceVertices.insert(d.faceVertices.end(),
-                            {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
-      d.faceSizes.push_back(4);
-    }
-  return d;
+  return mesh::torusMeshData(m, n, R, r);
 }
 
 mesh::MeshData gridData(int k) {
