@@ -2,14 +2,18 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "aspect/util/check.h"
 
 namespace aspect::manifold {
 namespace {
 
-// Tangents of a polar chart are evaluated this far from its singular centre (the limit there
-// exists; see characteristicExponent).
-constexpr double kCentreOffset = 1e-7;
+// The frame's transport of its reference tangent is undefined where the normal is the centre
+// normal's antipode; this close to it (1 + cos) the reference is projected instead.
+constexpr double kAntipodal = 1e-9;
 
 // Local coordinates of a corner point in the edge chart of one of its two half-edges: s' along
 // the half-edge (-1 at its start vertex, 1 at its end), t' >= 0 into its face.
@@ -66,21 +70,19 @@ Atlas Atlas::create(const subd::LimitSurface& surface, const BlendOptions& optio
   for (int f = 0; f < m.faceCount(); ++f)
     if (!m.isHole(f)) a.faceChart_[f] = add(ChartKind::Face, f);
 
+  a.vertexMaps_ = subd::vertexPolarMaps(m);
+  a.faceMaps_.resize(m.faceCount());
+  for (int f = 0; f < m.faceCount(); ++f) a.faceMaps_[f] = subd::facePolarMap(m, f);
+
   a.referenceTangent_.assign(a.charts_.size(), Vec3::UnitX());
+  a.referenceNormal_.assign(a.charts_.size(), Vec3::Zero());
   tbb::parallel_for(0, a.chartCount(), [&](int c) {
-    if (auto centre = a.embed(c, Vec2::Zero())) a.referenceTangent_[c] = centre->dXds;
+    if (auto centre = a.embed(c, Vec2::Zero())) {
+      a.referenceTangent_[c] = centre->dXds;
+      a.referenceNormal_[c] = centre->normal;
+    }
   });
   return a;
-}
-
-PolarMap Atlas::vertexMap(int v) const {
-  const mesh::ControlMesh& m = mesh();
-  return m.isBoundaryVertex(v) ? PolarMap::boundary(m.valence(v))
-                               : PolarMap::interior(m.valence(v));
-}
-
-PolarMap Atlas::faceMap(int f) const {
-  return PolarMap::interior(mesh().faceSize(f));
 }
 
 void Atlas::domainBounds(int chart, Vec2* lo, Vec2* hi) const {
@@ -93,7 +95,13 @@ void Atlas::domainBounds(int chart, Vec2* lo, Vec2* hi) const {
 }
 
 ChartPoints Atlas::chartsAt(const subd::PtexCoord& p) const {
-  return chartsAt(cornerFromPtex(mesh(), p));
+  const mesh::ControlMesh& m = mesh();
+  ASPECT_CHECK_MSG(p.face >= 0 && p.face < m.ptexFaceCount(),
+                   "ptex face " + std::to_string(p.face) + " out of range [0, " +
+                       std::to_string(m.ptexFaceCount()) + ")");
+  ASPECT_CHECK_MSG(std::isfinite(p.u) && std::isfinite(p.v), "ptex (u, v) must be finite");
+  return chartsAt(
+      cornerFromPtex(m, {p.face, std::clamp(p.u, 0.0, 1.0), std::clamp(p.v, 0.0, 1.0)}));
 }
 
 ChartPoints Atlas::chartsAt(const CornerPoint& c) const {
@@ -136,6 +144,7 @@ ChartPoints Atlas::chartsAt(const CornerPoint& c) const {
   }
   // The default windows keep the raw sum above 0.11 everywhere; a zero sum means the windows
   // were configured with a gap, and the nearest chart (the face's) takes the point.
+  out.rawSum = sum;
   if (sum > 0.0) {
     for (int i = 0; i < out.count; ++i) out.items[i].weight = raw[i] / sum;
   } else if (out.count > 0) {
@@ -152,7 +161,7 @@ std::optional<CornerPoint> Atlas::cornerFromChart(int chart, const Vec2& st) con
   switch (info.kind) {
     case ChartKind::Vertex: {
       const int v = info.element;
-      const PolarMap map = vertexMap(v);
+      const PolarMap& map = vertexMap(v);
       auto local = map.inverse(st);
       if (!local || !(local->x < 1.0 && local->y < 1.0)) return std::nullopt;
       const int h = m.vertexRing(v)[local->sector];
@@ -264,17 +273,27 @@ std::optional<ChartEmbedding> Atlas::embed(int chart, const Vec2& st) const {
   out.position = lp.P;
   out.normal = lp.normal();
 
-  // Polar charts are singular at their centre; take the tangent a hair away, where it converges.
+  // Polar charts are singular at their centre, and within ~2^-10 (ptex) of an extraordinary
+  // vertex Bfr's innermost approximating patch gets derivatives wrong: closer to the centre than
+  // kPolarTangentRadius (corner coordinates) the tangent is taken at that radius, same direction.
   Vec2 tangentAt = st;
   subd::LimitPoint tangentPoint = lp;
   CornerPoint tangentCorner = *c;
   const ChartKind k = charts_[chart].kind;
-  const bool polar = k == ChartKind::Vertex || (k == ChartKind::Face && m.faceSize(c->face) != 4);
-  if (polar && st.norm() < kCentreOffset) {
-    tangentAt = st + Vec2(kCentreOffset, 0.0);
-    if (auto shifted = cornerFromChart(chart, tangentAt)) {
-      tangentCorner = *shifted;
-      tangentPoint = surface_->evaluate(ptexFromCorner(m, tangentCorner));
+  const PolarMap* polar = k == ChartKind::Vertex ? &vertexMap(charts_[chart].element)
+                          : (k == ChartKind::Face && m.faceSize(c->face) != 4) ? &faceMap(c->face)
+                                                                               : nullptr;
+  if (polar) {
+    const double minRadius = polar->radiusOf(kPolarTangentRadius);
+    const double radius = st.norm();
+    if (radius < minRadius) {
+      tangentAt = radius > 0.0 ? Vec2(st * (minRadius / radius)) : Vec2(minRadius, 0.0);
+      if (auto shifted = cornerFromChart(chart, tangentAt)) {
+        tangentCorner = *shifted;
+        tangentPoint = surface_->evaluate(ptexFromCorner(m, tangentCorner));
+      } else {
+        tangentAt = st;
+      }
     }
   }
   const Jacobian2 duv_dst = ptexFromCornerJacobian(m, tangentCorner.face, tangentCorner.corner) *
@@ -295,12 +314,28 @@ std::optional<Frame> Atlas::frame(int chart, const Vec2& st) const {
   // edges near extraordinary vertices (the ptex parameterisation is only C0 there), so dX/ds
   // jumps across those seams. The chart's own tangent at its centre, projected into the local
   // tangent plane, is continuous everywhere in the chart and equals dX/ds at the centre.
+  // The reference, made tangent at the centre, is carried to this point's tangent plane by the
+  // smallest rotation taking the centre's normal to this normal (transport along the great
+  // circle between them). That is smooth in the normal everywhere but at the centre normal's
+  // antipode, to first order the reference's projection (as before), and never degenerates
+  // where the surface turns toward the reference. (Projecting the reference fails there, and
+  // blending into a second projected reference cancels once normals turn past 90 degrees from
+  // the centre's, as on the fish's fin.)
+  const Vec3& N = e->normal;
+  const Vec3& n0 = referenceNormal_[chart];
   const Vec3& reference = referenceTangent_[chart];
-  const Vec3 projected = reference - reference.dot(e->normal) * e->normal;
-  const bool usable = projected.squaredNorm() > 0.04 * reference.squaredNorm();
+  Vec3 tangent = e->dXds;
+  const Vec3 a = reference - reference.dot(n0) * n0;
+  const double c = n0.dot(N);
+  if (a.squaredNorm() > 0.0 && n0.squaredNorm() > 0.0 && c > -1.0 + kAntipodal) {
+    const Vec3 k = n0.cross(N);
+    tangent = c * a + k.cross(a) + k * (k.dot(a) / (1.0 + c));
+  } else if (reference.squaredNorm() > 0.0) {
+    const Vec3 projected = reference - reference.dot(N) * N;
+    if (projected.squaredNorm() > 1e-12 * reference.squaredNorm()) tangent = projected;
+  }
   Frame f;
-  if (!Frame::fromNormalAndTangent(e->normal, usable ? projected : e->dXds, &f))
-    return std::nullopt;
+  if (!Frame::fromNormalAndTangent(N, tangent, &f)) return std::nullopt;
   return f;
 }
 
@@ -309,7 +344,8 @@ size_t Atlas::memoryBytes() const {
          (vertexChart_.capacity() + edgeChart_.capacity() + faceChart_.capacity() +
           ringIndex_.capacity()) *
              sizeof(int) +
-         referenceTangent_.capacity() * sizeof(Vec3);
+         (vertexMaps_.capacity() + faceMaps_.capacity()) * sizeof(PolarMap) +
+         (referenceTangent_.capacity() + referenceNormal_.capacity()) * sizeof(Vec3);
 }
 
 }  // namespace aspect::manifold

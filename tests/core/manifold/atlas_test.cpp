@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <random>
+#include <utility>
 
 #include "test_meshes.h"
 
@@ -22,6 +25,50 @@ std::unique_ptr<Surface> make(mesh::MeshData data) {
 }
 std::unique_ptr<Surface> makeExample(const std::string& name) {
   return std::make_unique<Surface>(test::loadExample(name));
+}
+
+// A fan of n quads over a half disk around vertex 0, a boundary vertex with n faces (n = 3, 4:
+// extraordinary), gently curved like fanDiskData.
+mesh::MeshData halfFanData(int n) {
+  mesh::MeshData d;
+  d.positions.push_back({0, 0, 0.2});
+  for (int i = 0; i <= n; ++i) {
+    const double a = kPi * i / n;
+    d.positions.push_back({std::cos(a), std::sin(a), 0.05});
+    if (i == n) break;
+    const double b = kPi * (i + 0.5) / n;
+    d.positions.push_back({1.3 * std::cos(b), 1.3 * std::sin(b), 0.2 - 0.15 * 1.69});
+  }
+  for (int i = 0; i < n; ++i) {
+    d.faceVertices.insert(d.faceVertices.end(), {0, 1 + 2 * i, 2 + 2 * i, 3 + 2 * i});
+    d.faceSizes.push_back(4);
+  }
+  return d;
+}
+
+// An L of three quads: the inner corner (vertex 4) is a boundary vertex with 3 faces. Curved.
+mesh::MeshData lShapeData() {
+  mesh::MeshData d = test::gridData(2);
+  d.faceVertices.resize(12);  // drop the fourth face
+  d.faceSizes.resize(3);
+  for (Vec3& p : d.positions) p.z() = 0.3 * (p.x() - 0.4) * (p.x() - 0.4) + 0.2 * p.y() * p.y();
+  return d;
+}
+
+// Extraordinary vertices the tangent and frame tests look at: (name, surface, vertex).
+struct EvCase {
+  std::string name;
+  std::unique_ptr<Surface> s;
+  int vertex;
+};
+std::vector<EvCase> extraordinaryCases() {
+  std::vector<EvCase> out;
+  out.push_back({"valence 3 (cube)", makeExample("cube.obj"), 0});
+  out.push_back({"valence 5", make(test::fanDiskData(5)), 0});
+  out.push_back({"valence 6", make(test::fanDiskData(6)), 0});
+  out.push_back({"boundary, 3 faces (L)", make(lShapeData()), 4});
+  out.push_back({"boundary, 4 faces", make(halfFanData(4)), 0});
+  return out;
 }
 
 subd::PtexCoord randomPoint(const mesh::ControlMesh& m, std::mt19937& rng) {
@@ -87,6 +134,8 @@ TEST(Atlas, WeightsArePartitionOfUnityEverywhere) {
         ASSERT_GE(c.chart, 0) << name;
         sum += c.weight;
       }
+      // The raw bumps never all vanish, so the zero-sum fallback never decides a weight.
+      ASSERT_GE(charts.rawSum, 0.1) << name;
       minCount = std::min(minCount, charts.count);
       maxError = std::max(maxError, std::abs(sum - 1.0));
     }
@@ -237,7 +286,6 @@ void expectWeightsC1Across(const Atlas& a, int chart, const Vec2& onSeam, const 
 TEST(Atlas, BlendsAreC1AcrossSeams) {
   for (auto& [name, s] : allSurfaces()) {
     const Atlas& a = s->atlas;
-    const mesh::ControlMesh& m = s->limit.mesh();
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> U(0.02, 0.98);
     for (int chart = 0; chart < a.chartCount(); chart += 1 + a.chartCount() / 60) {
@@ -246,9 +294,7 @@ TEST(Atlas, BlendsAreC1AcrossSeams) {
         switch (a.kind(chart)) {
           case ChartKind::Vertex: {
             // Sector boundaries are the mesh edges out of the vertex.
-            const PolarMap map = m.isBoundaryVertex(a.element(chart))
-                                     ? PolarMap::boundary(m.valence(a.element(chart)))
-                                     : PolarMap::interior(m.valence(a.element(chart)));
+            const PolarMap& map = a.vertexMap(a.element(chart));
             const int sector = int(rng() % map.sectors);
             const Vec2 on = map.forward(sector, r, 0.0);
             const Vec2 across(-on.y(), on.x());
@@ -313,25 +359,136 @@ TEST(Atlas, FramesAreContinuousAcrossSeams) {
 }
 
 TEST(Atlas, FramesConvergeAtExtraordinaryVertices) {
-  std::vector<std::pair<std::string, std::unique_ptr<Surface>>> cases;
-  cases.emplace_back("valence 3 (cube)", makeExample("cube.obj"));
-  cases.emplace_back("valence 5", make(test::fanDiskData(5)));
-  cases.emplace_back("valence 6", make(test::fanDiskData(6)));
-  for (auto& [name, s] : cases) {
+  for (auto& [name, s, vertex] : extraordinaryCases()) {
     const Atlas& a = s->atlas;
-    const int chart = a.vertexChart(0);
+    const int chart = a.vertexChart(vertex);
+    const bool half = a.vertexMap(vertex).halfDisk;
     auto centre = a.frame(chart, Vec2::Zero());
     ASSERT_TRUE(centre.has_value()) << name;
+    double worstT = 0.0, worstN = 0.0;
     for (int k = 0; k < 12; ++k) {
-      const double angle = 2 * kPi * k / 12 + 0.1;
-      for (double r : {1e-2, 1e-3, 1e-4}) {
+      const double angle = (half ? kPi : 2 * kPi) * k / 12 + 0.1;
+      for (double r : {1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) {
         auto f = a.frame(chart, Vec2(r * std::cos(angle), r * std::sin(angle)));
         ASSERT_TRUE(f.has_value()) << name;
         // The frame tends to the vertex's frame, at the rate the normal does.
         EXPECT_LT((f->T - centre->T).norm(), 20 * r) << name << " r=" << r;
         EXPECT_LT((f->N - centre->N).norm(), 20 * r) << name << " r=" << r;
+        worstT = std::max(worstT, (f->T - centre->T).norm() / r);
+        worstN = std::max(worstN, (f->N - centre->N).norm() / r);
       }
     }
+    std::printf("%s: frame |dT|/r <= %.3g, |dN|/r <= %.3g\n", name.c_str(), worstT, worstN);
+  }
+}
+
+// Within Bfr's innermost approximating patch (2^-10 ptex of the vertex) its derivatives are
+// unreliable (|dX/ds| at the centre was 3.5x the plateau at valence 3, 0.06x at valence 6); the
+// atlas takes polar-chart tangents no closer than Atlas::kPolarTangentRadius. |dX/ds| at the
+// centre and at chart radii 1e-3..1e-6 matches the plateau: a finite difference of positions at
+// that radius (where Bfr is exact), which for interior vertices also matches |dX/ds| at 3x that
+// radius (a real plateau).
+TEST(Atlas, CentreTangentsMatchThePlateau) {
+  for (auto& [name, s, vertex] : extraordinaryCases()) {
+    const Atlas& a = s->atlas;
+    const int chart = a.vertexChart(vertex);
+    const PolarMap& map = a.vertexMap(vertex);
+    const double plateauRadius = map.radiusOf(Atlas::kPolarTangentRadius);
+    for (double angle : {0.0, 0.7, 1.6, 2.5, 4.0}) {
+      if (map.halfDisk && angle > kPi) continue;
+      const Vec2 dir(std::cos(angle), std::sin(angle));
+      // Finite difference of the embedding's positions along s at the plateau radius.
+      const Vec2 at = 1.001 * plateauRadius * dir;
+      const double h = 1e-3 * plateauRadius;
+      const Vec3 fd =
+          (a.embed(chart, at + Vec2(h, 0))->position - a.embed(chart, at - Vec2(h, 0))->position) /
+          (2 * h);
+      const double plateau = a.embed(chart, at)->dXds.norm();
+      EXPECT_NEAR(fd.norm(), plateau, 0.01 * plateau) << name << " angle " << angle;
+      if (!map.halfDisk) {
+        const double farther = a.embed(chart, 3.0 * plateauRadius * dir)->dXds.norm();
+        EXPECT_NEAR(farther, plateau, 0.1 * plateau) << name << " angle " << angle;
+      }
+      if (angle == 0.0) {
+        const double centre = a.embed(chart, Vec2::Zero())->dXds.norm();
+        EXPECT_NEAR(centre, plateau, 0.1 * plateau) << name;
+        std::printf("%s: |dX/ds| centre %.4g, plateau %.4g (chart radius %.3g)\n", name.c_str(),
+                    centre, plateau, plateauRadius);
+      }
+      for (double r : {1e-3, 1e-4, 1e-5, 1e-6}) {
+        auto e = a.embed(chart, r * dir);
+        ASSERT_TRUE(e.has_value()) << name;
+        EXPECT_NEAR(e->dXds.norm(), plateau, 0.1 * plateau)
+            << name << " angle " << angle << " r " << r;
+        EXPECT_NEAR(e->dXdt.norm(), a.embed(chart, at)->dXdt.norm(), 0.1 * plateau)
+            << name << " angle " << angle << " r " << r;
+      }
+    }
+  }
+}
+
+// The frame's first axis is continuous everywhere in a strongly curved chart, also where the
+// surface turns so far that the centre's tangent projects short: walking the whole domain in
+// small steps gives small changes. Thin slabs (a flattened cube) and the fish's fin, whose charts
+// wrap around their thin edges.
+TEST(Atlas, FramesAreContinuousInStronglyCurvedCharts) {
+  std::vector<std::pair<std::string, std::unique_ptr<Surface>>> cases;
+  {
+    mesh::MeshData slab = test::cubeData();
+    for (Vec3& p : slab.positions) p.z() *= 0.08;
+    cases.emplace_back("thin slab", make(std::move(slab)));
+  }
+  cases.emplace_back("fish", makeExample("fish.obj"));
+  for (auto& [name, s] : cases) {
+    const Atlas& a = s->atlas;
+    // The charts where the reference's projection gets short (the blend engages).
+    std::vector<std::pair<double, int>> curved;
+    for (int chart = 0; chart < a.chartCount(); ++chart) {
+      auto centre = a.embed(chart, Vec2::Zero());
+      if (!centre) continue;
+      const Vec3 ref = centre->dXds.normalized();
+      double shortest = 1.0;
+      for (int i = 0; i <= 24; ++i)
+        for (int j = 0; j <= 24; ++j) {
+          auto e = a.embed(chart, Vec2(-0.99 + 1.98 * i / 24, -0.99 + 1.98 * j / 24));
+          if (e) shortest = std::min(shortest, (ref - ref.dot(e->normal) * e->normal).norm());
+        }
+      curved.emplace_back(shortest, chart);
+    }
+    std::sort(curved.begin(), curved.end());
+    ASSERT_LT(curved.front().first, 0.5) << name << ": no strongly curved chart";
+    int walked = 0;
+    for (size_t c = 0; c < curved.size() && c < 6 && curved[c].first < 0.6; ++c, ++walked) {
+      const int chart = curved[c].second;
+      const double step = 2e-3;
+      double worst = 0.0, worstRatio = 0.0;
+      for (int axis = 0; axis < 2; ++axis)
+        for (int line = 0; line <= 16; ++line) {
+          const double across = -0.98 + 1.96 * line / 16;
+          std::optional<Frame> previous;
+          for (double along = -1.0; along <= 1.0; along += step) {
+            const Vec2 st = axis == 0 ? Vec2(along, across) : Vec2(across, along);
+            auto f = a.frame(chart, st);
+            if (f && previous) {
+              const double dT = (f->T - previous->T).norm(), dN = (f->N - previous->N).norm();
+              worst = std::max(worst, dT);
+              // T follows the normal: where the surface turns fast (a fin's tip), T may turn
+              // as fast, but never much faster.
+              worstRatio = std::max(worstRatio, dT / (dN + 1e-3));
+            }
+            previous = f;
+          }
+        }
+      // Small steps, small changes (a switch between two references would jump by ~1).
+      EXPECT_LT(worst, 0.05) << name << " chart " << chart << " (" << toString(a.kind(chart))
+                             << ")";
+      EXPECT_LT(worstRatio, 2.5) << name << " chart " << chart << " (" << toString(a.kind(chart))
+                                 << ")";
+      std::printf(
+          "%s chart %d (%s): shortest projection %.3f, largest step in T %.4f, |dT|/|dN| %.2f\n",
+          name.c_str(), chart, toString(a.kind(chart)), curved[c].first, worst, worstRatio);
+    }
+    EXPECT_GE(walked, 1) << name;
   }
 }
 
@@ -339,41 +496,78 @@ TEST(Atlas, FramesConvergeAtExtraordinaryVertices) {
 // coordinate near an extraordinary vertex: |X(w) - X(0)| / |w| is the same at every radius, so
 // chart tangents stay finite and non-zero. The plain power map (p = 1) drifts.
 TEST(Atlas, VertexChartsAreLinearNearExtraordinaryVertices) {
-  for (int k : {3, 5, 6}) {
-    auto s = k == 3 ? makeExample("cube.obj") : make(test::fanDiskData(k));
+  for (auto& [name, s, vertex] : extraordinaryCases()) {
     const mesh::ControlMesh& m = s->limit.mesh();
+    const PolarMap& characteristic = s->atlas.vertexMap(vertex);
+    const bool half = characteristic.halfDisk;
+    // Chart radii; at boundary vertices (p ~ 0.7) those of corner radii 0.05 .. 0.005, which stay
+    // above Bfr's innermost approximating patch (2^-10 ptex), where the limit is approximated by
+    // a regular patch.
+    std::vector<double> radii = {0.03, 0.01, 0.003};
+    if (half)
+      radii = {characteristic.radiusOf(0.05), characteristic.radiusOf(0.015),
+               characteristic.radiusOf(0.005)};
     auto slopes = [&](const PolarMap& map, double angle) {
       std::vector<double> out;
-      const int h0 = m.vertexRing(0)[0];
+      const int h0 = m.vertexRing(vertex)[0];
       const Vec3 X0 =
           s->limit.position(ptexFromCorner(m, {m.halfedgeFace(h0), m.halfedgeCorner(h0), 0, 0}));
-      for (double R : {0.03, 0.01, 0.003}) {
+      for (double R : radii) {
         auto local = map.inverse(Vec2(R * std::cos(angle), R * std::sin(angle)));
-        const int h = m.vertexRing(0)[local->sector];
+        const int h = m.vertexRing(vertex)[local->sector];
         const CornerPoint c{m.halfedgeFace(h), m.halfedgeCorner(h), local->x, local->y};
         out.push_back((s->limit.position(ptexFromCorner(m, c)) - X0).norm() / R);
       }
       return out;
     };
-    const PolarMap characteristic = PolarMap::interior(k);
+    ASSERT_NE(characteristic.p, 1.0) << name;
     PolarMap plain = characteristic;
     plain.p = 1.0;
     plain.rho = std::sqrt(0.5);
-    for (double angle : {0.3, 1.9, 4.0}) {
+    // At a boundary vertex the boundary curve itself moves like r (eigenvalue 1/2), slower than
+    // the interior (r^p): directions away from the boundary are linear.
+    const std::vector<double> angles =
+        half ? std::vector<double>{1.2, kPi / 2, 1.9} : std::vector<double>{0.3, 1.9, 4.0};
+    for (double angle : angles) {
       auto good = slopes(characteristic, angle);
       auto bad = slopes(plain, angle);
       // Higher valences converge more slowly (their next eigenvalue is closer): 1 in 1000 at
       // valence 3 and 5, 7% at valence 6, against 37% to 63% for the plain map.
-      EXPECT_NEAR(good.back() / good.front(), 1.0, 0.08) << "valence " << k << " angle " << angle;
-      EXPECT_GT(std::abs(bad.back() / bad.front() - 1.0), 0.25) << "valence " << k;
-      // And the atlas's tangent there is finite and non-zero.
-      const int chart = s->atlas.vertexChart(0);
-      const double length =
-          s->atlas.embed(chart, Vec2(0.01 * std::cos(angle), 0.01 * std::sin(angle)))->dXds.norm();
-      EXPECT_GT(length, 0.3 * good.back());
-      EXPECT_LT(length, 3.0 * good.back());
+      EXPECT_NEAR(good.back() / good.front(), 1.0, 0.08) << name << " angle " << angle;
+      EXPECT_GT(std::abs(bad.back() / bad.front() - 1.0), 0.25) << name;
+      std::printf("%s angle %.2f: slope ratio %.4f (plain map %.4f)\n", name.c_str(), angle,
+                  good.back() / good.front(), bad.back() / bad.front());
+      // And the atlas's tangents there are finite and non-zero.
+      const int chart = s->atlas.vertexChart(vertex);
+      auto e = s->atlas.embed(chart, Vec2(0.01 * std::cos(angle), 0.01 * std::sin(angle)));
+      const double length = half ? e->dXdt.norm() : e->dXds.norm();
+      EXPECT_GT(length, 0.3 * good.back()) << name;
+      EXPECT_LT(length, 3.0 * good.back()) << name;
     }
   }
+}
+
+// The atlas refers to its surface: a temporary surface does not compile.
+template <class S>
+concept CanCreateAtlasFrom = requires(S&& s) {
+  Atlas::create(std::forward<S>(s));
+};
+static_assert(CanCreateAtlasFrom<const subd::LimitSurface&>);
+static_assert(CanCreateAtlasFrom<subd::LimitSurface&>);
+static_assert(!CanCreateAtlasFrom<subd::LimitSurface>);
+static_assert(!CanCreateAtlasFrom<subd::LimitSurface&&>);
+
+// Bad input to the inverse map is a programming error: checked, never read out of bounds.
+TEST(AtlasDeathTest, ChartsAtChecksItsInput) {
+  auto s = makeExample("cube.obj");
+  const Atlas& a = s->atlas;
+  EXPECT_DEATH(a.chartsAt(subd::PtexCoord{-1, 0.5, 0.5}), "out of range");
+  EXPECT_DEATH(a.chartsAt(subd::PtexCoord{6, 0.5, 0.5}), "out of range");
+  EXPECT_DEATH(a.chartsAt(subd::PtexCoord{0, std::nan(""), 0.5}), "finite");
+  EXPECT_DEATH(a.chartsAt(subd::PtexCoord{0, 0.5, INFINITY}), "finite");
+  // (u, v) just outside [0, 1] is clamped.
+  EXPECT_EQ(a.chartsAt(subd::PtexCoord{0, -1e-9, 0.5}).count,
+            a.chartsAt(subd::PtexCoord{0, 0.0, 0.5}).count);
 }
 
 TEST(Atlas, MemoryIsSmallPerElement) {

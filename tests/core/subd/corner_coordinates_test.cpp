@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
+#include <vector>
 
 #include "test_meshes.h"
 
@@ -137,6 +141,121 @@ INSTANTIATE_TEST_SUITE_P(Valences, PolarMapTest,
                                            std::pair{5, false}, std::pair{6, false},
                                            std::pair{1, true}, std::pair{2, true},
                                            std::pair{3, true}));
+
+// A fan of n quads over a half disk around vertex 0, a boundary vertex with n faces, gently
+// curved.
+mesh::MeshData halfFanData(int n) {
+  mesh::MeshData d;
+  d.positions.push_back({0, 0, 0.2});
+  for (int i = 0; i <= n; ++i) {
+    const double a = kPi * i / n;
+    d.positions.push_back({std::cos(a), std::sin(a), 0.05});
+    if (i == n) break;
+    const double b = kPi * (i + 0.5) / n;
+    d.positions.push_back({1.3 * std::cos(b), 1.3 * std::sin(b), 0.2 - 0.15 * 1.69});
+  }
+  for (int i = 0; i < n; ++i) {
+    d.faceVertices.insert(d.faceVertices.end(), {0, 1 + 2 * i, 2 + 2 * i, 3 + 2 * i});
+    d.faceSizes.push_back(4);
+  }
+  return d;
+}
+
+// The measured radial exponent log2(|X(2r) - X0| / |X(r) - X0|) of the limit surface at vertex 0
+// of `data`, along corner quadrant (face, corner 0)'s direction at angle theta (in the quadrant).
+std::vector<double> measuredExponents(mesh::MeshData data, int face, double theta,
+                                      const std::vector<double>& radii) {
+  auto s = LimitSurface::create(test::build(std::move(data)));
+  EXPECT_TRUE(s.ok());
+  const mesh::ControlMesh& m = s->mesh();
+  auto X = [&](double r) {
+    return s->position(ptexFromCorner(m, {face, 0, r * std::cos(theta), r * std::sin(theta)}));
+  };
+  const Vec3 X0 = X(0.0);
+  std::vector<double> out;
+  for (double r : radii) out.push_back(std::log2((X(2 * r) - X0).norm() / (X(r) - X0).norm()));
+  return out;
+}
+
+// Corner-coordinate radii above Bfr's innermost approximating patch (2^-10 in ptex units): inside
+// it the approximation is a regular patch and the measured exponent drifts to 1.
+const std::vector<double> kMeasureRadii = {0.05, 0.025, 0.0125, 0.00625};
+
+// The closed form for boundary vertices (interior modes that vanish on the boundary are those of
+// valence 2n): measured on the limit surface along the bisector, where the boundary curve's mode
+// (eigenvalue 1/2) vanishes by symmetry.
+TEST(CornerCoordinates, BoundaryExponentsMatchTheLimitSurface) {
+  EXPECT_EQ(boundaryCharacteristicExponent(1), 1.0);
+  EXPECT_EQ(boundaryCharacteristicExponent(2), 1.0);
+  EXPECT_NEAR(boundaryCharacteristicExponent(3), 0.7867, 5e-4);
+  EXPECT_NEAR(boundaryCharacteristicExponent(4), 0.7105, 5e-4);
+  for (int n : {3, 4, 5}) {
+    // The bisector: the middle face's diagonal (n odd) or the middle spoke (n even).
+    const auto p = measuredExponents(halfFanData(n), n / 2, n % 2 ? kPi / 4 : 0.0, kMeasureRadii);
+    for (double measured : p) EXPECT_NEAR(measured, boundaryCharacteristicExponent(n), 2e-3) << n;
+    std::printf("boundary vertex with %d faces: closed form %.4f, measured %.4f .. %.4f\n", n,
+                boundaryCharacteristicExponent(n), *std::min_element(p.begin(), p.end()),
+                *std::max_element(p.begin(), p.end()));
+  }
+}
+
+TEST(CornerCoordinates, VertexPolarMapsFollowTopologyAndTags) {
+  {
+    mesh::ControlMesh m = test::build(test::cubeData());
+    for (const PolarMap& map : vertexPolarMaps(m)) {
+      EXPECT_FALSE(map.halfDisk);
+      EXPECT_EQ(map.sectors, 3);
+      EXPECT_NEAR(map.p, characteristicExponent(3), 1e-12);
+    }
+  }
+  {
+    mesh::ControlMesh m = test::build(halfFanData(4));
+    const auto maps = vertexPolarMaps(m);
+    EXPECT_TRUE(maps[0].halfDisk);
+    EXPECT_EQ(maps[0].sectors, 4);
+    EXPECT_NEAR(maps[0].q, 0.5, 1e-15);
+    EXPECT_NEAR(maps[0].p, boundaryCharacteristicExponent(4), 1e-12);
+    EXPECT_EQ(maps[1].p, 1.0);  // a boundary vertex with one face (a corner)
+    EXPECT_NEAR(maps[1].q, 2.0, 1e-15);
+    EXPECT_EQ(maps[3].p, 1.0);  // two faces: a regular boundary
+  }
+  // An interior vertex of valence 6 with an infinitely sharp crease through it, 3 faces on each
+  // side: each side behaves like a boundary vertex with 3 faces (measured along its bisector).
+  {
+    mesh::MeshData d = test::fanDiskData(6);
+    d.creases = {{0, 1, 10.0f}, {0, 7, 10.0f}};
+    const auto maps = vertexPolarMaps(test::build(d));
+    EXPECT_FALSE(maps[0].halfDisk);
+    EXPECT_NEAR(maps[0].p, boundaryCharacteristicExponent(3), 1e-12);
+    for (double measured : measuredExponents(d, 1, kPi / 4, kMeasureRadii))
+      EXPECT_NEAR(measured, boundaryCharacteristicExponent(3), 2e-3);
+    // Semi-sharp creases become smooth after a few levels: the smooth exponent.
+    d.creases = {{0, 1, 2.0f}, {0, 7, 2.0f}};
+    EXPECT_NEAR(vertexPolarMaps(test::build(d))[0].p, characteristicExponent(6), 1e-12);
+    // One sharp edge (a dart) keeps the smooth vertex rule.
+    d.creases = {{0, 1, 10.0f}};
+    EXPECT_NEAR(vertexPolarMaps(test::build(d))[0].p, characteristicExponent(6), 1e-12);
+  }
+  // An infinitely sharp corner tag on a smooth interior vertex: a cusp, r^log2(4/3).
+  {
+    mesh::MeshData d = test::fanDiskData(4);
+    d.corners = {{0, 10.0f}};
+    const auto maps = vertexPolarMaps(test::build(d));
+    EXPECT_NEAR(maps[0].p, cornerCharacteristicExponent(), 1e-12);
+    // The cusp's mode has a small coefficient here and the r^1 modes fade slowly: the measured
+    // exponent falls from 1 toward log2(4/3) as r shrinks (0.89 .. 0.74 over these radii).
+    const auto p = measuredExponents(d, 0, kPi / 4, kMeasureRadii);
+    for (size_t i = 0; i < p.size(); ++i) {
+      EXPECT_GT(p[i], cornerCharacteristicExponent());
+      EXPECT_LT(p[i], 0.95);
+      if (i > 0) {
+        EXPECT_LT(p[i], p[i - 1] - 0.02);
+      }
+    }
+  }
+  // Every map is a homeomorphism of its sectors onto the (half) disk.
+  for (const PolarMap& map : vertexPolarMaps(test::build(test::gridData(3)))) EXPECT_GT(map.p, 0.0);
+}
 
 }  // namespace
 }  // namespace aspect::subd

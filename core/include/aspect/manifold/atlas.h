@@ -2,8 +2,11 @@
 // The manifold atlas of the limit surface ("corner coordinates", DESIGN.md section 3): one chart
 // per mesh vertex, edge and face, about three overlapping at a typical point, with blend functions
 // that sum to one. Every chart's embedding evaluates the exact limit surface through its chart
-// map, so all charts agree on geometry. The atlas refers to its LimitSurface, which must outlive
-// it.
+// map, so all charts agree on geometry.
+//
+// Lifetime: the atlas refers to its LimitSurface by address. The surface must outlive the atlas
+// and must not be moved (or move-assigned to) while the atlas exists; create() refuses a
+// temporary surface at compile time.
 //
 // Chart domains:
 //  * vertex chart: a polar characteristic map of the vertex's corner quadrants onto the unit disk
@@ -39,6 +42,9 @@ struct ChartPoint {
 struct ChartPoints {
   std::array<ChartPoint, 3> items;
   int count = 0;
+  // The sum of the charts' raw bumps (after sharpness) before normalisation. The default
+  // windows keep it above 0.11; at 0 the last chart (the face's) takes weight 1.
+  double rawSum = 0.0;
   const ChartPoint* begin() const { return items.data(); }
   const ChartPoint* end() const { return items.data() + count; }
 };
@@ -54,7 +60,9 @@ struct ChartEmbedding {
 class Atlas {
  public:
   // Charts exist for every vertex, edge and face that touches a face with a surface (not a hole).
+  // The surface must outlive the atlas and stay where it is (see the lifetime note above).
   static Atlas create(const subd::LimitSurface& surface, const BlendOptions& options = {});
+  static Atlas create(subd::LimitSurface&& surface, const BlendOptions& options = {}) = delete;
 
   int chartCount() const { return static_cast<int>(charts_.size()); }
   int chartCount(ChartKind kind) const { return kindCounts_[static_cast<int>(kind)]; }
@@ -65,11 +73,16 @@ class Atlas {
   int faceChart(int f) const { return faceChart_[f]; }
   // The box that contains the chart's domain in (s, t).
   void domainBounds(int chart, Vec2* lo, Vec2* hi) const;
+  // The characteristic map of vertex v's chart, or face f's (n-gons), cached at create().
+  const PolarMap& vertexMap(int v) const { return vertexMaps_[v]; }
+  const PolarMap& faceMap(int f) const { return faceMaps_[f]; }
 
   const BlendOptions& blendOptions() const { return options_; }
   void setBlendOptions(const BlendOptions& options) { options_ = options; }
 
   // Inverse map: the charts containing a surface point, their (s, t) and normalised weights.
+  // The ptex face must be in range and (u, v) finite (checked: a programming error otherwise);
+  // (u, v) is clamped to [0, 1]^2.
   ChartPoints chartsAt(const subd::PtexCoord& p) const;
   ChartPoints chartsAt(const CornerPoint& c) const;
 
@@ -84,11 +97,20 @@ class Atlas {
   // The chart's normalised weight at (s, t); 0 outside the domain.
   double weight(int chart, const Vec2& st) const;
 
-  // The embedding and its tangents by the chain rule; nullopt outside the domain.
+  // The embedding and its tangents by the chain rule; nullopt outside the domain. A polar chart
+  // (vertex, n-gon face) is singular at its centre and Bfr's innermost approximating patch makes
+  // derivatives unreliable right next to an extraordinary vertex, so within corner-coordinate
+  // radius kPolarTangentRadius of the centre the tangents are those at that radius in the same
+  // chart direction (direction +s at the centre itself), where the characteristic map's plateau
+  // holds. Position, normal and ptex are always those of (s, t) itself.
+  static constexpr double kPolarTangentRadius = 1e-2;
   std::optional<ChartEmbedding> embed(int chart, const Vec2& st) const;
   // The local frame of seed section 4.2 at (s, t) of a chart: N the outward normal, T the chart's
-  // s direction (its tangent at the chart centre, projected into the tangent plane, so the frame
-  // is continuous across every seam), B = T x N.
+  // s direction at its centre, carried into the local tangent plane by the smallest rotation
+  // taking the centre's normal to the local normal. T depends on the normal alone, so it is
+  // continuous everywhere in the chart and across every seam (it is undefined only where the
+  // normal is the exact antipode of the centre's); to first order it is the reference's
+  // projection into the tangent plane. B = T x N.
   std::optional<Frame> frame(int chart, const Vec2& st) const;
 
   const subd::LimitSurface& surface() const { return *surface_; }
@@ -100,8 +122,6 @@ class Atlas {
     ChartKind kind;
     int element;
   };
-  PolarMap vertexMap(int v) const;
-  PolarMap faceMap(int f) const;
   // d(x, y) / d(s, t) of the chart at st (whose corner point is c).
   Jacobian2 cornerFromChartJacobian(int chart, const Vec2& st, const CornerPoint& c) const;
   double rawBump(int chart, const CornerPoint& c, const Vec2& st) const;
@@ -111,8 +131,11 @@ class Atlas {
   std::vector<ChartInfo> charts_;
   std::array<int, 3> kindCounts_{0, 0, 0};
   std::vector<int> vertexChart_, edgeChart_, faceChart_;
-  std::vector<int> ringIndex_;  // per half-edge: its position in the ring of its start vertex
+  std::vector<int> ringIndex_;        // per half-edge: its position in the ring of its start vertex
+  std::vector<PolarMap> vertexMaps_;  // per vertex: its chart's characteristic map
+  std::vector<PolarMap> faceMaps_;    // per face: the centre's map (used for n-gons)
   std::vector<Vec3> referenceTangent_;  // per chart: dX/ds at (0, 0), the frames' first axis
+  std::vector<Vec3> referenceNormal_;   // per chart: the normal at (0, 0)
 };
 
 }  // namespace aspect::manifold
