@@ -280,11 +280,11 @@ bool RayScene::castImage(const camera::Camera& camera,
             if (!p.valid[lane] || p.rayhit.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
             const int x = x0 + lane % kPacketSide, y = y0 + lane / kPacketSide;
             SurfaceHit& hit = hits[size_t((y - rect.y0) * stride + (x - rect.x0))].emplace();
-            // Embree's t is in units of the unnormalised direction.
+            // The packet's directions are unit vectors, so Embree's t is the distance.
             const Vec3 d = rays.direction(x + 0.5, y + 0.5);
             const double t = p.rayhit.ray.tfar[lane];
             hit.position = rays.origin(x + 0.5, y + 0.5) + t * d;
-            hit.t = t * d.norm();
+            hit.t = t;
             hit.triangle = static_cast<int>(p.rayhit.hit.primID[lane]);
             hit.ptex = tess.ptexAt(hit.triangle, p.rayhit.hit.u[lane], p.rayhit.hit.v[lane]);
           }

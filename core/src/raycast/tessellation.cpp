@@ -56,12 +56,25 @@ int evenDown(int n) {
 struct Warp {
   float p = 1.0f, q = 1.0f;
   bool active() const { return p != 1.0f || q != 1.0f; }
+  // Grid grading toward the corner (see gridPoint): 1 for none. `edgeUnits` is the length of
+  // a ptex unit along the corner's mesh edges (1 on a quad, 1/2 on an n-gon sub-face).
+  float grade = 1.0f;
+  float edgeUnits = 1.0f;
 };
 using CornerWarps = std::vector<std::array<Warp, 4>>;
 
 Warp warpOf(const subd::PolarMap& map) {
   return {static_cast<float>(map.p), static_cast<float>(map.q)};
 }
+
+// Vertices whose characteristic exponent is below this get a graded grid (gridPoint).
+constexpr double kGradeBelowExponent = 0.6;
+// The graded region: max-norm distance to the vertex along its mesh edges, in edge units (under
+// half the edge, so the regions of a face's corners never meet). Grading exponent 2 / p: the
+// cells next to the vertex shrink like the surface grows there (measured on the creased cube's
+// cusp, p = 0.415: 1 / p leaves the ptex error at 3x the tolerance at 64 segments, 2 / p meets
+// it).
+constexpr double kGradeRadius = 0.45;
 
 CornerWarps cornerWarps(const subd::LimitSurface& surface) {
   const mesh::ControlMesh& mesh = surface.mesh();
@@ -70,9 +83,13 @@ CornerWarps cornerWarps(const subd::LimitSurface& surface) {
   for (const auto& c : mesh.creases()) tagged[c.v0] = tagged[c.v1] = 1;
   for (const auto& c : mesh.corners()) tagged[c.vertex] = 1;
   auto vertexWarp = [&](int v) -> Warp {
-    if (tagged[v]) return {};
-    if (mesh.isBoundaryVertex(v) && mesh.valence(v) <= 2) return {};
-    return warpOf(maps[v]);
+    Warp w;
+    if (!tagged[v] && !(mesh.isBoundaryVertex(v) && mesh.valence(v) <= 2)) w = warpOf(maps[v]);
+    // Where the surface grows much faster than linearly (a cusp at a sharp corner tag, r^0.415)
+    // no uniform grid reaches the tolerance (measured error 0.018 at 64 segments on the creased
+    // cube, 25x the tolerance): the grid is graded toward that vertex.
+    if (maps[v].p < kGradeBelowExponent) w.grade = static_cast<float>(2.0 / maps[v].p);
+    return w;
   };
   CornerWarps warps(mesh.ptexFaceCount());
   for (int f = 0; f < mesh.faceCount(); ++f) {
@@ -87,6 +104,7 @@ CornerWarps cornerWarps(const subd::LimitSurface& surface) {
         const int ptex = first + static_cast<int>(j);
         warps[ptex][0] = vertexWarp(verts[j]);
         warps[ptex][2] = centre;
+        for (Warp& w : warps[ptex]) w.edgeUnits = 0.5f;
       }
     }
   }
@@ -135,15 +153,44 @@ subd::PtexCoord interpolate(const TriangleParam& t, double b1, double b2) {
   return {t.ptexFace, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
 }
 
+// The ptex coordinate of grid point (a, b) of a G x G grid on a ptex face: uniform, except near
+// a graded corner, where the max-norm distance m to the corner (in edge units, below
+// kGradeRadius) is mapped to kGradeRadius (m / kGradeRadius)^grade along its ray from the
+// corner. Along a mesh edge out of a graded vertex every face sharing the edge grades the edge
+// parameter by the same function, so shared grid points stay shared (watertight).
+Vec2 gridPoint(const CornerWarps& warps, int ptex, int a, int b, int G) {
+  double u = double(a) / G, v = double(b) / G;
+  for (int c = 0; c < 4; ++c) {
+    const Warp& w = warps[ptex][c];
+    if (w.grade == 1.0f) continue;
+    const Vec2 z = subd::ptexCornerLocal(c, u, v) * double(w.edgeUnits);
+    const double m = std::max(z.x(), z.y());
+    if (!(m > 0.0 && m < kGradeRadius)) continue;
+    // phi(t) = t^g (g - (g - 1) t): ~t^g at the corner, phi(1) = 1 and phi'(1) = 1, so the
+    // grid spacing joins the uniform grid smoothly; increasing for t in [0, 1].
+    const double t = m / kGradeRadius, g = w.grade;
+    const double graded = kGradeRadius * std::pow(t, g) * (g - (g - 1.0) * t);
+    const Vec2 local = z * (graded / m / double(w.edgeUnits));
+    const Vec2 uv = subd::ptexFromCornerLocal(c, local.x(), local.y());
+    u = uv.x();
+    v = uv.y();
+  }
+  return {u, v};
+}
+
 // The two triangles of grid cell (a, b) of a G x G grid on a ptex face, split along the shorter
 // diagonal (of p00-p11 and p10-p01), counter-clockwise in (u, v) so that their normals follow
 // Du x Dv (outward). Corner order of `out[t].u/v` matches `corners[t]` (indices 0..3 for
 // 00, 10, 11, 01).
 void splitCell(int ptex, int a, int b, int G, bool alongMainDiagonal, const CornerWarps& warps,
                TriangleParam out[2], int corners[2][3]) {
-  const float u0 = float(double(a) / G), v0 = float(double(b) / G), u1 = float(double(a + 1) / G),
-              v1 = float(double(b + 1) / G);
-  const float cu[4] = {u0, u1, u1, u0}, cv[4] = {v0, v0, v1, v1};
+  const Vec2 g[4] = {gridPoint(warps, ptex, a, b, G), gridPoint(warps, ptex, a + 1, b, G),
+                     gridPoint(warps, ptex, a + 1, b + 1, G), gridPoint(warps, ptex, a, b + 1, G)};
+  float cu[4], cv[4];
+  for (int k = 0; k < 4; ++k) {
+    cu[k] = static_cast<float>(g[k].x());
+    cv[k] = static_cast<float>(g[k].y());
+  }
   static constexpr int kMain[2][3] = {{0, 1, 2}, {0, 2, 3}};
   static constexpr int kOther[2][3] = {{0, 1, 3}, {1, 2, 3}};
   const auto& pick = alongMainDiagonal ? kMain : kOther;
@@ -163,12 +210,11 @@ void splitCell(int ptex, int a, int b, int G, bool alongMainDiagonal, const Corn
 double cellError(const subd::LimitSurface& surface, const CornerWarps& warps, int ptex, int a,
                  int b, int G) {
   Vec3 p[4];
-  const double u0 = double(a) / G, v0 = double(b) / G, u1 = double(a + 1) / G,
-               v1 = double(b + 1) / G;
-  p[0] = surface.position({ptex, u0, v0});
-  p[1] = surface.position({ptex, u1, v0});
-  p[2] = surface.position({ptex, u1, v1});
-  p[3] = surface.position({ptex, u0, v1});
+  const int da[4] = {0, 1, 1, 0}, db[4] = {0, 0, 1, 1};
+  for (int k = 0; k < 4; ++k) {
+    const Vec2 uv = gridPoint(warps, ptex, a + da[k], b + db[k], G);
+    p[k] = surface.position({ptex, uv.x(), uv.y()});
+  }
   TriangleParam tris[2];
   int corners[2][3];
   splitCell(ptex, a, b, G, (p[0] - p[2]).squaredNorm() <= (p[1] - p[3]).squaredNorm(), warps, tris,
@@ -334,7 +380,8 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
       grid.assign(static_cast<size_t>(G + 1) * (G + 1), 0);
       for (int b = 0; b <= G; ++b)
         for (int a = 0; a <= G; ++a) {
-          const subd::PtexCoord at{ptex, double(a) / G, double(b) / G};
+          const Vec2 uv = gridPoint(warps, ptex, a, b, G);
+          const subd::PtexCoord at{ptex, uv.x(), uv.y()};
           uint32_t index;
           if (quad) {
             if (b == 0)

@@ -2,13 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "aspect/manifold/atlas.h"
 #include "test_meshes.h"
 
 namespace aspect::raycast {
@@ -86,8 +89,11 @@ void expectWatertight(const RayScene& scene, const Vec3& inside, const std::stri
 
 std::vector<std::string> closedExamples() {
   std::vector<std::string> out;
-  for (const char* name : test::kClosedExamples)
-    if (std::filesystem::exists(test::examplePath(name))) out.push_back(name);
+  for (const char* name : test::kClosedExamples) {
+    // The examples are committed: a missing one fails the test (loadExample fails it too).
+    EXPECT_TRUE(std::filesystem::exists(test::examplePath(name))) << name << " is missing";
+    out.push_back(name);
+  }
   return out;
 }
 
@@ -239,8 +245,12 @@ TEST(RayScene, PacketsMatchSingleRaysAndCoverEveryPixelOnce) {
       sameTriangle += single->triangle == packet->triangle;
       EXPECT_NEAR(single->t, packet->t, 1e-5) << x << ", " << y;
       EXPECT_LT((single->position - packet->position).norm(), 1e-4);
-      EXPECT_EQ(single->ptex.face == packet->ptex.face || single->triangle != packet->triangle,
-                true);
+      if (single->triangle == packet->triangle) {
+        // The same triangle: the same surface parameter (barycentrics differ by float rounding).
+        EXPECT_EQ(single->ptex.face, packet->ptex.face) << x << ", " << y;
+        EXPECT_NEAR(single->ptex.u, packet->ptex.u, 1e-5) << x << ", " << y;
+        EXPECT_NEAR(single->ptex.v, packet->ptex.v, 1e-5) << x << ", " << y;
+      }
     }
   EXPECT_GT(hits, cam.width() * cam.height() / 20);
   // Packet and single-ray kernels may break ties on shared edges differently, nothing more.
@@ -290,6 +300,56 @@ TEST(RayScene, OpenGridBoundaryAndHoles) {
   ASSERT_TRUE(inside);
   EXPECT_LT(inside->position.z(), 0.0);
   EXPECT_LT(triangleNormal(open.scene.tessellation(), inside->triangle).z(), 0.0);
+}
+
+mesh::ControlMesh creasedCube() {
+  auto m = mesh::readObj(test::assetPath("meshes/creased_cube.obj"));
+  EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message);
+  EXPECT_FALSE(m->creases().empty());
+  return std::move(m).value();
+}
+
+// Infinitely sharp creases: the tessellation stays watertight and on the surface.
+TEST(RayScene, CreasedMeshesAreWatertightAndOnTheSurface) {
+  World w = worldOf(creasedCube());
+  auto p = insidePoint(w.scene, w.surface.mesh().bounds());
+  ASSERT_TRUE(p);
+  expectWatertight(w.scene, *p, "creased cube");
+  expectHitsOnTheSurface(w, "creased cube");
+}
+
+// Hits map on to the atlas: every hit lies in one to three charts, and each of them maps its
+// (s, t) back to the hit's surface point, within the tessellation's tolerance of the hit.
+TEST(RayScene, HitsMapOnToAtlasCharts) {
+  for (const char* name : {"cube.obj", "fish.obj"}) {
+    World w = worldOf(test::loadExample(name));
+    const manifold::Atlas atlas = manifold::Atlas::create(w.surface);
+    const double scale = w.surface.mesh().bounds().diagonal();
+    const double tolerance = w.scene.tessellation().tolerance() + 1e-6 * scale;
+    int hits = 0;
+    double worst = 0.0;
+    for (const Ray& ray : outsideRays(w.surface.mesh().bounds(), 3000, 21)) {
+      auto hit = w.scene.intersect(ray);
+      if (!hit) continue;
+      ++hits;
+      const manifold::ChartPoints charts = atlas.chartsAt(hit->ptex);
+      ASSERT_GE(charts.count, 1) << name;
+      ASSERT_LE(charts.count, 3) << name;
+      double weights = 0.0;
+      for (const manifold::ChartPoint& c : charts) {
+        auto back = atlas.ptexFromChart(c.chart, c.st);
+        ASSERT_TRUE(back.has_value()) << name << " chart " << c.chart;
+        const double d = (w.surface.position(*back) - hit->position).norm();
+        EXPECT_LE(d, tolerance) << name << " chart " << c.chart;
+        worst = std::max(worst, d);
+        weights += c.weight;
+      }
+      EXPECT_NEAR(weights, 1.0, 1e-12) << name;
+    }
+    EXPECT_GT(hits, 500) << name;
+    std::printf("%s: %d hits, worst chart point %.3g from the hit (tolerance %.3g)\n", name, hits,
+                worst, tolerance);
+  }
 }
 
 TEST(RayScene, MovedScenesKeepWorking) {

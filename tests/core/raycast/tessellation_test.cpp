@@ -76,11 +76,14 @@ std::vector<Named> closedMeshes() {
   return out;
 }
 
-// The closed examples that exist in this checkout.
+// The closed examples.
 std::vector<std::string> closedExamples() {
   std::vector<std::string> out;
-  for (const char* name : test::kClosedExamples)
-    if (std::filesystem::exists(test::examplePath(name))) out.push_back(name);
+  for (const char* name : test::kClosedExamples) {
+    // The examples are committed: a missing one fails the test (loadExample fails it too).
+    EXPECT_TRUE(std::filesystem::exists(test::examplePath(name))) << name << " is missing";
+    out.push_back(name);
+  }
   return out;
 }
 
@@ -248,6 +251,17 @@ void expectOutward(const subd::LimitSurface& surface, const std::string& name, b
   if (closed) {
     EXPECT_GT(volume, 0.0) << name << ": the enclosed volume must be positive";
   }
+}
+
+TEST(Tessellation, CreasedMeshesAreClosedAndWithinTolerance) {
+  auto m = mesh::readObj(test::assetPath("meshes/creased_cube.obj"));
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  ASSERT_FALSE(m->creases().empty());
+  auto s = subd::LimitSurface::create(*m);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  expectClosedOrientedManifold(*s, "creased cube");
+  expectCornersOnSurface(*s, "creased cube");
+  expectWithinTolerance(*s, "creased cube");
 }
 
 TEST(Tessellation, TrianglesFaceOutward) {

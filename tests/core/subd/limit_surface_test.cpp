@@ -71,12 +71,12 @@ std::vector<NamedMesh> coreMeshes() {
   return out;
 }
 
-// Bundled examples that a colleague may not have added yet: those present, by name.
+// The bundled examples (committed: a missing or unreadable one fails the test).
 std::vector<NamedMesh> presentExamples() {
   std::vector<NamedMesh> out;
   for (const char* name : {"torus.obj", "genus2.obj", "fish.obj"}) {
-    if (std::filesystem::exists(test::examplePath(name)))
-      out.push_back({name, test::loadExample(name)});
+    EXPECT_TRUE(std::filesystem::exists(test::examplePath(name))) << name << " is missing";
+    out.push_back({name, test::loadExample(name)});
   }
   return out;
 }
@@ -387,7 +387,7 @@ TEST(LimitSurface, AgreesWithFarOnSharpFeaturesAndHoles) {
 
 TEST(LimitSurface, AgreesWithFarOnExamples) {
   const auto examples = presentExamples();
-  if (examples.empty()) GTEST_SKIP() << "no torus.obj, genus2.obj or fish.obj in examples/ yet";
+  ASSERT_EQ(examples.size(), 3u);
   for (const auto& [name, m] : examples) {
     SCOPED_TRACE(name);
     const Difference same = compareWithFar(m, kDefaultLevel, 1000, 14);
@@ -829,7 +829,8 @@ TEST(LimitSurface, NormalsPointOutward) {
 
 TEST(LimitSurface, ApproximationLevelMattersNearExtraordinaryVertices) {
   // Bfr's default smooth level (2) is visibly off next to the cube's valence-3 corners; the
-  // default options here (6) agree with a deeper Far evaluation. Guards the options plumbing.
+  // default options here (level 10) agree with a deeper Far evaluation. Guards the options
+  // plumbing.
   const ControlMesh m = test::build(test::cubeData());
   const LimitSurface coarse = makeSurface(m, {.approxLevelSmooth = 2, .approxLevelSharp = 2});
   const LimitSurface fine = makeSurface(m);

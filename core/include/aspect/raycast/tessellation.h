@@ -1,8 +1,10 @@
 #pragma once
 // A watertight triangle tessellation of the limit surface for ray casting: every ptex face becomes
-// a regular grid, and grid vertices on shared boundaries (mesh edges, n-gon spokes, corners) are
-// evaluated once and shared, so neighbouring faces meet without cracks. Each triangle remembers its
-// ptex face and the (u, v) of its corners, so a hit maps back to the exact surface parameter.
+// a regular grid (graded toward vertices where the surface grows much faster than linearly, the
+// cusps of infinitely sharp corner tags), and grid vertices on shared boundaries (mesh edges, n-gon
+// spokes, corners) are evaluated once and shared, so neighbouring faces meet without cracks. Each
+// triangle remembers its ptex face and the (u, v) of its corners, so a hit maps back to the exact
+// surface parameter.
 
 #include <cstdint>
 #include <vector>
