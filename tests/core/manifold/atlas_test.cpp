@@ -224,6 +224,15 @@ TEST(Atlas, EmbeddingTangentsMatchFiniteDifferences) {
       const Vec2 st(U(rng), U(rng));
       auto c = a.cornerFromChart(chart, st);
       if (!c || st.norm() < 1e-2) continue;
+      // Within Atlas::kPolarTangentRadius of a polar chart's centre the tangents are, by design,
+      // those at that radius.
+      const bool polar = a.kind(chart) == ChartKind::Vertex ||
+                         (a.kind(chart) == ChartKind::Face && a.mesh().faceSize(c->face) != 4);
+      if (polar) {
+        const PolarMap& map =
+            a.kind(chart) == ChartKind::Vertex ? a.vertexMap(a.element(chart)) : a.faceMap(c->face);
+        if (st.norm() < 1.5 * map.radiusOf(Atlas::kPolarTangentRadius)) continue;
+      }
       bool sameCorner = true;
       for (Vec2 d : {Vec2(h, 0), Vec2(-h, 0), Vec2(0, h), Vec2(0, -h)}) {
         auto cd = a.cornerFromChart(chart, st + d);
