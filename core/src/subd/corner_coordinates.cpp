@@ -124,6 +124,20 @@ double PolarMap::radiusOf(double r) const {
 }
 
 Vec2 PolarMap::forward(int sector, double x, double y) const {
+  if (p == 1.0 && q == 1.0) {
+    // A regular vertex (four faces, or two at a boundary): the map is a rotation by a multiple of
+    // a quarter turn, exact and free of transcendentals. Most points of most meshes land here.
+    switch (sector & 3) {
+      case 0:
+        return {rho * x, rho * y};
+      case 1:
+        return {-rho * y, rho * x};
+      case 2:
+        return {-rho * x, -rho * y};
+      default:
+        return {rho * y, -rho * x};
+    }
+  }
   const double r = std::hypot(x, y);
   if (r == 0.0) return Vec2::Zero();
   const double R = p == 1.0 ? rho * r : rho * std::pow(r, p);

@@ -78,6 +78,21 @@ class PolarMapTest : public ::testing::TestWithParam<std::pair<int, bool>> {
   }
 };
 
+// The regular map's quarter-turn shortcut equals the polar formula it replaces.
+TEST(PolarMap, RegularVertexShortcutMatchesThePolarFormula) {
+  for (const PolarMap& m : {PolarMap::interior(4), PolarMap::boundary(2)}) {
+    ASSERT_EQ(m.p, 1.0);
+    ASSERT_EQ(m.q, 1.0);
+    for (int sector = 0; sector < m.sectors; ++sector)
+      for (double x : {0.0, 0.2, 0.7})
+        for (double y : {0.0, 0.4, 0.9}) {
+          const double R = m.rho * std::hypot(x, y), phi = std::atan2(y, x) + sector * 0.5 * kPi;
+          EXPECT_NEAR((m.forward(sector, x, y) - Vec2(R * std::cos(phi), R * std::sin(phi))).norm(),
+                      0.0, 1e-15);
+        }
+  }
+}
+
 TEST_P(PolarMapTest, ForwardAndInverseRoundTrip) {
   const PolarMap m = map();
   std::mt19937 rng(7);
