@@ -105,4 +105,38 @@ mesh::MeshData fanDiskData(int k) {
   return d;
 }
 
+mesh::MeshData halfFanData(int n) {
+  mesh::MeshData d;
+  d.positions.push_back({0, 0, 0.2});
+  for (int i = 0; i <= n; ++i) {
+    const double a = kPi * i / n;
+    d.positions.push_back({std::cos(a), std::sin(a), 0.05});
+    if (i == n) break;
+    const double b = kPi * (i + 0.5) / n;
+    d.positions.push_back({1.3 * std::cos(b), 1.3 * std::sin(b), 0.2 - 0.15 * 1.69});
+  }
+  for (int i = 0; i < n; ++i) {
+    d.faceVertices.insert(d.faceVertices.end(), {0, 1 + 2 * i, 2 + 2 * i, 3 + 2 * i});
+    d.faceSizes.push_back(4);
+  }
+  return d;
+}
+
+mesh::MeshData lShapeData() {
+  mesh::MeshData d = gridData(2);
+  d.faceVertices.resize(12);  // drop the fourth face
+  d.faceSizes.resize(3);
+  for (Vec3& p : d.positions) p.z() = 0.3 * (p.x() - 0.4) * (p.x() - 0.4) + 0.2 * p.y() * p.y();
+  return d;
+}
+
+std::vector<std::string> closedExamples() {
+  std::vector<std::string> out;
+  for (const char* name : kClosedExamples) {
+    EXPECT_TRUE(std::filesystem::exists(examplePath(name))) << name << " is missing";
+    out.push_back(name);
+  }
+  return out;
+}
+
 }  // namespace aspect::test

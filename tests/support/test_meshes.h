@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "aspect/mesh/control_mesh.h"
 
@@ -30,7 +31,15 @@ mesh::MeshData pentagonalPrismData();
 // An open disk of k quads around one interior vertex of valence k (vertex 0), gently curved.
 mesh::MeshData fanDiskData(int k);
 
+// A fan of n quads over a half disk around vertex 0: a boundary vertex with n faces (n >= 3 is
+// extraordinary), gently curved like fanDiskData.
+mesh::MeshData halfFanData(int n);
+// An L of three quads: the inner corner (vertex 4) is a boundary vertex with 3 faces. Curved.
+mesh::MeshData lShapeData();
+
 // All closed example meshes by file name.
 inline const char* kClosedExamples[] = {"cube.obj", "torus.obj", "genus2.obj", "fish.obj"};
+// The same, failing the calling test for any that is missing (they are committed).
+std::vector<std::string> closedExamples();
 
 }  // namespace aspect::test

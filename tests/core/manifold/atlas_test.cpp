@@ -27,34 +27,6 @@ std::unique_ptr<Surface> makeExample(const std::string& name) {
   return std::make_unique<Surface>(test::loadExample(name));
 }
 
-// A fan of n quads over a half disk around vertex 0, a boundary vertex with n faces (n = 3, 4:
-// extraordinary), gently curved like fanDiskData.
-mesh::MeshData halfFanData(int n) {
-  mesh::MeshData d;
-  d.positions.push_back({0, 0, 0.2});
-  for (int i = 0; i <= n; ++i) {
-    const double a = kPi * i / n;
-    d.positions.push_back({std::cos(a), std::sin(a), 0.05});
-    if (i == n) break;
-    const double b = kPi * (i + 0.5) / n;
-    d.positions.push_back({1.3 * std::cos(b), 1.3 * std::sin(b), 0.2 - 0.15 * 1.69});
-  }
-  for (int i = 0; i < n; ++i) {
-    d.faceVertices.insert(d.faceVertices.end(), {0, 1 + 2 * i, 2 + 2 * i, 3 + 2 * i});
-    d.faceSizes.push_back(4);
-  }
-  return d;
-}
-
-// An L of three quads: the inner corner (vertex 4) is a boundary vertex with 3 faces. Curved.
-mesh::MeshData lShapeData() {
-  mesh::MeshData d = test::gridData(2);
-  d.faceVertices.resize(12);  // drop the fourth face
-  d.faceSizes.resize(3);
-  for (Vec3& p : d.positions) p.z() = 0.3 * (p.x() - 0.4) * (p.x() - 0.4) + 0.2 * p.y() * p.y();
-  return d;
-}
-
 // Extraordinary vertices the tangent and frame tests look at: (name, surface, vertex).
 struct EvCase {
   std::string name;
@@ -66,8 +38,8 @@ std::vector<EvCase> extraordinaryCases() {
   out.push_back({"valence 3 (cube)", makeExample("cube.obj"), 0});
   out.push_back({"valence 5", make(test::fanDiskData(5)), 0});
   out.push_back({"valence 6", make(test::fanDiskData(6)), 0});
-  out.push_back({"boundary, 3 faces (L)", make(lShapeData()), 4});
-  out.push_back({"boundary, 4 faces", make(halfFanData(4)), 0});
+  out.push_back({"boundary, 3 faces (L)", make(test::lShapeData()), 4});
+  out.push_back({"boundary, 4 faces", make(test::halfFanData(4)), 0});
   return out;
 }
 

@@ -87,16 +87,6 @@ void expectWatertight(const RayScene& scene, const Vec3& inside, const std::stri
   EXPECT_EQ(misses, 0) << name << ": rays from " << inside.transpose() << " escaped";
 }
 
-std::vector<std::string> closedExamples() {
-  std::vector<std::string> out;
-  for (const char* name : test::kClosedExamples) {
-    // The examples are committed: a missing one fails the test (loadExample fails it too).
-    EXPECT_TRUE(std::filesystem::exists(test::examplePath(name))) << name << " is missing";
-    out.push_back(name);
-  }
-  return out;
-}
-
 TEST(RayScene, RaysFromInsideClosedSurfacesAlwaysHit) {
   expectWatertight(worldOf(test::cubeData()).scene, Vec3::Zero(), "cube");
   expectWatertight(worldOf(test::torusData(12, 8, 2.0, 0.7)).scene, Vec3(2.0, 0, 0), "torus");
@@ -107,7 +97,7 @@ TEST(RayScene, RaysFromInsideClosedSurfacesAlwaysHit) {
     expectWatertight(pyramid.scene, *p, "pyramid");
   }
   expectWatertight(worldOf(test::pentagonalPrismData()).scene, Vec3::Zero(), "pentagonal prism");
-  for (const std::string& name : closedExamples()) {
+  for (const std::string& name : test::closedExamples()) {
     World w = worldOf(test::loadExample(name));
     auto p = insidePoint(w.scene, w.surface.mesh().bounds());
     ASSERT_TRUE(p) << name << ": no inside point found";
@@ -171,7 +161,7 @@ TEST(RayScene, HitsLieOnTheLimitSurfaceAndRefineOntoIt) {
   expectHitsOnTheSurface(worldOf(test::torusData(12, 8)), "torus");
   expectHitsOnTheSurface(worldOf(test::pyramidData()), "pyramid");
   expectHitsOnTheSurface(worldOf(test::pentagonalPrismData()), "pentagonal prism");
-  for (const std::string& name : closedExamples())
+  for (const std::string& name : test::closedExamples())
     expectHitsOnTheSurface(worldOf(test::loadExample(name)), name);
 }
 

@@ -76,17 +76,6 @@ std::vector<Named> closedMeshes() {
   return out;
 }
 
-// The closed examples.
-std::vector<std::string> closedExamples() {
-  std::vector<std::string> out;
-  for (const char* name : test::kClosedExamples) {
-    // The examples are committed: a missing one fails the test (loadExample fails it too).
-    EXPECT_TRUE(std::filesystem::exists(test::examplePath(name))) << name << " is missing";
-    out.push_back(name);
-  }
-  return out;
-}
-
 void expectClosedOrientedManifold(const subd::LimitSurface& surface, const std::string& name) {
   const Tessellation t = Tessellation::build(surface);
   ASSERT_GT(t.triangleCount(), 0) << name;
@@ -107,7 +96,7 @@ void expectClosedOrientedManifold(const subd::LimitSurface& surface, const std::
 
 TEST(Tessellation, ClosedMeshesGiveClosedOrientedManifolds) {
   for (auto& [name, data] : closedMeshes()) expectClosedOrientedManifold(surfaceOf(data), name);
-  for (const std::string& name : closedExamples()) {
+  for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok()) << s.error().message;
     expectClosedOrientedManifold(*s, name);
@@ -170,7 +159,7 @@ void expectCornersOnSurface(const subd::LimitSurface& surface, const std::string
 TEST(Tessellation, PtexOfCornersReproducesTheVertices) {
   for (auto& [name, data] : closedMeshes()) expectCornersOnSurface(surfaceOf(data), name);
   expectCornersOnSurface(surfaceOf(test::gridData(3)), "grid");
-  for (const std::string& name : closedExamples()) {
+  for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok());
     expectCornersOnSurface(*s, name);
@@ -201,15 +190,6 @@ void expectWithinTolerance(const subd::LimitSurface& surface, const std::string&
   EXPECT_LE(worstDistance, t.tolerance()) << name;
 }
 
-// An L of three quads: the inner corner is a boundary vertex of valence 3. Curved a little.
-mesh::MeshData lShapeData() {
-  mesh::MeshData d = test::gridData(2);
-  d.faceVertices.resize(12);  // drop the fourth face
-  d.faceSizes.resize(3);
-  for (Vec3& p : d.positions) p.z() = 0.3 * (p.x() - 0.4) * (p.x() - 0.4) + 0.2 * p.y() * p.y();
-  return d;
-}
-
 TEST(Tessellation, TrianglesAreWithinTheToleranceOfTheLimitSurface) {
   for (auto& [name, data] : closedMeshes()) expectWithinTolerance(surfaceOf(data), name);
   expectWithinTolerance(surfaceOf(test::fanDiskData(3)), "fan of 3");
@@ -222,13 +202,13 @@ TEST(Tessellation, TrianglesAreWithinTheToleranceOfTheLimitSurface) {
     // tolerance even at the finest grid (the tessellation says so in a warning); the distance
     // to the surface is still within it.
     LogCapture capture;
-    expectWithinTolerance(surfaceOf(lShapeData()), "L shape", {}, 2.0);
+    expectWithinTolerance(surfaceOf(test::lShapeData()), "L shape", {}, 2.0);
   }
   TessellationOptions loose;
   loose.relativeTolerance = 1e-2;
   expectWithinTolerance(surfaceOf(test::cubeData()), "cube (loose)", loose);
   expectWithinTolerance(surfaceOf(test::pentagonalPrismData()), "prism (loose)", loose);
-  for (const std::string& name : closedExamples()) {
+  for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok());
     expectWithinTolerance(*s, name);
@@ -267,7 +247,7 @@ TEST(Tessellation, CreasedMeshesAreClosedAndWithinTolerance) {
 TEST(Tessellation, TrianglesFaceOutward) {
   for (auto& [name, data] : closedMeshes()) expectOutward(surfaceOf(data), name, true);
   expectOutward(surfaceOf(test::gridData(4)), "grid", false);
-  for (const std::string& name : closedExamples()) {
+  for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok());
     expectOutward(*s, name, true);

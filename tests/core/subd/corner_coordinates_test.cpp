@@ -157,25 +157,6 @@ INSTANTIATE_TEST_SUITE_P(Valences, PolarMapTest,
                                            std::pair{1, true}, std::pair{2, true},
                                            std::pair{3, true}));
 
-// A fan of n quads over a half disk around vertex 0, a boundary vertex with n faces, gently
-// curved.
-mesh::MeshData halfFanData(int n) {
-  mesh::MeshData d;
-  d.positions.push_back({0, 0, 0.2});
-  for (int i = 0; i <= n; ++i) {
-    const double a = kPi * i / n;
-    d.positions.push_back({std::cos(a), std::sin(a), 0.05});
-    if (i == n) break;
-    const double b = kPi * (i + 0.5) / n;
-    d.positions.push_back({1.3 * std::cos(b), 1.3 * std::sin(b), 0.2 - 0.15 * 1.69});
-  }
-  for (int i = 0; i < n; ++i) {
-    d.faceVertices.insert(d.faceVertices.end(), {0, 1 + 2 * i, 2 + 2 * i, 3 + 2 * i});
-    d.faceSizes.push_back(4);
-  }
-  return d;
-}
-
 // The measured radial exponent log2(|X(2r) - X0| / |X(r) - X0|) of the limit surface at vertex 0
 // of `data`, along corner quadrant (face, corner 0)'s direction at angle theta (in the quadrant).
 std::vector<double> measuredExponents(mesh::MeshData data, int face, double theta,
@@ -206,7 +187,8 @@ TEST(CornerCoordinates, BoundaryExponentsMatchTheLimitSurface) {
   EXPECT_NEAR(boundaryCharacteristicExponent(4), 0.7105, 5e-4);
   for (int n : {3, 4, 5}) {
     // The bisector: the middle face's diagonal (n odd) or the middle spoke (n even).
-    const auto p = measuredExponents(halfFanData(n), n / 2, n % 2 ? kPi / 4 : 0.0, kMeasureRadii);
+    const auto p =
+        measuredExponents(test::halfFanData(n), n / 2, n % 2 ? kPi / 4 : 0.0, kMeasureRadii);
     for (double measured : p) EXPECT_NEAR(measured, boundaryCharacteristicExponent(n), 2e-3) << n;
     std::printf("boundary vertex with %d faces: closed form %.4f, measured %.4f .. %.4f\n", n,
                 boundaryCharacteristicExponent(n), *std::min_element(p.begin(), p.end()),
@@ -224,7 +206,7 @@ TEST(CornerCoordinates, VertexPolarMapsFollowTopologyAndTags) {
     }
   }
   {
-    mesh::ControlMesh m = test::build(halfFanData(4));
+    mesh::ControlMesh m = test::build(test::halfFanData(4));
     const auto maps = vertexPolarMaps(m);
     EXPECT_TRUE(maps[0].halfDisk);
     EXPECT_EQ(maps[0].sectors, 4);
