@@ -61,6 +61,8 @@ std::vector<std::pair<std::string, std::unique_ptr<Surface>>> allSurfaces() {
   out.emplace_back("open grid", make(test::gridData(3)));
   out.emplace_back("fan disk 5", make(test::fanDiskData(5)));
   out.emplace_back("fan disk 6", make(test::fanDiskData(6)));
+  out.emplace_back("L shape (boundary vertex with 3 faces)", make(test::lShapeData()));
+  out.emplace_back("half fan (boundary vertex with 4 faces)", make(test::halfFanData(4)));
   return out;
 }
 
