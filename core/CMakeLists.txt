@@ -39,18 +39,43 @@ aspect_module(raycast
   PRIVATE_DEPS embree TBB::tbb)
 
 aspect_module(io
-  SOURCES src/io/image_io.cpp
+  SOURCES src/io/image_io.cpp src/io/image_metrics.cpp
   DEPS aspect::util
   PRIVATE_DEPS PkgConfig::OIIO)
 
+aspect_module(directions
+  SOURCES src/directions/icosahedral_bins.cpp src/directions/octahedral.cpp
+  DEPS aspect::util)
+
+aspect_module(samples
+  SOURCES src/samples/sample_store.cpp
+  DEPS aspect::directions aspect::manifold
+  PRIVATE_DEPS TBB::tbb)
+
+aspect_module(capture
+  SOURCES src/capture/snapshot.cpp src/capture/uniform.cpp
+  DEPS aspect::samples aspect::raycast aspect::io
+  PRIVATE_DEPS TBB::tbb)
+
+aspect_module(reconstruct
+  SOURCES src/reconstruct/reconstructor.cpp src/reconstruct/yiq.cpp
+  DEPS aspect::samples)
+
+aspect_module(project
+  SOURCES src/project/project.cpp
+  DEPS aspect::camera aspect::directions
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 aspect_module(render
-  SOURCES src/render/chart_image.cpp
-  DEPS aspect::manifold aspect::raycast aspect::io)
+  SOURCES src/render/chart_image.cpp src/render/reconstruction_render.cpp
+  DEPS aspect::manifold aspect::raycast aspect::io aspect::reconstruct
+  PRIVATE_DEPS TBB::tbb)
 
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
   aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io
+  aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
   aspect::render)
 
 add_subdirectory(cli)

@@ -48,5 +48,20 @@ aspect_add_test(cli_tests
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
 aspect_add_test(io_tests
-  SOURCES core/io/image_io_test.cpp
+  SOURCES core/io/image_io_test.cpp core/io/image_metrics_test.cpp
   DEPS aspect::io)
+aspect_add_test(directions_tests
+  SOURCES core/directions/icosahedral_bins_test.cpp core/directions/octahedral_test.cpp
+  DEPS aspect::directions)
+aspect_add_test(samples_tests
+  SOURCES core/samples/sample_store_test.cpp
+  DEPS aspect::samples)
+aspect_add_test(capture_tests
+  SOURCES core/capture/snapshot_test.cpp core/capture/uniform_test.cpp
+  DEPS aspect::capture)
+aspect_add_test(reconstruct_tests
+  SOURCES core/reconstruct/reconstructor_test.cpp core/reconstruct/yiq_test.cpp
+  DEPS aspect::reconstruct aspect::capture)
+aspect_add_test(project_tests
+  SOURCES core/project/project_test.cpp
+  DEPS aspect::project)

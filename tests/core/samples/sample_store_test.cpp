@@ -1,0 +1,1 @@
+// Placeholder while this module is being written; replaced in this change.
