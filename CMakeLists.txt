@@ -28,6 +28,7 @@ if(ASPECT_SANITIZE)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(examples)
 
 if(ASPECT_BUILD_TESTS)
   enable_testing()
