@@ -46,5 +46,6 @@ inline void orBadInput(const Status& s) {
 void addInfoCommand(CLI::App& app);
 void addChartsCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addEvalCommand(CLI::App& app);
 
 }  // namespace aspect::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   aspect::cli::addInfoCommand(app);
   aspect::cli::addChartsCommand(app);
   aspect::cli::addBenchCommand(app);
+  aspect::cli::addEvalCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
