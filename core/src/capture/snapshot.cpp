@@ -1,1 +1,125 @@
-// Placeholder while this module is being written; replaced in this change.
+#include "aspect/capture/snapshot.h"
+
+#include <tbb/concurrent_vector.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include "aspect/directions/octahedral.h"
+
+namespace aspect::capture {
+namespace {
+
+bool counted(const io::ImageRGBA& image, const SnapshotOptions& options, int x, int y) {
+  if (image.at(x, y)[3] < options.alphaThreshold) return false;
+  return !options.mask || options.mask->at(x, y)[0] >= options.alphaThreshold;
+}
+
+std::string sizeText(int w, int h) {
+  return std::to_string(w) + "x" + std::to_string(h);
+}
+
+}  // namespace
+
+Expected<std::vector<samples::Sample>> captureSnapshot(
+    const manifold::Atlas& atlas, const raycast::RayScene& scene, const camera::Camera& camera,
+    const io::ImageRGBA& image, samples::SourceId source, const std::string& imageName,
+    const SnapshotOptions& options, const ProgressCallback& progress, SnapshotStats* stats) {
+  if (image.width != camera.width() || image.height != camera.height())
+    return Error{imageName + ": the image is " + sizeText(image.width, image.height) +
+                 " but its camera is " + sizeText(camera.width(), camera.height())};
+  if (options.mask && (options.mask->width != image.width || options.mask->height != image.height))
+    return Error{imageName + ": the mask is " +
+                 sizeText(options.mask->width, options.mask->height) + " but the image is " +
+                 sizeText(image.width, image.height)};
+  long countedPixels = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const float* p = image.at(x, y);
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]) ||
+          !std::isfinite(p[3]))
+        return Error{imageName + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                     ") has a non-finite colour"};
+      if (counted(image, options, x, y)) ++countedPixels;
+    }
+  if (countedPixels == 0)
+    return Error{imageName + (options.mask ? ": no pixel is both opaque and inside the mask"
+                                           : ": every pixel is transparent")};
+
+  const mesh::ControlMesh& mesh = atlas.mesh();
+  // Tiles finish in any order; keeping each tile's samples apart and concatenating them in tile
+  // order makes the result independent of scheduling.
+  struct TileSamples {
+    long key;
+    long hits;
+    std::vector<samples::Sample> samples;
+  };
+  tbb::concurrent_vector<TileSamples> tiles;
+  std::mutex progressMutex;
+  long donePixels = 0;
+  const long totalPixels = long(image.width) * image.height;
+  std::atomic<bool> cancelled{false};
+  scene.castImage(camera, [&](const raycast::TileHits& tile) {
+    TileSamples out{long(tile.rect.y0) * camera.width() + tile.rect.x0, 0, {}};
+    out.samples.reserve(size_t(tile.rect.width()) * tile.rect.height());
+    for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
+      for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
+        const auto& hit =
+            tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
+        if (!hit || !counted(image, options, x, y)) continue;
+        ++out.hits;
+        const float* rgb = image.at(x, y);
+        const uint32_t direction =
+            directions::encodeOctahedral(-camera.ray(x + 0.5, y + 0.5).direction);
+        for (const manifold::ChartPoint& cp :
+             atlas.chartsAt(manifold::cornerFromPtex(mesh, hit->ptex))) {
+          samples::Sample s;
+          s.chart = uint32_t(cp.chart);
+          s.s = float(cp.st.x());
+          s.t = float(cp.st.y());
+          s.direction = direction;
+          s.rgb[0] = rgb[0];
+          s.rgb[1] = rgb[1];
+          s.rgb[2] = rgb[2];
+          s.source = source;
+          out.samples.push_back(s);
+        }
+      }
+    tiles.push_back(std::move(out));
+    if (progress) {
+      std::lock_guard lock(progressMutex);
+      donePixels += long(tile.rect.width()) * tile.rect.height();
+      if (!cancelled && !progress(double(donePixels) / totalPixels)) cancelled = true;
+    }
+    return !cancelled.load();
+  });
+  if (cancelled) return Error{imageName + ": capture cancelled"};
+
+  std::vector<TileSamples*> ordered;
+  for (TileSamples& t : tiles) ordered.push_back(&t);
+  std::sort(ordered.begin(), ordered.end(),
+            [](const TileSamples* a, const TileSamples* b) { return a->key < b->key; });
+  size_t total = 0;
+  long hitPixels = 0;
+  for (const TileSamples* t : ordered) {
+    total += t->samples.size();
+    hitPixels += t->hits;
+  }
+  if (hitPixels == 0)
+    return Error{imageName + ": the camera does not see the surface (no counted pixel hits it)"};
+  std::vector<samples::Sample> result;
+  result.reserve(total);
+  for (const TileSamples* t : ordered)
+    result.insert(result.end(), t->samples.begin(), t->samples.end());
+  if (stats) {
+    stats->pixels = totalPixels;
+    stats->countedPixels = countedPixels;
+    stats->hitPixels = hitPixels;
+    stats->samples = long(result.size());
+  }
+  return result;
+}
+
+}  // namespace aspect::capture

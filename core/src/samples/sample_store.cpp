@@ -1,1 +1,314 @@
-// Placeholder while this module is being written; replaced in this change.
+#include "aspect/samples/sample_store.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+
+#include "aspect/util/check.h"
+
+namespace aspect::samples {
+namespace {
+
+// A grid over a chart's domain box: the cell of a domain point.
+struct Grid {
+  int n = 1;
+  Vec2 lo = Vec2::Zero(), cellSize = Vec2::Ones();
+  int cellX(double s) const {
+    return std::clamp(int(std::floor((s - lo.x()) / cellSize.x())), 0, n - 1);
+  }
+  int cellY(double t) const {
+    return std::clamp(int(std::floor((t - lo.y()) / cellSize.y())), 0, n - 1);
+  }
+  DomainQuantizer quantizer;
+  int cell(const BinnedSample& s) const {
+    const Vec2 st = quantizer.decode(s.s, s.t);
+    return cellY(st.y()) * n + cellX(st.x());
+  }
+  Vec2 centre(int x, int y) const {
+    return lo + Vec2((x + 0.5) * cellSize.x(), (y + 0.5) * cellSize.y());
+  }
+};
+
+Grid makeGrid(const manifold::Atlas& atlas, int chart, int n) {
+  Vec2 lo, hi;
+  atlas.domainBounds(chart, &lo, &hi);
+  Grid g;
+  g.n = n;
+  g.lo = lo;
+  g.cellSize = (hi - lo) / n;
+  g.quantizer = {lo, hi - lo};
+  return g;
+}
+
+// The number of cells the samples occupy on an n x n grid.
+size_t occupiedCells(const Grid& grid, std::span<const BinnedSample> samples,
+                     std::vector<char>& seen) {
+  seen.assign(size_t(grid.n) * grid.n, 0);
+  size_t count = 0;
+  for (const BinnedSample& s : samples) {
+    char& c = seen[grid.cell(s)];
+    count += !c;
+    c = 1;
+  }
+  return count;
+}
+
+// The largest grid whose occupied cells hold at least the target on average, found by bisection
+// (the average falls as the grid gets finer, up to noise).
+int chooseGridSize(const manifold::Atlas& atlas, int chart, std::span<const BinnedSample> samples,
+                   const BinningOptions& options) {
+  std::vector<char> seen;
+  auto average = [&](int n) {
+    return double(samples.size()) / double(occupiedCells(makeGrid(atlas, chart, n), samples, seen));
+  };
+  int lo = 1, hi = std::max(1, options.maxGridSize);
+  if (average(hi) >= options.samplesPerCellTarget) return hi;
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    if (average(mid) >= options.samplesPerCellTarget)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+int ChartBins::cellX(double s) const {
+  return std::clamp(int(std::floor((s - lo.x()) / cellSize.x())), 0, gridSize - 1);
+}
+int ChartBins::cellY(double t) const {
+  return std::clamp(int(std::floor((t - lo.y()) / cellSize.y())), 0, gridSize - 1);
+}
+std::span<const BinEntry> ChartBins::cell(int x, int y) const {
+  const int c = y * gridSize + x;
+  return {entries.data() + cellStart[c], entries.data() + cellStart[c + 1]};
+}
+size_t ChartBins::memoryBytes() const {
+  return samples.capacity() * sizeof(BinnedSample) + cellStart.capacity() * sizeof(uint32_t) +
+         entries.capacity() * sizeof(BinEntry) + fillRefs.capacity() * sizeof(uint32_t);
+}
+
+SampleStore::SampleStore(const manifold::Atlas& atlas, const BinningOptions& options)
+    : atlas_(&atlas),
+      options_(options),
+      bins_(directions::IcosahedralBins::withTargetCount(options.directionBinTarget)),
+      charts_(atlas.chartCount()) {}
+
+namespace {
+
+// Bins one chart's samples: sorts them by (cell, bin), builds the per-cell entries, then fills
+// empty (cell, bin) pairs near samples of that bin (seed section 5.1).
+ChartBins binChart(const manifold::Atlas& atlas, int chart, std::vector<BinnedSample> samples,
+                   int binCount, const BinningOptions& options) {
+  ChartBins out;
+  if (samples.empty()) return out;
+  const int n = chooseGridSize(atlas, chart, samples, options);
+  const Grid grid = makeGrid(atlas, chart, n);
+  out.gridSize = n;
+  out.lo = grid.lo;
+  out.cellSize = grid.cellSize;
+  out.quantizer = grid.quantizer;
+
+  // Sort by (cell, bin); within a pair, keep a stable order (by source, then capture order) so
+  // rebuilding the same samples gives the same store.
+  std::vector<std::pair<uint64_t, uint32_t>> order(samples.size());
+  for (uint32_t i = 0; i < samples.size(); ++i)
+    order[i] = {uint64_t(grid.cell(samples[i])) * binCount + samples[i].bin, i};
+  std::sort(order.begin(), order.end());
+  out.samples.resize(samples.size());
+  for (size_t i = 0; i < order.size(); ++i) out.samples[i] = samples[order[i].second];
+
+  // Direct entries, grouped per cell.
+  const int cells = n * n;
+  std::vector<std::vector<BinEntry>> perCell(cells);
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j < order.size() && order[j].first == order[i].first) ++j;
+    const int cell = int(order[i].first / binCount);
+    perCell[cell].push_back(
+        BinEntry{uint16_t(order[i].first % binCount), 0, uint32_t(i), uint32_t(j - i)});
+    i = j;
+  }
+
+  // Fill: for each bin, every cell within the fill radius of that bin's samples that has none
+  // of its own references the bin's `fillSamples` samples closest to the cell's centre.
+  Vec2 lo, hi;
+  atlas.domainBounds(chart, &lo, &hi);
+  const double radius = options.fillRadius * std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const int reachX = int(std::ceil(radius / grid.cellSize.x())) + 1;
+  const int reachY = int(std::ceil(radius / grid.cellSize.y())) + 1;
+  if (options.fillSamples > 0 && radius > 0 && n > 1) {
+    // The cells each bin occupies, with the entry there.
+    std::vector<std::vector<std::pair<int, BinEntry>>> binCells(binCount);
+    for (int c = 0; c < cells; ++c)
+      for (const BinEntry& e : perCell[c]) binCells[e.bin].push_back({c, e});
+    std::vector<int> occupied(cells, -1);  // per cell: index into binCells[bin], or -1
+    struct Nearest {
+      double d2;
+      uint32_t index;
+    };
+    std::vector<Nearest> best;
+    for (int bin = 0; bin < binCount; ++bin) {
+      const auto& list = binCells[bin];
+      if (list.empty() || int(list.size()) == cells) continue;
+      for (size_t k = 0; k < list.size(); ++k) occupied[list[k].first] = int(k);
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          if (occupied[y * n + x] >= 0) continue;
+          const Vec2 centre = grid.centre(x, y);
+          best.clear();
+          for (int yy = std::max(0, y - reachY); yy <= std::min(n - 1, y + reachY); ++yy)
+            for (int xx = std::max(0, x - reachX); xx <= std::min(n - 1, x + reachX); ++xx) {
+              const int k = occupied[yy * n + xx];
+              if (k < 0) continue;
+              const BinEntry& e = list[k].second;
+              for (uint32_t i = e.first; i < e.first + e.count; ++i) {
+                const BinnedSample& s = out.samples[i];
+                const double d2 = (out.st(s) - centre).squaredNorm();
+                if (d2 <= radius * radius) best.push_back({d2, i});
+              }
+            }
+          if (best.empty()) continue;
+          const size_t keep = std::min(best.size(), size_t(options.fillSamples));
+          std::partial_sort(best.begin(), best.begin() + keep, best.end(),
+                            [](const Nearest& a, const Nearest& b) {
+                              return a.d2 < b.d2 || (a.d2 == b.d2 && a.index < b.index);
+                            });
+          perCell[y * n + x].push_back(
+              BinEntry{uint16_t(bin), 1, uint32_t(out.fillRefs.size()), uint32_t(keep)});
+          for (size_t i = 0; i < keep; ++i) out.fillRefs.push_back(best[i].index);
+        }
+      for (const auto& [c, e] : list) occupied[c] = -1;
+    }
+  }
+
+  out.cellStart.resize(cells + 1);
+  out.cellStart[0] = 0;
+  for (int c = 0; c < cells; ++c) {
+    std::sort(perCell[c].begin(), perCell[c].end(),
+              [](const BinEntry& a, const BinEntry& b) { return a.bin < b.bin; });
+    out.cellStart[c + 1] = out.cellStart[c] + uint32_t(perCell[c].size());
+  }
+  out.entries.reserve(out.cellStart[cells]);
+  for (int c = 0; c < cells; ++c)
+    out.entries.insert(out.entries.end(), perCell[c].begin(), perCell[c].end());
+  out.fillRefs.shrink_to_fit();
+  return out;
+}
+
+}  // namespace
+
+bool SampleStore::setSource(SourceId source, std::span<const Sample> samples,
+                            const ProgressCallback& progress) {
+  const int chartCount = atlas_->chartCount();
+  // Bucket the new samples by chart (a counting sort), binning their directions on the way.
+  std::vector<uint32_t> start(chartCount + 1, 0);
+  for (const Sample& s : samples) {
+    ASPECT_CHECK_MSG(s.source == source, "sample of another source");
+    ASPECT_CHECK_MSG(s.chart < uint32_t(chartCount), "sample of a chart that does not exist");
+    ++start[s.chart + 1];
+  }
+  for (int c = 0; c < chartCount; ++c) start[c + 1] += start[c];
+  std::vector<BinnedSample> incoming(samples.size());
+  {
+    std::vector<uint32_t> cursor(start.begin(), start.end() - 1);
+    std::vector<DomainQuantizer> boxes(chartCount);
+    for (int c = 0; c < chartCount; ++c) {
+      Vec2 lo, hi;
+      atlas_->domainBounds(c, &lo, &hi);
+      boxes[c] = {lo, hi - lo};
+    }
+    for (const Sample& s : samples) {
+      const DomainQuantizer& q = boxes[s.chart];
+      incoming[cursor[s.chart]++] = BinnedSample{
+          q.encodeS(s.s), q.encodeT(s.t), s.direction, {s.rgb[0], s.rgb[1], s.rgb[2]}, source, 0};
+    }
+    tbb::parallel_for(size_t(0), incoming.size(), [&](size_t i) {
+      incoming[i].bin =
+          uint16_t(bins_.nearest(directions::decodeOctahedral(incoming[i].direction)));
+    });
+  }
+
+  // The charts that lose or gain samples.
+  std::vector<int> touched;
+  if (source < sourceCharts_.size()) touched = sourceCharts_[source];
+  std::vector<int> gained;
+  for (int c = 0; c < chartCount; ++c)
+    if (start[c + 1] > start[c]) gained.push_back(c);
+  touched.insert(touched.end(), gained.begin(), gained.end());
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+
+  // Re-bin into new chart records first, so a cancelled rebuild leaves the store as it was.
+  std::vector<ChartBins> rebuilt(touched.size());
+  std::atomic<bool> cancelled{false};
+  std::mutex progressMutex;
+  size_t done = 0;
+  tbb::parallel_for(size_t(0), touched.size(), [&](size_t k) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    const int c = touched[k];
+    std::vector<BinnedSample> all;
+    const ChartBins& old = charts_[c];
+    all.reserve(old.samples.size() + (start[c + 1] - start[c]));
+    for (const BinnedSample& s : old.samples)
+      if (s.source != source) all.push_back(s);
+    all.insert(all.end(), incoming.begin() + start[c], incoming.begin() + start[c + 1]);
+    rebuilt[k] = binChart(*atlas_, c, std::move(all), bins_.count(), options_);
+    if (progress) {
+      std::lock_guard lock(progressMutex);
+      ++done;
+      if (!cancelled && !progress(double(done) / touched.size())) cancelled = true;
+    }
+  });
+  if (cancelled) return false;
+
+  for (size_t k = 0; k < touched.size(); ++k) charts_[touched[k]] = std::move(rebuilt[k]);
+  if (source >= sourceCharts_.size()) sourceCharts_.resize(size_t(source) + 1);
+  sourceCharts_[source] = std::move(gained);
+  return true;
+}
+
+void SampleStore::removeSource(SourceId source) {
+  setSource(source, {});
+}
+
+bool SampleStore::hasSource(SourceId source) const {
+  return source < sourceCharts_.size() && !sourceCharts_[source].empty();
+}
+
+void SampleStore::setSourceWeight(SourceId source, float weight) {
+  ASPECT_CHECK_MSG(std::isfinite(weight) && weight >= 0.0f, "source weights are finite and >= 0");
+  if (source >= sourceWeights_.size()) sourceWeights_.resize(size_t(source) + 1, 1.0f);
+  sourceWeights_[source] = weight;
+}
+
+float SampleStore::sourceWeight(SourceId source) const {
+  return source < sourceWeights_.size() ? sourceWeights_[source] : 1.0f;
+}
+
+size_t SampleStore::sampleCount() const {
+  size_t n = 0;
+  for (const ChartBins& c : charts_) n += c.samples.size();
+  return n;
+}
+
+StoreStatistics SampleStore::statistics() const {
+  StoreStatistics stats;
+  for (const ChartBins& c : charts_) {
+    stats.samples += c.samples.size();
+    for (const BinEntry& e : c.entries) (e.filled ? stats.filledPairs : stats.directPairs)++;
+    stats.memoryBytes += c.memoryBytes();
+  }
+  stats.memoryBytes +=
+      charts_.capacity() * sizeof(ChartBins) + sourceWeights_.capacity() * sizeof(float);
+  for (const auto& v : sourceCharts_) stats.memoryBytes += v.capacity() * sizeof(int);
+  return stats;
+}
+
+}  // namespace aspect::samples

@@ -1,1 +1,270 @@
-// Placeholder while this module is being written; replaced in this change.
+#include "aspect/reconstruct/reconstructor.h"
+
+#include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
+
+#include "aspect/capture/snapshot.h"
+#include "aspect/io/image_metrics.h"
+#include "aspect/reconstruct/yiq.h"
+#include "aspect/render/reconstruction_render.h"
+#include "test_scene.h"
+
+namespace aspect::reconstruct {
+namespace {
+
+io::ImageRGBA flatImage(int w, int h, const Vec3& c) {
+  io::ImageRGBA image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = image.at(x, y);
+      p[0] = float(c.x());
+      p[1] = float(c.y());
+      p[2] = float(c.z());
+      p[3] = 1.0f;
+    }
+  return image;
+}
+
+// Like a drawing: hatching and blobs in image space, different in every view.
+io::ImageRGBA patternImage(int w, int h, int seed) {
+  io::ImageRGBA image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = image.at(x, y);
+      const double u = double(x) / w, v = double(y) / h;
+      p[0] = float(0.5 + 0.4 * std::sin(37.0 * u + seed + 9.0 * v));
+      p[1] = float(0.5 + 0.4 * std::sin(23.0 * v * (1 + 0.1 * seed)));
+      p[2] = ((x / 7 + y / 5 + seed) % 3) == 0 ? 0.9f : 0.2f;
+      p[3] = 1.0f;
+    }
+  return image;
+}
+
+// A camera on the sphere of radius `distance` around the object, at azimuth / elevation degrees.
+camera::Camera orbitCamera(const test::SurfaceScene& s, double azimuth, double elevation,
+                           double distance, int w, int h) {
+  const Bounds3 b = s.scene->tessellation().bounds();
+  const double a = azimuth * kPi / 180, e = elevation * kPi / 180;
+  const Vec3 dir(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
+  return camera::Camera::lookAt(b.center() + distance * b.diagonal() * dir, b.center(),
+                                Vec3::UnitY(), 35.0, w, h)
+      .value();
+}
+
+void addView(samples::SampleStore& store, const test::SurfaceScene& s, const camera::Camera& cam,
+             const io::ImageRGBA& image, samples::SourceId source) {
+  auto captured = capture::captureSnapshot(*s.atlas, *s.scene, cam, image, source, "view");
+  ASSERT_TRUE(captured.ok()) << captured.error().message;
+  ASSERT_TRUE(store.setSource(source, *captured));
+}
+
+io::ImageRGBA render(const Reconstructor& r, const test::SurfaceScene& s, const camera::Camera& cam,
+                     int k, render::ReconstructionRenderStats* stats = nullptr, bool yiq = false) {
+  render::ReconstructionRenderOptions options;
+  options.reconstruct.samplesPerDirection = k;
+  options.reconstruct.yiq = yiq;
+  auto image = render::renderReconstruction(r, *s.scene, cam, options, {}, stats);
+  EXPECT_TRUE(image.has_value());
+  return image ? *image : io::ImageRGBA();
+}
+
+TEST(Reconstructor, OneSamplePerDirectionReproducesEveryImportedView) {
+  test::SurfaceScene s("fish.obj");
+  samples::SampleStore store(*s.atlas);
+  std::vector<camera::Camera> cams;
+  std::vector<io::ImageRGBA> images;
+  // Five views 40 degrees apart around the fish and one from above, each its own "drawing".
+  for (int i = 0; i < 6; ++i) {
+    cams.push_back(i < 5 ? orbitCamera(s, -80 + 40 * i, 15, 0.9, 160, 120)
+                         : orbitCamera(s, 0, 80, 0.9, 160, 120));
+    images.push_back(patternImage(160, 120, i));
+    addView(store, s, cams.back(), images.back(), samples::SourceId(i + 1));
+  }
+  const Reconstructor r(store);
+  io::CompareOptions compare;
+  compare.silhouetteMargin = 2;
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const io::ImageRGBA out = render(r, s, cams[i], 1);
+    auto cmp = io::compareImages(out, images[i], compare);
+    ASSERT_TRUE(cmp.ok()) << cmp.error().message;
+    EXPECT_GE(cmp->psnr, 40.0) << "view " << i;
+    EXPECT_GT(cmp->pixels, 1000);
+  }
+}
+
+// How wide the blend between view A (red) and view B (blue) is at one surface point as the eye
+// moves from A to B, in degrees: the gap times the mean mixing 1 - |2 share - 1|, where share is
+// A's part r / (r + b) (a clean switch gives 0, a straight ramp across the gap half the gap).
+double transitionDegrees(const Reconstructor& r, const subd::PtexCoord& p, const Vec3& a,
+                         const Vec3& b, int k) {
+  ReconstructOptions options;
+  options.samplesPerDirection = k;
+  const double total = std::acos(a.dot(b)) * 180 / kPi;
+  const int steps = 800;
+  std::vector<double> share;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = double(i) / steps;
+    const Vec3 d = (std::sin((1 - t) * total * kPi / 180) * a + std::sin(t * total * kPi / 180) * b)
+                       .normalized();
+    const auto c = r.radiance(p, d, options);
+    EXPECT_TRUE(c.has_value());
+    if (!c) return 0;
+    share.push_back(c->x() / std::max(1e-9, c->x() + c->z()));
+  }
+  double mixing = 0;
+  for (double f : share) mixing += 1.0 - std::abs(2.0 * f - 1.0);
+  return total * mixing / share.size();
+}
+
+TEST(Reconstructor, MoreSamplesPerDirectionWidenTheBlendBetweenNeighbouringViews) {
+  test::SurfaceScene s("cube.obj");
+  samples::SampleStore store(*s.atlas);
+  // Two neighbouring views, red and blue, 40 degrees apart, and two more above and below (green),
+  // as around any point of the fish.
+  const camera::Camera a = orbitCamera(s, -20, 0, 1.6, 160, 120);
+  const camera::Camera b = orbitCamera(s, 20, 0, 1.6, 160, 120);
+  addView(store, s, a, flatImage(160, 120, Vec3(1, 0, 0)), 1);
+  addView(store, s, b, flatImage(160, 120, Vec3(0, 0, 1)), 2);
+  addView(store, s, orbitCamera(s, 0, 55, 1.6, 160, 120), flatImage(160, 120, Vec3(0, 1, 0)), 3);
+  addView(store, s, orbitCamera(s, 0, -55, 1.6, 160, 120), flatImage(160, 120, Vec3(0, 1, 0)), 4);
+  const Reconstructor r(store);
+  const camera::Camera between = orbitCamera(s, 0, 0, 1.6, 160, 120);
+  const auto hit = s.scene->intersect({between.position(), between.forward()});
+  ASSERT_TRUE(hit.has_value());
+  const Vec3 toA = (a.position() - hit->position).normalized();
+  const Vec3 toB = (b.position() - hit->position).normalized();
+  std::vector<double> widths;
+  for (int k : {1, 2, 3, 4}) widths.push_back(transitionDegrees(r, hit->ptex, toA, toB, k));
+  std::printf("transition between the views for k = 1, 2, 3, 4: %.1f %.1f %.1f %.1f degrees\n",
+              widths[0], widths[1], widths[2], widths[3]);
+  // k = 1 switches from one view to the other at once: a crisp line between drawings.
+  EXPECT_LT(widths[0], 0.2);
+  for (size_t i = 1; i < widths.size(); ++i) EXPECT_GT(widths[i], widths[i - 1] + 1.0) << i;
+
+  // And an in-between view has no holes, whatever k.
+  for (int k : {1, 4}) {
+    render::ReconstructionRenderStats stats;
+    const io::ImageRGBA image = render(r, s, between, k, &stats);
+    EXPECT_GT(stats.hits, 2000);
+    EXPECT_EQ(stats.holes, 0);
+    if (std::getenv("ASPECT_TEST_PICTURES"))
+      (void)io::writeImage(image, std::string(std::getenv("ASPECT_TEST_PICTURES")) + "/blend-k" +
+                                      std::to_string(k) + ".png");
+  }
+}
+
+TEST(Reconstructor, ASourceWithWeightZeroIsIgnored) {
+  test::SurfaceScene s("cube.obj");
+  samples::SampleStore store(*s.atlas);
+  const camera::Camera a = orbitCamera(s, -20, 0, 1.6, 80, 60);
+  const camera::Camera b = orbitCamera(s, 20, 0, 1.6, 80, 60);
+  addView(store, s, a, flatImage(80, 60, Vec3(1, 0, 0)), 1);
+  addView(store, s, b, flatImage(80, 60, Vec3(0, 0, 1)), 2);
+  const Reconstructor r(store);
+  store.setSourceWeight(1, 0.0f);
+  const io::ImageRGBA out = render(r, s, a, 4);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      if (out.at(x, y)[3] == 1.0f) {
+        ASSERT_LT(out.at(x, y)[0], 1e-4f) << x << " " << y;
+      }
+    }
+}
+
+TEST(Reconstructor, YiqTakesIntensityFromTheDirectionAndColourFromTheSurface) {
+  test::SurfaceScene s("cube.obj");
+  samples::SampleStore store(*s.atlas);
+  const camera::Camera a = orbitCamera(s, -20, 0, 1.6, 80, 60);
+  const camera::Camera b = orbitCamera(s, 20, 0, 1.6, 80, 60);
+  const Vec3 red(0.8, 0.1, 0.1), blue(0.1, 0.1, 0.8);
+  addView(store, s, a, flatImage(80, 60, red), 1);
+  addView(store, s, b, flatImage(80, 60, blue), 2);
+  const Reconstructor r(store);
+  // A point both views see, looked at from view A's direction.
+  const auto hit = s.scene->intersect({a.position(), a.forward()});
+  ASSERT_TRUE(hit.has_value());
+  const Vec3 outgoing = -a.forward();
+  ReconstructOptions plain, yiq;
+  plain.directionBins = yiq.directionBins = 4;
+  yiq.yiq = true;
+  const auto c = r.radiance(hit->ptex, outgoing, plain);
+  const auto cy = r.radiance(hit->ptex, outgoing, yiq);
+  ASSERT_TRUE(c && cy);
+  EXPECT_NEAR((*c - red).norm(), 0.0, 1e-5) << "k = 1 without YIQ: view A exactly";
+  // Same intensity as view A, but the chroma mixes both views, which are equally close on the
+  // surface.
+  EXPECT_NEAR(rgbToYiq(*cy).x(), rgbToYiq(red).x(), 1e-5);
+  EXPECT_GT(cy->z(), red.z() + 0.1);
+  EXPECT_LT(cy->x(), red.x() - 0.1);
+}
+
+TEST(Reconstructor, ConcurrentQueriesGiveTheSameAnswers) {
+  test::SurfaceScene s("torus.obj");
+  samples::SampleStore store(*s.atlas);
+  for (int i = 0; i < 4; ++i)
+    addView(store, s, orbitCamera(s, 90 * i, 30, 1.5, 96, 72), patternImage(96, 72, i),
+            samples::SourceId(i + 1));
+  const Reconstructor r(store);
+  std::vector<std::pair<subd::PtexCoord, Vec3>> queries;
+  for (int i = 0; i < 4000; ++i) {
+    const int face = i % s.limit->ptexFaceCount();
+    const double u = ((i * 37) % 101) / 101.0, v = ((i * 53) % 97) / 97.0;
+    const Vec3 n = s.limit->evaluate({face, u, v}).normal();
+    const Vec3 d = (n + 0.5 * Vec3(std::sin(i), std::cos(i), std::sin(2.0 * i))).normalized();
+    queries.push_back({{face, u, v}, d});
+  }
+  ReconstructOptions options;
+  options.samplesPerDirection = 3;
+  std::vector<Vec3> serial(queries.size()), parallel(queries.size());
+  for (size_t i = 0; i < queries.size(); ++i)
+    serial[i] = r.radiance(queries[i].first, queries[i].second, options).value_or(Vec3(-1, -1, -1));
+  tbb::parallel_for(size_t(0), queries.size(), [&](size_t i) {
+    parallel[i] =
+        r.radiance(queries[i].first, queries[i].second, options).value_or(Vec3(-1, -1, -1));
+  });
+  for (size_t i = 0; i < queries.size(); ++i) ASSERT_EQ(serial[i], parallel[i]) << i;
+}
+
+TEST(Reconstructor, GatherTakesKSamplesFromEachOfTheNearestBins) {
+  test::SurfaceScene s("cube.obj");
+  samples::SampleStore store(*s.atlas);
+  for (int i = 0; i < 5; ++i)
+    addView(store, s, orbitCamera(s, -40 + 20 * i, 10, 1.6, 96, 72), patternImage(96, 72, i),
+            samples::SourceId(i + 1));
+  const Reconstructor r(store);
+  const camera::Camera c = orbitCamera(s, 5, 10, 1.6, 96, 72);
+  const auto hit = s.scene->intersect({c.position(), c.forward()});
+  ASSERT_TRUE(hit.has_value());
+  const manifold::ChartPoints charts =
+      s.atlas->chartsAt(manifold::cornerFromPtex(s.atlas->mesh(), hit->ptex));
+  const manifold::ChartPoint& cp = charts.items[0];
+  ReconstructOptions options;
+  options.samplesPerDirection = 3;
+  options.directionBins = 4;
+  const auto gathered = r.gather(cp.chart, cp.st, -c.forward(), options);
+  ASSERT_FALSE(gathered.empty());
+  std::vector<int> perRank(4, 0);
+  double previousBinAngle = -1;
+  for (const GatheredSample& g : gathered) {
+    ASSERT_LT(g.binRank, 4);
+    ++perRank[g.binRank];
+    EXPECT_EQ(g.weight > 0, g.binRank < 3 && g.weight > 0) << "only the k nearest bins fit";
+  }
+  (void)previousBinAngle;
+  for (int n : perRank) EXPECT_EQ(n, 3);
+  // Bins come nearest first: the directions of rank 0 are closer to the query than rank 3's.
+  const samples::ChartBins& cb = store.chart(cp.chart);
+  auto binAngle = [&](const GatheredSample& g) {
+    return std::acos(
+        std::clamp(store.bins().centre(cb.samples[g.index].bin).dot(-c.forward()), -1.0, 1.0));
+  };
+  double worst0 = 0, best3 = 10;
+  for (const GatheredSample& g : gathered) {
+    if (g.binRank == 0) worst0 = std::max(worst0, binAngle(g));
+    if (g.binRank == 3) best3 = std::min(best3, binAngle(g));
+  }
+  EXPECT_LE(worst0, best3);
+}
+
+}  // namespace
+}  // namespace aspect::reconstruct

@@ -8,6 +8,8 @@
 // Samples are kept once, sorted by (chart, cell, bin), with their source, so a source can be
 // replaced or removed by rebuilding only the charts it touches.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -20,22 +22,38 @@
 namespace aspect::samples {
 
 struct BinningOptions {
-  int directionBinTarget = 800;      // icosahedral bins (seed: 800 to 1000): f = 9, 812 bins
-  int samplesPerPairTarget = 48;     // grid size aims at this many samples per (cell, bin)
-  int maxGridSize = 32;              // cells along each axis of a chart's domain box
-  double fillRadius = 0.2;           // fill reaches this fraction of the domain box's diagonal
-  int fillSamples = 2;               // samples referenced by each filled (cell, bin) pair
+  int directionBinTarget = 800;   // icosahedral bins (seed: 800 to 1000): f = 9, 812 bins
+  int samplesPerCellTarget = 64;  // grid size aims at this many samples per occupied cell
+  int maxGridSize = 64;           // cells along each axis of a chart's domain box
+  double fillRadius = 0.2;        // fill reaches this fraction of the domain box's larger side
+  int fillSamples = 2;            // samples referenced by each filled (cell, bin) pair
 };
 
-// A sample as binned: the chart is implied by its place, the bin is cached. 28 bytes.
+// A sample as binned: the chart is implied by its place, the bin is cached, and (s, t) is
+// quantised to 16 bits across the chart's domain box (a step of 3e-5 of a chart, far below a
+// pixel's footprint). 24 bytes.
 struct BinnedSample {
-  float s, t;
+  uint16_t s, t;       // ChartBins::st() decodes them
   uint32_t direction;  // octahedral, world, outgoing
   float rgb[3];
   SourceId source;
   uint16_t bin;
 };
-static_assert(sizeof(BinnedSample) == 28);
+static_assert(sizeof(BinnedSample) == 24);
+
+// (s, t) in a domain box to 16 bits per coordinate and back.
+struct DomainQuantizer {
+  Vec2 lo = Vec2::Zero(), size = Vec2::Ones();
+  static uint16_t encodeOne(double x, double lo, double size) {
+    const double q = std::round((x - lo) / size * 65535.0);
+    return uint16_t(std::clamp(q, 0.0, 65535.0));
+  }
+  uint16_t encodeS(double s) const { return encodeOne(s, lo.x(), size.x()); }
+  uint16_t encodeT(double t) const { return encodeOne(t, lo.y(), size.y()); }
+  Vec2 decode(uint16_t s, uint16_t t) const {
+    return lo + Vec2(s * (size.x() / 65535.0), t * (size.y() / 65535.0));
+  }
+};
 
 // One (cell, bin) pair: `count` samples from `first` (in ChartBins::samples, or, for a filled
 // pair, in ChartBins::fillRefs, which index ChartBins::samples).
@@ -47,9 +65,10 @@ struct BinEntry {
 };
 
 struct ChartBins {
-  int gridSize = 0;              // N; 0 when the chart has no samples
-  Vec2 lo = Vec2::Zero();        // the domain box
-  Vec2 cellSize = Vec2::Ones();  // the box's size / N
+  int gridSize = 0;                   // N; 0 when the chart has no samples
+  Vec2 lo = Vec2::Zero();             // the domain box
+  Vec2 cellSize = Vec2::Ones();       // the box's size / N
+  DomainQuantizer quantizer;          // the domain box, for BinnedSample::s and t
   std::vector<BinnedSample> samples;  // sorted by (cell, bin)
   std::vector<uint32_t> cellStart;    // N * N + 1 offsets into entries
   std::vector<BinEntry> entries;      // per cell, sorted by bin
@@ -59,6 +78,7 @@ struct ChartBins {
   int cellX(double s) const;
   int cellY(double t) const;
   std::span<const BinEntry> cell(int x, int y) const;
+  Vec2 st(const BinnedSample& s) const { return quantizer.decode(s.s, s.t); }
   // The samples of one entry (direct or filled), as indices into `samples`.
   template <class F>
   void forEachSample(const BinEntry& e, F&& f) const {
@@ -99,14 +119,12 @@ class SampleStore {
   StoreStatistics statistics() const;
 
  private:
-  void rebin(std::span<const int> charts);
-
   const manifold::Atlas* atlas_;
   BinningOptions options_;
   directions::IcosahedralBins bins_;
   std::vector<ChartBins> charts_;
-  std::vector<float> sourceWeights_;              // by SourceId; missing = 1
-  std::vector<std::vector<int>> sourceCharts_;    // by SourceId: the charts holding its samples
+  std::vector<float> sourceWeights_;            // by SourceId; missing = 1
+  std::vector<std::vector<int>> sourceCharts_;  // by SourceId: the charts holding its samples
 };
 
 }  // namespace aspect::samples
