@@ -61,7 +61,7 @@ aspect_add_test(capture_tests
   DEPS aspect::capture)
 aspect_add_test(reconstruct_tests
   SOURCES core/reconstruct/reconstructor_test.cpp core/reconstruct/yiq_test.cpp
-  DEPS aspect::reconstruct aspect::capture)
+  DEPS aspect::reconstruct aspect::capture aspect::render)
 aspect_add_test(project_tests
   SOURCES core/project/project_test.cpp
   DEPS aspect::project)
