@@ -38,9 +38,9 @@ struct BinRef {
 
 struct BinGroup {
   uint16_t bin;
-  uint32_t begin, end;          // into the BinRef list
-  uint32_t poolBegin, poolEnd;  // its k closest samples, in the pool
-  double cost;                  // angle of its closest sample + domain penalty x its distance
+  uint32_t begin, end;      // into the BinRef list
+  uint32_t representative;  // its sample closest to the point
+  double cost;              // how well the representative matches (see gatherInto)
 };
 
 // Per-thread scratch, so concurrent queries never share buffers and none allocates once warm.
@@ -48,7 +48,6 @@ struct Scratch {
   std::vector<BinRef> refs;
   std::vector<BinGroup> groups;
   std::vector<Candidate> binCandidates;
-  std::vector<Candidate> pool;
   std::vector<Candidate> candidates;
 };
 
@@ -77,74 +76,93 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
   for (uint32_t i = 0; i < s.refs.size();) {
     uint32_t j = i;
     while (j < s.refs.size() && s.refs[j].bin == s.refs[i].bin) ++j;
-    s.groups.push_back({s.refs[i].bin, i, j, 0, 0, 0.0});
+    s.groups.push_back({s.refs[i].bin, i, j, 0, 0.0});
     i = j;
   }
 
-  // Each bin's k samples closest to the point; the bin is ranked by how well its closest sample
-  // matches: its angle from the query direction plus the domain penalty times its squared
-  // distance.
-  s.pool.clear();
+  // Rank the bins by how well their closest sample matches: the chord of its angle from the
+  // query direction (monotone in the angle, and cheaper) plus the domain penalty times its
+  // squared distance. Only the closest sample is looked at here; the k are collected below for
+  // the few bins that are used.
   for (BinGroup& g : s.groups) {
-    s.binCandidates.clear();
+    double best = std::numeric_limits<double>::infinity();
+    uint32_t bestIndex = 0;
     for (uint32_t r = g.begin; r < g.end; ++r)
       cb.forEachSample(*s.refs[r].entry, [&](uint32_t index) {
         const samples::BinnedSample& bs = cb.samples[index];
-        if (store.sourceWeight(bs.source) <= 0.0f) return;
         const double d2 = (cb.st(bs) - st).squaredNorm();
-        s.binCandidates.push_back({index, 0, d2, Vec2::Zero(), 0.0, Vec3::Zero()});
+        if (d2 < best || (d2 == best && index < bestIndex)) {
+          if (store.sourceWeight(bs.source) <= 0.0f) return;
+          best = d2;
+          bestIndex = index;
+        }
       });
-    g.poolBegin = g.poolEnd = uint32_t(s.pool.size());
     g.cost = std::numeric_limits<double>::infinity();
-    if (s.binCandidates.empty()) continue;  // only hidden sources here
-    auto closer = [](const Candidate& a, const Candidate& b) {
-      return a.domainDistance2 < b.domainDistance2 ||
-             (a.domainDistance2 == b.domainDistance2 && a.index < b.index);
-    };
-    // A filled pair in one cell may reference a sample another of the nine cells holds directly.
-    std::sort(s.binCandidates.begin(), s.binCandidates.end(), closer);
-    s.binCandidates.erase(
-        std::unique(s.binCandidates.begin(), s.binCandidates.end(),
-                    [](const Candidate& a, const Candidate& b) { return a.index == b.index; }),
-        s.binCandidates.end());
-    const size_t keep = std::min(s.binCandidates.size(), size_t(k));
-    for (size_t i = 0; i < keep; ++i) {
-      Candidate c = s.binCandidates[i];
-      const samples::BinnedSample& bs = cb.samples[c.index];
-      const Vec3 d = directions::decodeOctahedral(bs.direction);
-      const Vec3 local = frame.toLocal(d);
-      // Directions at the far pole of the projection (straight into the surface) cannot be
-      // placed in the plane; they carry no information about an outward view anyway.
-      if (1.0 + local.y() < 1e-3) continue;
-      c.projected = Vec2(local.x(), local.z()) / (1.0 + local.y());
-      c.colour = Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
-      if (s.pool.size() == g.poolBegin)
-        g.cost =
-            std::acos(std::clamp(d.dot(outgoing), -1.0, 1.0)) + domainPenalty * c.domainDistance2;
-      s.pool.push_back(c);
-    }
-    g.poolEnd = uint32_t(s.pool.size());
+    g.representative = bestIndex;
+    if (!std::isfinite(best)) continue;  // only hidden sources here
+    const Vec3 d = directions::decodeOctahedral(cb.samples[bestIndex].direction);
+    g.cost = (d - outgoing).norm() + domainPenalty * best;
   }
   std::sort(s.groups.begin(), s.groups.end(), [](const BinGroup& a, const BinGroup& b) {
     return a.cost < b.cost || (a.cost == b.cost && a.bin < b.bin);
   });
+
   // A view's samples around one point share a direction, but where that direction crosses a bin
   // boundary they fall into two bins; bins whose closest samples point within half a bin spacing
   // of a better-ranked bin's are the same direction, not another one, and are skipped.
   const double sameDirection = std::cos(0.5 * std::acos(store.bins().neighbourCosine()));
   thread_local std::vector<Vec3> chosen;
   chosen.clear();
+  auto closer = [](const Candidate& a, const Candidate& b) {
+    return a.domainDistance2 < b.domainDistance2 ||
+           (a.domainDistance2 == b.domainDistance2 && a.index < b.index);
+  };
   int rank = 0;
   for (const BinGroup& g : s.groups) {
     if (rank >= binsWanted || !std::isfinite(g.cost)) break;
-    const Vec3 d = directions::decodeOctahedral(cb.samples[s.pool[g.poolBegin].index].direction);
+    const Vec3 rd = directions::decodeOctahedral(cb.samples[g.representative].direction);
     bool repeat = false;
-    for (const Vec3& c : chosen) repeat = repeat || c.dot(d) > sameDirection;
+    for (const Vec3& c : chosen) repeat = repeat || c.dot(rd) > sameDirection;
     if (repeat) continue;
-    chosen.push_back(d);
-    for (uint32_t i = g.poolBegin; i < g.poolEnd; ++i) {
-      s.candidates.push_back(s.pool[i]);
-      s.candidates.back().binRank = rank;
+    chosen.push_back(rd);
+    // The bin's k samples closest to the point. A filled pair may reference a sample that one of
+    // the nine cells holds directly; those references are skipped so no sample counts twice.
+    s.binCandidates.clear();
+    auto add = [&](uint32_t index) {
+      const samples::BinnedSample& bs = cb.samples[index];
+      if (store.sourceWeight(bs.source) <= 0.0f) return;
+      s.binCandidates.push_back(
+          {index, rank, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
+    };
+    for (uint32_t r = g.begin; r < g.end; ++r) {
+      const samples::BinEntry& e = *s.refs[r].entry;
+      if (!e.filled) {
+        for (uint32_t i = e.first; i < e.first + e.count; ++i) add(i);
+        continue;
+      }
+      for (uint32_t i = 0; i < e.count; ++i) {
+        const uint32_t index = cb.fillRefs[e.first + i];
+        const Vec2 p = cb.st(cb.samples[index]);
+        if (std::abs(cb.cellX(p.x()) - cx) <= 1 && std::abs(cb.cellY(p.y()) - cy) <= 1) continue;
+        add(index);
+      }
+    }
+    if (s.binCandidates.size() > size_t(k))
+      std::nth_element(s.binCandidates.begin(), s.binCandidates.begin() + k, s.binCandidates.end(),
+                       closer);
+    std::sort(s.binCandidates.begin(),
+              s.binCandidates.begin() + std::min(s.binCandidates.size(), size_t(k)), closer);
+    const size_t keep = std::min(s.binCandidates.size(), size_t(k));
+    for (size_t i = 0; i < keep; ++i) {
+      Candidate c = s.binCandidates[i];
+      const samples::BinnedSample& bs = cb.samples[c.index];
+      const Vec3 local = frame.toLocal(directions::decodeOctahedral(bs.direction));
+      // Directions at the far pole of the projection (straight into the surface) cannot be
+      // placed in the plane; they carry no information about an outward view anyway.
+      if (1.0 + local.y() < 1e-3) continue;
+      c.projected = Vec2(local.x(), local.z()) / (1.0 + local.y());
+      c.colour = Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
+      s.candidates.push_back(c);
     }
     ++rank;
   }

@@ -17,7 +17,8 @@
 //
 // Choices where the seed is silent, and why:
 //  * A bin's nearness is judged by its sample closest to the point, not by the bin's centre: the
-//    angle between that sample's direction and the query's, plus `domainPenalty` times its
+//    angle (as a chord) between that sample's direction and the query's, plus `domainPenalty`
+//    times its
 //    squared domain distance. Ranking by bin centres lets a bin whose samples lie across the
 //    nine-cell window win over the one seen at the point itself, and the choice then jumps from
 //    cell to cell and chart to chart (blocky seams between views). The penalty (10 radians per
