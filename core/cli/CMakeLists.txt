@@ -5,6 +5,8 @@ add_executable(aspect
   cmd_info.cpp
   cmd_charts.cpp
   cmd_bench.cpp
+  cmd_project.cpp
+  project_session.cpp
   cmd_eval.cpp
   bench_geometry.cpp)
 target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree

@@ -46,6 +46,7 @@ inline void orBadInput(const Status& s) {
 void addInfoCommand(CLI::App& app);
 void addChartsCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addProjectCommands(CLI::App& app);  // new, add-view, render
 void addEvalCommand(CLI::App& app);
 
 }  // namespace aspect::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   aspect::cli::addInfoCommand(app);
   aspect::cli::addChartsCommand(app);
+  aspect::cli::addProjectCommands(app);
   aspect::cli::addBenchCommand(app);
   aspect::cli::addEvalCommand(app);
   try {
