@@ -24,5 +24,7 @@ double secondsPerRun(const std::function<void()>& body, double minSeconds);
 size_t residentBytes();
 
 nlohmann::json benchGeometry(const BenchOptions& options);
+// `views`: a folder with NAME.camera.json and NAME.png for the fish's nine views, and between/.
+nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesystem::path& views);
 
 }  // namespace aspect::cli

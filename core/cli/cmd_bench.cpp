@@ -72,6 +72,30 @@ void addBenchCommand(CLI::App& app) {
     std::fputs(text.c_str(), stdout);
     if (!args->output.empty()) orBadInput(writeFileAtomically(args->output, text));
   });
+
+  auto* reconstruct = cmd->add_subcommand(
+      "reconstruct",
+      "Capture (vs. raw Embree), binning, LWR queries (vs. a plain lookup), rendering, fidelity");
+  struct ReconstructArgs {
+    std::string mesh = std::string(ASPECT_EXAMPLES_DIR) + "/fish.obj";
+    std::string views = std::string(ASPECT_EXAMPLES_DIR) + "/fish-views";
+    std::string output;
+    bool quick = false;
+  };
+  auto rargs = std::make_shared<ReconstructArgs>();
+  reconstruct->add_option("--mesh", rargs->mesh, "Input control mesh")->capture_default_str();
+  reconstruct
+      ->add_option("--views", rargs->views,
+                   "Folder of NAME.camera.json + NAME.png for the nine views, with between/")
+      ->capture_default_str();
+  reconstruct->add_option("-o,--output", rargs->output, "Also write the JSON to this file");
+  reconstruct->add_flag("--quick", rargs->quick, "Fewer repetitions and queries (smoke test)");
+  reconstruct->callback([rargs] {
+    nlohmann::json result = benchReconstruct({rargs->mesh, rargs->quick}, rargs->views);
+    const std::string text = result.dump(2) + "\n";
+    std::fputs(text.c_str(), stdout);
+    if (!rargs->output.empty()) orBadInput(writeFileAtomically(rargs->output, text));
+  });
 }
 
 }  // namespace aspect::cli

@@ -184,4 +184,28 @@ TEST_F(Cli, BenchGeometryPrintsItsFigures) {
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);
 }
 
+TEST_F(Cli, BenchReconstructPrintsItsFigures) {
+  CliRun r = run("bench reconstruct --quick");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["benchmark"], "reconstruct");
+  EXPECT_EQ(j["inputs"]["imported_views"], 9);
+  const auto& f = j["figures"];
+  for (const char* key :
+       {"capture_pixels_per_second_1_thread", "capture_pixels_per_second_2_threads",
+        "raw_embree_rays_per_second_1_thread", "raw_embree_rays_per_second_2_threads",
+        "bytes_per_sample", "render_512_seconds_k1", "render_512_seconds_k4",
+        "lwr_vs_plain_lookup_time_k1", "replace_one_view_seconds"}) {
+    ASSERT_TRUE(f.contains(key)) << key;
+    EXPECT_GT(f[key].get<double>(), 0.0) << key;
+  }
+  for (const char* key : {"queries_per_second_k1", "queries_per_second_k4"}) {
+    EXPECT_GT(f[key]["1_thread"].get<double>(), 0.0) << key;
+    EXPECT_GT(f[key]["2_threads"].get<double>(), 0.0) << key;
+  }
+  EXPECT_LE(f["bytes_per_sample"].get<double>(), 32.0);
+  EXPECT_EQ(f["query_holes"], 0);
+  EXPECT_EQ(f["render_512_holes_k1"], 0);
+}
+
 }  // namespace

@@ -1,0 +1,236 @@
+// aspect bench reconstruct: capture, binning and reconstruction on the fish and its nine drawings,
+// with raw Embree on the same rays and a plain nearest-sample lookup as the baselines.
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <mutex>
+#include <random>
+
+#include "aspect/capture/snapshot.h"
+#include "aspect/io/image_metrics.h"
+#include "aspect/reconstruct/reconstructor.h"
+#include "aspect/render/reconstruction_render.h"
+#include "bench.h"
+#include "cli_support.h"
+
+namespace aspect::cli {
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+double secondsSince(clock_type::time_point start) {
+  return std::chrono::duration<double>(clock_type::now() - start).count();
+}
+
+template <class F>
+auto inArena(int threads, F&& f) {
+  tbb::task_arena arena(threads);
+  return arena.execute(std::forward<F>(f));
+}
+
+const char* kViews[] = {"top",     "front",     "back",     "left",      "right",
+                        "left-up", "left-down", "right-up", "right-down"};
+const char* kBetween[] = {"right_right-up", "right_front",  "top_right-down",
+                          "back_left",      "left-up_left", "front_top"};
+
+struct Query {
+  subd::PtexCoord ptex;
+  Vec3 outgoing;
+};
+
+}  // namespace
+
+nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesystem::path& views) {
+  const double minSeconds = options.quick ? 0.05 : 0.5;
+  LoadedSurface s = loadSurface(options.mesh);
+  raycast::RayScene scene =
+      orBadInput(raycast::RayScene::create(raycast::Tessellation::build(*s.limit)));
+  nlohmann::json figures;
+
+  // Capture every drawing; time the capture against raw Embree on the same camera rays.
+  std::vector<camera::Camera> cams;
+  std::vector<io::ImageRGBA> images;
+  std::vector<std::vector<samples::Sample>> captured;
+  double pixels = 0, captureSeconds[2] = {0, 0}, rawSeconds[2] = {0, 0};
+  for (const char* name : kViews) {
+    const auto base = views / name;
+    cams.push_back(orBadInput(camera::Camera::load(base.string() + ".camera.json")));
+    images.push_back(orBadInput(io::readImage(base.string() + ".png")));
+    const samples::SourceId source = samples::SourceId(captured.size() + 1);
+    std::vector<samples::Sample> out;
+    for (int threads : {1, 2}) {
+      captureSeconds[threads - 1] += inArena(threads, [&] {
+        return secondsPerRun(
+            [&] {
+              out = orBadInput(capture::captureSnapshot(*s.atlas, scene, cams.back(), images.back(),
+                                                        source, name));
+            },
+            minSeconds);
+      });
+      rawSeconds[threads - 1] += inArena(threads, [&] {
+        return secondsPerRun([&] { scene.castImageRaw(cams.back()); }, minSeconds);
+      });
+    }
+    pixels += double(cams.back().width()) * cams.back().height();
+    captured.push_back(std::move(out));
+  }
+  for (int threads : {1, 2}) {
+    const std::string suffix = threads == 1 ? "_1_thread" : "_2_threads";
+    figures["capture_pixels_per_second" + suffix] = pixels / captureSeconds[threads - 1];
+    figures["raw_embree_rays_per_second" + suffix] = pixels / rawSeconds[threads - 1];
+    figures["capture_vs_raw_embree" + suffix] =
+        rawSeconds[threads - 1] / captureSeconds[threads - 1];
+  }
+
+  // Binning all nine views, then replacing one (what an editor does when a drawing changes).
+  auto start = clock_type::now();
+  samples::SampleStore store(*s.atlas);
+  for (size_t i = 0; i < captured.size(); ++i)
+    store.setSource(samples::SourceId(i + 1), captured[i]);
+  figures["bin_all_views_seconds"] = secondsSince(start);
+  figures["replace_one_view_seconds"] =
+      secondsPerRun([&] { store.setSource(5, captured[4]); }, minSeconds);
+  const samples::StoreStatistics stats = store.statistics();
+  figures["samples"] = stats.samples;
+  figures["bytes_per_sample"] = stats.bytesPerSample();
+  figures["bytes_per_sample_record"] = sizeof(samples::BinnedSample);
+  figures["direction_bins"] = store.bins().count();
+  figures["filled_pairs"] = stats.filledPairs;
+  figures["direct_pairs"] = stats.directPairs;
+
+  // Queries: the hits of the in-between views, shuffled so threads do not share coherence.
+  std::vector<Query> queries;
+  for (const char* name : kBetween) {
+    const camera::Camera cam =
+        orBadInput(camera::Camera::load((views / "between" / name).string() + ".camera.json"));
+    std::mutex mutex;
+    scene.castImage(cam, [&](const raycast::TileHits& tile) {
+      std::vector<Query> local;
+      for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
+        for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
+          const auto& hit =
+              tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
+          if (hit) local.push_back({hit->ptex, -cam.ray(x + 0.5, y + 0.5).direction});
+        }
+      std::lock_guard lock(mutex);
+      queries.insert(queries.end(), local.begin(), local.end());
+      return true;
+    });
+  }
+  std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
+    return std::tie(a.ptex.face, a.ptex.u, a.ptex.v) < std::tie(b.ptex.face, b.ptex.u, b.ptex.v);
+  });
+  std::shuffle(queries.begin(), queries.end(), std::mt19937(7));
+  queries.resize(std::min(queries.size(), size_t(options.quick ? 5000 : 100000)));
+
+  const reconstruct::Reconstructor reconstructor(store);
+  std::atomic<long> holes{0};
+  auto queryRate = [&](int threads, const reconstruct::ReconstructOptions& o) {
+    const double t = inArena(threads, [&] {
+      return secondsPerRun(
+          [&] {
+            tbb::parallel_for(size_t(0), queries.size(), [&](size_t i) {
+              if (!reconstructor.radiance(queries[i].ptex, queries[i].outgoing, o)) ++holes;
+            });
+          },
+          minSeconds);
+    });
+    return double(queries.size()) / t;
+  };
+  for (int k : {1, 4}) {
+    reconstruct::ReconstructOptions o;
+    o.samplesPerDirection = k;
+    nlohmann::json rates;
+    for (int threads : {1, 2})
+      rates[threads == 1 ? "1_thread" : "2_threads"] = queryRate(threads, o);
+    figures["queries_per_second_k" + std::to_string(k)] = rates;
+    o.yiq = true;
+    figures["queries_per_second_k" + std::to_string(k) + "_yiq_2_threads"] = queryRate(2, o);
+    o.yiq = false;
+    o.fit = reconstruct::FitModel::Linear;
+    figures["queries_per_second_k" + std::to_string(k) + "_linear_2_threads"] = queryRate(2, o);
+  }
+  figures["query_holes"] = holes.load();
+
+  // LWR against a plain lookup (the nearest bin's sample closest on the surface), one chart per
+  // query, one thread: the cost of the regression over what a texture fetch-like lookup costs.
+  std::vector<std::pair<manifold::ChartPoint, Vec3>> chartQueries;
+  for (const Query& q : queries)
+    chartQueries.push_back({s.atlas->chartsAt(q.ptex).items[0], q.outgoing});
+  Vec3 sink = Vec3::Zero();
+  const double lookup = inArena(1, [&] {
+    return secondsPerRun(
+        [&] {
+          for (const auto& [cp, d] : chartQueries)
+            sink += reconstructor.nearestSample(cp.chart, cp.st, d).value_or(Vec3::Zero());
+        },
+        minSeconds);
+  });
+  for (int k : {1, 4}) {
+    reconstruct::ReconstructOptions o;
+    o.samplesPerDirection = k;
+    const double lwr = inArena(1, [&] {
+      return secondsPerRun(
+          [&] {
+            for (const auto& [cp, d] : chartQueries)
+              sink += reconstructor.radianceInChart(cp.chart, cp.st, d, o).value_or(Vec3::Zero());
+          },
+          minSeconds);
+    });
+    figures["lwr_vs_plain_lookup_time_k" + std::to_string(k)] = lwr / lookup;
+  }
+  figures["plain_lookups_per_second_1_thread"] = double(chartQueries.size()) / lookup;
+
+  // A 512 x 512 render of an in-between view, and the fidelity at the imported views.
+  // 512 x 512 from the same eye with the same vertical field of view and square pixels.
+  nlohmann::json betweenJson =
+      orBadInput(camera::Camera::load((views / "between" / kBetween[0]).string() + ".camera.json"))
+          .toJson();
+  betweenJson["width"] = 512;
+  betweenJson["height"] = 512;
+  const camera::Camera between =
+      orBadInput(camera::Camera::fromJson(betweenJson, "512 x 512 view"));
+  for (int k : {1, 4}) {
+    render::ReconstructionRenderOptions o;
+    o.reconstruct.samplesPerDirection = k;
+    render::ReconstructionRenderStats renderStats;
+    const double t = secondsPerRun(
+        [&] { render::renderReconstruction(reconstructor, scene, between, o, {}, &renderStats); },
+        minSeconds);
+    figures["render_512_seconds_k" + std::to_string(k)] = t;
+    figures["render_512_holes_k" + std::to_string(k)] = renderStats.holes;
+  }
+  double worst = std::numeric_limits<double>::infinity(), sum = 0;
+  int finite = 0;
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const auto image = render::renderReconstruction(reconstructor, scene, cams[i]);
+    io::CompareOptions compare;
+    compare.silhouetteMargin = 2;
+    const io::ImageComparison c = orBadInput(io::compareImages(*image, images[i], compare));
+    worst = std::min(worst, c.psnr);
+    if (std::isfinite(c.psnr)) {
+      sum += c.psnr;
+      ++finite;
+    }
+  }
+  // PSNR is infinite where the reproduction is exact; JSON has no infinity, so say so in words.
+  figures["psnr_imported_views_k1_min"] =
+      std::isfinite(worst) ? nlohmann::json(worst) : nlohmann::json("inf");
+  figures["psnr_imported_views_k1_exact"] = int(cams.size()) - finite;
+
+  return {{"benchmark", "reconstruct"},
+          {"machine", machineDescription()},
+          {"inputs",
+           {{"mesh", options.mesh.string()},
+            {"views", views.string()},
+            {"imported_views", cams.size()},
+            {"charts", s.atlas->chartCount()},
+            {"queries", queries.size()},
+            {"render", {between.width(), between.height()}},
+            {"quick", options.quick},
+            {"checksum", sink.sum()}}},
+          {"figures", figures}};
+}
+
+}  // namespace aspect::cli
