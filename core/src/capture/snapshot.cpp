@@ -107,8 +107,15 @@ Expected<std::vector<samples::Sample>> captureSnapshot(
     total += t->samples.size();
     hitPixels += t->hits;
   }
-  if (hitPixels == 0)
+  if (hitPixels == 0) {
+    // A camera matrix P and -P give the same pixels but face opposite ways: say which it is.
+    double depth = 0.0;
+    camera.project(scene.tessellation().bounds().center(), &depth);
+    if (depth <= 0.0)
+      return Error{imageName + ": the surface is behind the camera (for a camera matrix P, -P " +
+                   "looks the other way)"};
     return Error{imageName + ": the camera does not see the surface (no counted pixel hits it)"};
+  }
   std::vector<samples::Sample> result;
   result.reserve(total);
   for (const TileSamples* t : ordered)

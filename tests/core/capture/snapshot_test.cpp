@@ -120,7 +120,10 @@ TEST(Snapshot, RefusesBadInputWithTheImageName) {
   expectError(nan, cam, "pixel (5, 7) has a non-finite colour");
   const camera::Camera away =
       camera::Camera::lookAt(Vec3(0, 0, 10), Vec3(0, 0, 20), Vec3::UnitY(), 30, 80, 60).value();
-  expectError(gradientImage(80, 60), away, "does not see the surface");
+  expectError(gradientImage(80, 60), away, "the surface is behind the camera");
+  const camera::Camera aside =
+      camera::Camera::lookAt(Vec3(0, 0, 10), Vec3(10, 0, 5), Vec3::UnitY(), 30, 80, 60).value();
+  expectError(gradientImage(80, 60), aside, "does not see the surface");
   io::ImageRGBA smallMask(10, 10);
   SnapshotOptions o;
   o.mask = &smallMask;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
+#include <filesystem>
+
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/reconstruct/yiq.h"
@@ -150,6 +152,42 @@ TEST(Reconstructor, MoreSamplesPerDirectionWidenTheBlendBetweenNeighbouringViews
     if (std::getenv("ASPECT_TEST_PICTURES"))
       (void)io::writeImage(image, std::string(std::getenv("ASPECT_TEST_PICTURES")) + "/blend-k" +
                                       std::to_string(k) + ".png");
+  }
+}
+
+// The bundled fish and its nine drawings (examples/fish-views), as a user imports them.
+TEST(Reconstructor, TheFishDrawingsAreReproducedAndTheViewsBetweenThemHaveNoHoles) {
+  test::SurfaceScene s("fish.obj");
+  samples::SampleStore store(*s.atlas);
+  const char* views[] = {"top",     "front",     "back",     "left",      "right",
+                         "left-up", "left-down", "right-up", "right-down"};
+  std::vector<camera::Camera> cams;
+  std::vector<io::ImageRGBA> images;
+  for (const char* name : views) {
+    const auto base = test::examplePath("fish-views") / name;
+    cams.push_back(camera::Camera::load(base.string() + ".camera.json").value());
+    images.push_back(io::readImage(base.string() + ".png").value());
+    addView(store, s, cams.back(), images.back(), samples::SourceId(cams.size()));
+  }
+  const Reconstructor r(store);
+  io::CompareOptions compare;
+  compare.silhouetteMargin = 2;
+  for (size_t i = 0; i < cams.size(); ++i) {
+    auto cmp = io::compareImages(render(r, s, cams[i], 1), images[i], compare);
+    ASSERT_TRUE(cmp.ok()) << cmp.error().message;
+    EXPECT_GE(cmp->psnr, 40.0) << views[i];
+    EXPECT_GT(cmp->pixels, 5000) << views[i];
+  }
+  for (const auto& entry :
+       std::filesystem::directory_iterator(test::examplePath("fish-views") / "between")) {
+    const camera::Camera full = camera::Camera::load(entry.path()).value();
+    const camera::Camera cam = full.resized(full.width() / 2, full.height() / 2);
+    for (int k : {1, 4}) {
+      render::ReconstructionRenderStats stats;
+      render(r, s, cam, k, &stats);
+      EXPECT_GT(stats.hits, 2000) << entry.path();
+      EXPECT_EQ(stats.holes, 0) << entry.path() << " k = " << k;
+    }
   }
 }
 
