@@ -1,18 +1,55 @@
 #!/usr/bin/env bash
-# The main job: sets up, builds, and runs Aspect headlessly on the bundled examples, then says
-# where the pictures are.
+# The main job: sets up, builds, and runs Aspect headlessly on the fish (report section 8.3):
+# a project on examples/fish.obj, the nine drawings in examples/fish-views imported as views,
+# and renders with one and with four samples per direction at the imported views and between
+# them. Also draws the chart pictures of every bundled example. Says where the pictures are.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/build.sh
 aspect="$root/build/release/core/cli/aspect"
-out="$root/out/examples"
-mkdir -p "$out"
-for name in cube torus genus2 fish; do
-  mesh="examples/$name.obj"
-  "$aspect" info "$mesh"
-  "$aspect" charts "$mesh" --camera "examples/$name.camera.json" -o "$out/$name-charts.png"
+views="examples/fish-views"
+out="$root/out/fish"
+rm -rf "$out"
+mkdir -p "$out/imported" "$out/between"
+
+echo "== The fish: a project with nine hand-drawn views"
+"$aspect" new --mesh examples/fish.obj -o "$out/fish.aspect"
+names=(top front back left right left-up left-down right-up right-down)
+for name in "${names[@]}"; do
+  "$aspect" add-view "$out/fish.aspect" --name "$name" --camera "$views/$name.camera.json" \
+    --image "$views/$name.png"
 done
+
+echo "== Renders at the imported views (k = 1 reproduces each drawing; k = 4 blends neighbours)"
+for name in "${names[@]}"; do
+  for k in 1 4; do
+    "$aspect" render "$out/fish.aspect" --camera "$views/$name.camera.json" -k "$k" \
+      -o "$out/imported/$name-k$k.png"
+  done
+  printf '%s, one sample per direction against the drawing: ' "$name"
+  "$aspect" eval "$out/imported/$name-k1.png" "$views/$name.png" --margin 2
+done
+
+echo "== Renders between the imported views (k = 1: a crisp switch; k = 4: a soft blend)"
+for camera in "$views"/between/*.camera.json; do
+  name="$(basename "$camera" .camera.json)"
+  for k in 1 4; do
+    "$aspect" render "$out/fish.aspect" --camera "$camera" -k "$k" --supersampling 2 \
+      -o "$out/between/$name-k$k.png"
+  done
+done
+
+echo "== Chart pictures of the bundled examples"
+charts="$root/out/examples"
+mkdir -p "$charts"
+for name in cube torus genus2 fish; do
+  "$aspect" charts "examples/$name.obj" --camera "examples/$name.camera.json" \
+    -o "$charts/$name-charts.png"
+done
+
 echo
-echo "Chart pictures of the examples are in $out:"
-ls -1 "$out"/*.png
+echo "The fish project is $out/fish.aspect (open it again with aspect render)."
+echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
+echo "Renders between them (the report's Figure 19): $out/between/"
+echo "Chart pictures of the examples: $charts/"
