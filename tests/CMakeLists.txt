@@ -39,8 +39,8 @@ aspect_add_test(raycast_tests
   SOURCES core/raycast/tessellation_test.cpp core/raycast/ray_scene_test.cpp
   DEPS aspect::raycast aspect::manifold)
 aspect_add_test(render_tests
-  SOURCES core/render/chart_image_test.cpp
-  DEPS aspect::render)
+  SOURCES core/render/chart_image_test.cpp core/render/reconstruction_render_test.cpp
+  DEPS aspect::render aspect::capture)
 aspect_add_test(cli_tests
   LABEL cli
   SOURCES core/cli/cli_test.cpp core/cli/eval_cli_test.cpp
