@@ -43,7 +43,7 @@ aspect_add_test(render_tests
   DEPS aspect::render aspect::capture)
 aspect_add_test(cli_tests
   LABEL cli
-  SOURCES core/cli/cli_test.cpp core/cli/eval_cli_test.cpp
+  SOURCES core/cli/cli_test.cpp core/cli/eval_cli_test.cpp core/cli/project_cli_test.cpp
   DEPS aspect::util aspect::io nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
