@@ -173,7 +173,7 @@ void addRender(CLI::App& app) {
     if (stats.hits == 0) throw BadInput{args->camera + ": the camera does not see the surface"};
     orBadInput(io::writeImage(*image, args->output));
     std::printf(
-        "%s: %dx%d, %d samples per direction%s, %ld of %ld rays hit, %ld without samples, "
+        "%s: %dx%d, samples per direction %d%s, %ld of %ld rays hit, %ld without samples, "
         "%.2f s\n",
         args->output.c_str(), cam.width(), cam.height(), options.reconstruct.samplesPerDirection,
         options.reconstruct.yiq ? ", YIQ" : "", stats.hits, stats.rays, stats.holes, seconds);
