@@ -1,42 +1,23 @@
 // The command line as a user meets it: exit status, stdout, stderr and the files it writes.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "test_meshes.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
+using aspect::test::CliRun;
 
 CliRun run(const std::string& args) {
-  const fs::path errFile =
-      fs::temp_directory_path() / ("aspect_cli_err_" + std::to_string(::getpid()));
-  const std::string command = std::string(ASPECT_CLI_PATH) + " " + args + " 2>" + errFile.string();
-  CliRun r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    r.out.append(buffer.data(), n);
-  const int raw = ::pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(errFile);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  fs::remove(errFile);
-  return r;
+  return aspect::test::runCli(args, aspect::test::cliErrFile("main"));
 }
 
 std::string example(const std::string& name) {

@@ -6,11 +6,9 @@
 // libraries), so each test makes as few runs as its checks need.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +25,7 @@
 #include <vector>
 
 #include "aspect/io/image_io.h"
+#include "cli_run.h"
 #include "test_meshes.h"
 
 namespace {
@@ -35,10 +34,7 @@ namespace fs = std::filesystem;
 using aspect::io::ImageRGBA;
 using nlohmann::json;
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
+using aspect::test::CliRun;
 
 long lines(const std::string& s) {
   return std::count(s.begin(), s.end(), '\n');
@@ -123,21 +119,7 @@ struct ProjectCli : ::testing::Test {
   // Runs the binary; its stderr goes to a file beside the test's folder (so that snapshots of the
   // folder do not see it), one per `tag` so that runs may go in parallel.
   CliRun run(const std::string& args, const std::string& tag = "") const {
-    const fs::path errFile = dir.string() + "." + tag + ".stderr";
-    const std::string command =
-        std::string(ASPECT_CLI_PATH) + " " + args + " 2>" + errFile.string();
-    CliRun r;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer;
-    size_t n;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-      r.out.append(buffer.data(), n);
-    const int raw = ::pclose(pipe);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.err = readBytes(errFile);
-    fs::remove(errFile);
-    return r;
+    return aspect::test::runCli(args, dir.string() + "." + tag + ".stderr");
   }
 
   std::string write(const std::string& name, const std::string& text) const {
