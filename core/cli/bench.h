@@ -2,6 +2,7 @@
 // Benchmarks print one JSON object: {"benchmark", "machine", "inputs", "figures"}, with every peer
 // or baseline measured in the same run.
 
+#include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -19,6 +20,18 @@ nlohmann::json machineDescription();
 
 // Runs `body` until at least `minSeconds` have passed (and at least once); returns seconds per run.
 double secondsPerRun(const std::function<void()>& body, double minSeconds);
+
+// Seconds since `start` on the steady clock.
+inline double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Runs `f` on `threads` worker threads (a oneTBB arena) and returns its result.
+template <class F>
+auto inArena(int threads, F&& f) {
+  tbb::task_arena arena(threads);
+  return arena.execute(std::forward<F>(f));
+}
 
 // Resident set size of this process in bytes (from /proc/self/statm).
 size_t residentBytes();

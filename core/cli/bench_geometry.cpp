@@ -12,21 +12,8 @@
 #include "cli_support.h"
 
 namespace aspect::cli {
-namespace {
 
 using clock_type = std::chrono::steady_clock;
-
-double secondsSince(clock_type::time_point start) {
-  return std::chrono::duration<double>(clock_type::now() - start).count();
-}
-
-template <class F>
-auto inArena(int threads, F&& f) {
-  tbb::task_arena arena(threads);
-  return arena.execute(std::forward<F>(f));
-}
-
-}  // namespace
 
 nlohmann::json benchGeometry(const BenchOptions& options) {
   const double minSeconds = options.quick ? 0.05 : 0.6;

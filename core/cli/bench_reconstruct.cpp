@@ -19,16 +19,6 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
-double secondsSince(clock_type::time_point start) {
-  return std::chrono::duration<double>(clock_type::now() - start).count();
-}
-
-template <class F>
-auto inArena(int threads, F&& f) {
-  tbb::task_arena arena(threads);
-  return arena.execute(std::forward<F>(f));
-}
-
 const char* kViews[] = {"top",     "front",     "back",     "left",      "right",
                         "left-up", "left-down", "right-up", "right-down"};
 const char* kBetween[] = {"right_right-up", "right_front",  "top_right-down",
