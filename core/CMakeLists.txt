@@ -68,6 +68,7 @@ aspect_module(project
 
 aspect_module(render
   SOURCES src/render/chart_image.cpp src/render/reconstruction_render.cpp
+          src/render/supersampled_cast.cpp
   DEPS aspect::manifold aspect::raycast aspect::io aspect::reconstruct
   PRIVATE_DEPS TBB::tbb)
 

@@ -1,5 +1,7 @@
 #include "aspect/render/chart_image.h"
 
+#include "supersampled_cast.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -52,12 +54,8 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
                                               const camera::Camera& camera,
                                               const ChartImageOptions& options,
                                               const ProgressCallback& progress) {
-  // Supersampling never takes the ray grid past the largest image a camera can have.
-  const int ss =
-      std::clamp(options.supersampling, 1,
-                 std::max(1, camera::kMaxImageSize / std::max(camera.width(), camera.height())));
-  const camera::Camera fine = camera.resized(camera.width() * ss, camera.height() * ss);
-  io::ImageRGBA image(camera.width(), camera.height());
+  const int ss = clampSupersampling(camera, options.supersampling);
+  const camera::Camera fine = fineCamera(camera, ss);
   std::vector<Vec3> chartColours(atlas.chartCount());
   for (int c = 0; c < atlas.chartCount(); ++c) chartColours[c] = chartColour(atlas, c);
 
@@ -65,25 +63,10 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
   const mesh::ControlMesh& mesh = atlas.mesh();
   // A key light above and to the left of the camera, so the shape reads, plus a little ambient.
   const Vec3 light = (fine.worldFromCamera().linear() * Vec3(-0.45, -0.75, -1.0)).normalized();
-  const double sampleWeight = 1.0 / (ss * ss);
-  std::mutex progressMutex;  // the callback sees one call at a time, with rising fractions
-  long donePixels = 0;
-  const long totalPixels = long(fine.width()) * fine.height();
-  std::atomic<bool> cancelled{false};
-
-  // Tiles touch disjoint output pixels only when tile edges align with ss; accumulate per fine
-  // pixel into its coarse pixel atomically instead of assuming that.
-  std::vector<std::atomic<float>> accum(size_t(image.width) * image.height * 4);
-  for (auto& a : accum) a.store(0.0f, std::memory_order_relaxed);
-
-  bool finished = scene.castImage(fine, [&](const raycast::TileHits& tile) {
-    for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
-      for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
-        const auto& hit =
-            tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
-        if (!hit) continue;
-        const subd::LimitPoint lp = surface.evaluate(hit->ptex);
-        const Vec3 n = lp.normal();
+  return castSupersampled(
+      scene, camera, ss,
+      [&](int x, int y, const raycast::SurfaceHit& hit) {
+        const Vec3 n = surface.evaluate(hit.ptex).normal();
         const camera::CameraRay ray = fine.ray(x + 0.5, y + 0.5);
         // Back faces (seen through holes or open boundaries) are drawn dim.
         const double facing = n.dot(-ray.direction);
@@ -93,7 +76,7 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
         const double highlight =
             facing >= 0 ? 0.18 * std::pow(std::max(0.0, n.dot(halfway)), 40.0) : 0.0;
         Vec3 colour = Vec3::Zero();
-        const manifold::CornerPoint corner = manifold::cornerFromPtex(mesh, hit->ptex);
+        const manifold::CornerPoint corner = manifold::cornerFromPtex(mesh, hit.ptex);
         for (const manifold::ChartPoint& cp : atlas.chartsAt(corner))
           colour += cp.weight * chartColours[cp.chart];
         if (options.showControlEdges) {
@@ -102,28 +85,9 @@ std::optional<io::ImageRGBA> renderChartImage(const manifold::Atlas& atlas,
           const double line = std::exp(-std::pow(d / 0.035, 2.0));
           colour *= 1.0 - 0.55 * line;
         }
-        colour = colour * shade + Vec3::Constant(highlight);
-        const size_t o = (size_t(y / ss) * image.width + x / ss) * 4;
-        for (int c = 0; c < 3; ++c) accum[o + c].fetch_add(float(colour[c] * sampleWeight));
-        accum[o + 3].fetch_add(float(sampleWeight));
-      }
-    if (progress) {
-      std::lock_guard lock(progressMutex);
-      donePixels += long(tile.rect.width()) * tile.rect.height();
-      if (!cancelled && !progress(double(donePixels) / totalPixels)) cancelled = true;
-    }
-    return !cancelled.load();
-  });
-  if (!finished || cancelled) return std::nullopt;
-
-  for (size_t i = 0; i < accum.size(); i += 4) {
-    const float alpha = accum[i + 3].load();
-    // Un-premultiply: colours are stored straight, alpha carries the coverage.
-    for (int c = 0; c < 3; ++c)
-      image.pixels[i + c] = alpha > 0 ? accum[i + c].load() / alpha : 0.0f;
-    image.pixels[i + 3] = std::min(alpha, 1.0f);
-  }
-  return image;
+        return Vec3(colour * shade + Vec3::Constant(highlight));
+      },
+      progress);
 }
 
 }  // namespace aspect::render
