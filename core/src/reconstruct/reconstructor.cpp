@@ -48,6 +48,7 @@ struct Scratch {
   std::vector<BinRef> refs;
   std::vector<BinGroup> groups;
   std::vector<Candidate> binCandidates;
+  std::vector<uint32_t> fillIndices;
   std::vector<Candidate> candidates;
 };
 
@@ -126,8 +127,10 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
     if (repeat) continue;
     chosen.push_back(rd);
     // The bin's k samples closest to the point. A filled pair may reference a sample that one of
-    // the nine cells holds directly; those references are skipped so no sample counts twice.
+    // the nine cells holds directly, and filled pairs of neighbouring cells often reference the
+    // same samples; each sample counts once.
     s.binCandidates.clear();
+    s.fillIndices.clear();
     auto add = [&](uint32_t index) {
       const samples::BinnedSample& bs = cb.samples[index];
       if (store.sourceWeight(bs.source) <= 0.0f) return;
@@ -143,10 +146,14 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
       for (uint32_t i = 0; i < e.count; ++i) {
         const uint32_t index = cb.fillRefs[e.first + i];
         const Vec2 p = cb.st(cb.samples[index]);
-        if (std::abs(cb.cellX(p.x()) - cx) <= 1 && std::abs(cb.cellY(p.y()) - cy) <= 1) continue;
-        add(index);
+        if (std::abs(cb.cellX(p.x()) - cx) > 1 || std::abs(cb.cellY(p.y()) - cy) > 1)
+          s.fillIndices.push_back(index);
       }
     }
+    std::sort(s.fillIndices.begin(), s.fillIndices.end());
+    s.fillIndices.erase(std::unique(s.fillIndices.begin(), s.fillIndices.end()),
+                        s.fillIndices.end());
+    for (uint32_t index : s.fillIndices) add(index);
     if (s.binCandidates.size() > size_t(k))
       std::nth_element(s.binCandidates.begin(), s.binCandidates.begin() + k, s.binCandidates.end(),
                        closer);
@@ -290,7 +297,8 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
   // Chroma from the samples closest on the surface, whatever their direction.
   const Vec2 chroma = chromaNearPoint(store, cb, st, chromaSamples, s);
   if (chroma.allFinite()) result.tail<2>() = chroma;
-  return yiqToRgb(result);
+  // Intensity and chroma come from different samples; their mix can leave the RGB cube below 0.
+  return Vec3(yiqToRgb(result).cwiseMax(0.0));
 }
 
 }  // namespace
@@ -360,6 +368,7 @@ std::optional<Vec3> Reconstructor::nearestSample(int chart, const Vec2& st,
     const samples::BinnedSample* found = nullptr;
     cb.forEachSample(e, [&](uint32_t i) {
       const samples::BinnedSample& bs = cb.samples[i];
+      if (store_->sourceWeight(bs.source) <= 0.0f) return;
       const double d2 = (cb.st(bs) - st).squaredNorm();
       if (d2 < best) {
         best = d2;

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <filesystem>
+#include <set>
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_metrics.h"
@@ -189,6 +190,46 @@ TEST(Reconstructor, TheFishDrawingsAreReproducedAndTheViewsBetweenThemHaveNoHole
       EXPECT_EQ(stats.holes, 0) << entry.path() << " k = " << k;
     }
   }
+}
+
+TEST(Reconstructor, FilledPairsNeverGiveTheSameSampleTwice) {
+  // One tight cluster of samples in a corner of a chart, seen from one direction: the cells
+  // around a query away from it are all filled with references to the same few samples.
+  auto limit = std::move(subd::LimitSurface::create(test::loadExample("cube.obj"))).value();
+  const manifold::Atlas atlas = manifold::Atlas::create(limit);
+  const int chart = atlas.faceChart(0);
+  std::vector<samples::Sample> cluster;
+  std::vector<samples::Sample> spread;
+  for (int i = 0; i < 4000; ++i) {
+    samples::Sample sample;
+    sample.chart = uint32_t(chart);
+    const bool inCorner = i < 400;
+    sample.s =
+        inCorner ? float(-0.95 + 0.0005 * (i % 20)) : float(-0.9 + 1.8 * ((i * 37) % 97) / 97.0);
+    sample.t =
+        inCorner ? float(-0.95 + 0.0005 * (i / 20)) : float(-0.9 + 1.8 * ((i * 53) % 89) / 89.0);
+    const Vec3 normal = atlas.embed(chart, Vec2(sample.s, sample.t))->normal;
+    // The corner's samples look along a tilted direction nobody else has.
+    const Vec3 d = inCorner ? (normal + Vec3(0.6, 0.3, 0.2)).normalized() : normal;
+    sample.direction = directions::encodeOctahedral(d);
+    sample.rgb[0] = float(i % 7) / 7.0f;
+    sample.source = 1;
+    cluster.push_back(sample);
+  }
+  samples::BinningOptions binning;
+  binning.samplesPerCellTarget = 16;
+  samples::SampleStore store(atlas, binning);
+  ASSERT_TRUE(store.setSource(1, cluster));
+  const Reconstructor r(store);
+  const Vec2 st(-0.75, -0.75);  // inside the fill radius of the corner, outside its cells
+  const Vec3 normal = atlas.embed(chart, st)->normal;
+  ReconstructOptions options;
+  options.samplesPerDirection = 4;
+  options.directionBins = 4;
+  const auto gathered = r.gather(chart, st, (normal + Vec3(0.6, 0.3, 0.2)).normalized(), options);
+  ASSERT_FALSE(gathered.empty());
+  std::set<uint32_t> distinct;
+  for (const GatheredSample& g : gathered) EXPECT_TRUE(distinct.insert(g.index).second) << g.index;
 }
 
 TEST(Reconstructor, ASourceWithWeightZeroIsIgnored) {
