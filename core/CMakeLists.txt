@@ -68,15 +68,20 @@ aspect_module(project
 
 aspect_module(render
   SOURCES src/render/chart_image.cpp src/render/reconstruction_render.cpp
-          src/render/supersampled_cast.cpp
+          src/render/supersampled_cast.cpp src/render/unstructured_lumigraph.cpp
   DEPS aspect::manifold aspect::raycast aspect::io aspect::reconstruct
   PRIVATE_DEPS TBB::tbb)
+
+aspect_module(scene
+  SOURCES src/scene/environment.cpp src/scene/material.cpp src/scene/synthetic_scene.cpp
+  DEPS aspect::render aspect::capture
+  PRIVATE_DEPS embree TBB::tbb)
 
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
   aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io
   aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
-  aspect::render)
+  aspect::render aspect::scene)
 
 add_subdirectory(cli)

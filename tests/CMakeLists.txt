@@ -40,10 +40,12 @@ aspect_add_test(raycast_tests
   DEPS aspect::raycast aspect::manifold)
 aspect_add_test(render_tests
   SOURCES core/render/chart_image_test.cpp core/render/reconstruction_render_test.cpp
+          core/render/unstructured_lumigraph_test.cpp
   DEPS aspect::render aspect::capture)
 aspect_add_test(cli_tests
   LABEL cli
   SOURCES core/cli/cli_test.cpp core/cli/eval_cli_test.cpp core/cli/project_cli_test.cpp
+          core/cli/synth_cli_test.cpp
   DEPS aspect::util aspect::io nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
@@ -62,6 +64,9 @@ aspect_add_test(capture_tests
 aspect_add_test(reconstruct_tests
   SOURCES core/reconstruct/reconstructor_test.cpp core/reconstruct/yiq_test.cpp
   DEPS aspect::reconstruct aspect::capture aspect::render)
+aspect_add_test(scene_tests
+  SOURCES core/scene/environment_test.cpp core/scene/synthetic_scene_test.cpp
+  DEPS aspect::scene)
 aspect_add_test(project_tests
   SOURCES core/project/project_test.cpp
   DEPS aspect::project)

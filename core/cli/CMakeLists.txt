@@ -8,6 +8,7 @@ add_executable(aspect
   cmd_project.cpp
   project_session.cpp
   cmd_eval.cpp
+  cmd_synth.cpp
   bench_geometry.cpp
   bench_reconstruct.cpp)
 target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree

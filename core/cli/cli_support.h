@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "aspect/camera/camera.h"
 #include "aspect/manifold/atlas.h"
 #include "aspect/mesh/control_mesh.h"
 #include "aspect/subd/limit_surface.h"
@@ -32,6 +33,10 @@ struct LoadedSurface {
 // Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.
 LoadedSurface loadSurface(const std::filesystem::path& meshPath);
 
+// The camera at another size (--width/--height), keeping its aspect ratio when only one side is
+// given; 0 leaves a side as it is. Throws BadInput for sizes out of range.
+camera::Camera resizedCamera(const camera::Camera& camera, int width, int height);
+
 // Unwraps an Expected or throws BadInput with its message.
 template <class T>
 T orBadInput(Expected<T> e) {
@@ -48,5 +53,6 @@ void addChartsCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addProjectCommands(CLI::App& app);  // new, add-view, render
 void addEvalCommand(CLI::App& app);
+void addSynthCommand(CLI::App& app);
 
 }  // namespace aspect::cli

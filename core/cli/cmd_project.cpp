@@ -17,18 +17,6 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The camera at another size, keeping its aspect ratio when only one side is given.
-camera::Camera resizedCamera(const camera::Camera& cam, int width, int height) {
-  if (width <= 0 && height <= 0) return cam;
-  const long w = width > 0 ? width : std::lround(double(cam.width()) * height / cam.height());
-  const long h = height > 0 ? height : std::lround(double(cam.height()) * width / cam.width());
-  if (w < 1 || h < 1 || w > camera::kMaxImageSize || h > camera::kMaxImageSize)
-    throw BadInput{"--width/--height: the picture would be " + std::to_string(w) + "x" +
-                   std::to_string(h) + " pixels; each side must be 1 to " +
-                   std::to_string(camera::kMaxImageSize)};
-  return cam.resized(int(w), int(h));
-}
-
 void addNew(CLI::App& app) {
   auto* cmd = app.add_subcommand("new", "Create a project on a control mesh");
   struct Args {

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   aspect::cli::addProjectCommands(app);
   aspect::cli::addBenchCommand(app);
   aspect::cli::addEvalCommand(app);
+  aspect::cli::addSynthCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

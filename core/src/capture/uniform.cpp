@@ -14,6 +14,18 @@ namespace aspect::capture {
 Expected<std::vector<samples::Sample>> captureUniform(
     const manifold::Atlas& atlas, const RadianceFunction& radiance, samples::SourceId source,
     const UniformOptions& options, const ProgressCallback& progress, UniformStats* stats) {
+  const PreparedRadianceFunction prepared = [&radiance](const SurfacePoint& point) {
+    return PointRadiance([&radiance, point](const Vec3& d) { return radiance(point, d); });
+  };
+  return captureUniform(atlas, prepared, source, options, progress, stats);
+}
+
+Expected<std::vector<samples::Sample>> captureUniform(const manifold::Atlas& atlas,
+                                                      const PreparedRadianceFunction& radiance,
+                                                      samples::SourceId source,
+                                                      const UniformOptions& options,
+                                                      const ProgressCallback& progress,
+                                                      UniformStats* stats) {
   const int m = std::max(1, options.pointsPerSide);
   const directions::IcosahedralBins sphere(std::max(1, options.directionFrequency));
   const int charts = atlas.chartCount();
@@ -36,11 +48,13 @@ Expected<std::vector<samples::Sample>> captureUniform(
         const auto embedding = atlas.embed(chart, st);
         if (!embedding) continue;
         ++pointsPerChart[chart];
-        SurfacePoint point{chart, st, embedding->position, embedding->normal, embedding->ptex};
+        const SurfacePoint point{chart, st, embedding->position, embedding->normal,
+                                 embedding->ptex};
+        const PointRadiance radianceHere = radiance(point);
         for (int b = 0; b < sphere.count(); ++b) {
           const Vec3& d = sphere.centre(b);
           if (d.dot(point.normal) < options.minCosine) continue;
-          const Vec3 c = radiance(point, d);
+          const Vec3 c = radianceHere(d);
           if (!c.allFinite()) {
             std::lock_guard lock(mutex);
             if (error.empty())

@@ -1,6 +1,6 @@
 #include "aspect/render/chart_image.h"
 
-#include "supersampled_cast.h"
+#include "aspect/render/supersampled_cast.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,6 +1,6 @@
 #include "aspect/render/reconstruction_render.h"
 
-#include "supersampled_cast.h"
+#include "aspect/render/supersampled_cast.h"
 
 #include <algorithm>
 #include <atomic>

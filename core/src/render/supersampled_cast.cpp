@@ -1,4 +1,4 @@
-#include "supersampled_cast.h"
+#include "aspect/render/supersampled_cast.h"
 
 #include <algorithm>
 #include <atomic>

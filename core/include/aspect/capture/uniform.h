@@ -25,6 +25,12 @@ struct SurfacePoint {
 // worker threads: it must be thread-safe. Non-finite results are refused.
 using RadianceFunction = std::function<Vec3(const SurfacePoint& point, const Vec3& outgoing)>;
 
+// The same for colour functions with per-point work that does not depend on the direction (a
+// synthetic scene lights each point once): called once per domain point, it returns the colour
+// toward each direction there. Both are called concurrently and must be thread-safe.
+using PointRadiance = std::function<Vec3(const Vec3& outgoing)>;
+using PreparedRadianceFunction = std::function<PointRadiance(const SurfacePoint& point)>;
+
 struct UniformOptions {
   int pointsPerSide = 12;      // domain points: a pointsPerSide^2 grid over each chart's box
   int directionFrequency = 4;  // outward directions: icosahedral bins (10 f^2 + 2) with N.d > 0
@@ -40,6 +46,12 @@ struct UniformStats {
 // Fails on a non-finite colour (naming the chart and point) or when cancelled.
 Expected<std::vector<samples::Sample>> captureUniform(const manifold::Atlas& atlas,
                                                       const RadianceFunction& radiance,
+                                                      samples::SourceId source,
+                                                      const UniformOptions& options = {},
+                                                      const ProgressCallback& progress = {},
+                                                      UniformStats* stats = nullptr);
+Expected<std::vector<samples::Sample>> captureUniform(const manifold::Atlas& atlas,
+                                                      const PreparedRadianceFunction& radiance,
                                                       samples::SourceId source,
                                                       const UniformOptions& options = {},
                                                       const ProgressCallback& progress = {},

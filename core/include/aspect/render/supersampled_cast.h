@@ -1,7 +1,7 @@
 #pragma once
 // What both renderers share: ray casting at ss x ss rays per pixel over tiles in parallel,
-// colour accumulated per output pixel with its coverage, progress and cancellation. Private to
-// the render module.
+// colour accumulated per output pixel with its coverage, progress and cancellation. Shared by
+// the renderers in render/ and scene/.
 
 #include <functional>
 #include <optional>
