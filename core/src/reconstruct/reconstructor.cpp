@@ -25,6 +25,7 @@ double tricube(double x) {
 struct Candidate {
   uint32_t index;
   int binRank;
+  double binCost;  // its bin's rank cost (see gatherInto)
   double domainDistance2;
   Vec2 projected;
   double weight;
@@ -135,7 +136,7 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
       const samples::BinnedSample& bs = cb.samples[index];
       if (store.sourceWeight(bs.source) <= 0.0f) return;
       s.binCandidates.push_back(
-          {index, rank, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
+          {index, rank, g.cost, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
     };
     for (uint32_t r = g.begin; r < g.end; ++r) {
       const samples::BinEntry& e = *s.refs[r].entry;
@@ -217,9 +218,12 @@ Vec3 fitAtQuery(std::span<const Candidate> candidates, std::span<const Vec2> x,
   return result.cwiseMax(lo).cwiseMin(hi);
 }
 
-// YIQ chroma: the mean I and Q of the `count` samples nearest st in the nine cells around it
-// (all bins, direct entries only), weighted by a tricube of radius twice their mean distance.
-// NaN when there are none.
+// YIQ chroma: the chromaticity (I and Q per unit of Y) of the `count` samples nearest st in the
+// nine cells around it (all bins, direct entries only), weighted by a tricube of radius twice
+// their mean distance: sum(w I) / sum(w Y) and likewise for Q. Relative, not absolute, chroma:
+// with high dynamic range a bright sample's I and Q are large, and pasted under a dim intensity
+// they would be far too saturated (a window's reflection next to the room's). NaN when there are
+// none.
 Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins& cb,
                      const Vec2& st, int count, Scratch& s) {
   auto& near = s.binCandidates;
@@ -232,7 +236,8 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
         for (uint32_t i = e.first; i < e.first + e.count; ++i) {
           const samples::BinnedSample& bs = cb.samples[i];
           if (store.sourceWeight(bs.source) <= 0.0f) continue;
-          near.push_back({i, 0, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
+          near.push_back(
+              {i, 0, 0.0, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
         }
       }
   if (near.empty()) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -245,17 +250,15 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
   double mean = 0.0;
   for (size_t i = 0; i < keep; ++i) mean += std::sqrt(near[i].domainDistance2);
   const double radius = std::max(2.0 * mean / keep, 1e-9);
-  Vec2 sum = Vec2::Zero();
-  double wsum = 0.0;
+  Vec3 sum = Vec3::Zero();
   for (size_t i = 0; i < keep; ++i) {
     const samples::BinnedSample& bs = cb.samples[near[i].index];
     const double w =
         tricube(std::sqrt(near[i].domainDistance2) / radius) * store.sourceWeight(bs.source);
-    sum += w * rgbToYiq(Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2])).tail<2>();
-    wsum += w;
+    sum += w * rgbToYiq(Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]));
   }
-  if (wsum <= 0.0) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  return sum / wsum;
+  if (!(sum.x() > 1e-12)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  return sum.tail<2>() / sum.x();
 }
 
 // Step 3 of the header, on the gathered candidates; nullopt if none carries weight.
@@ -264,16 +267,32 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
                         int chromaSamples, bool linear, Scratch& s) {
   auto& cands = s.candidates;
   if (cands.empty()) return std::nullopt;
-  // The direction fit: the samples of the k nearest bins.
-  double meanDistance = 0.0;
+  // The direction fit: the samples of the k nearest bins, in a tricube kernel of radius twice
+  // their mean distance (the seed's rule). Each bin's weight also fades with its rank cost
+  // toward the cost of the next bin (rank k), tricube(cost / next cost), so a bin has faded out
+  // by the time it drops out of the k nearest and the blend changes continuously as the point
+  // or the eye moves (Buehler et al.'s rule for the Unstructured Lumigraph).
+  double meanDistance = 0.0, meanDomain = 0.0, nextCost = std::numeric_limits<double>::infinity();
   int inFit = 0;
-  for (const Candidate& c : cands)
+  for (const Candidate& c : cands) {
     if (c.binRank < k) {
       meanDistance += (c.projected - queryProjected).norm();
+      meanDomain += std::sqrt(c.domainDistance2);
       ++inFit;
+    } else if (c.binRank == k) {
+      nextCost = c.binCost;
     }
+  }
   if (inFit == 0) return std::nullopt;
   const double radius = std::max(2.0 * meanDistance / inFit, kMinKernelRadius);
+  // And samples nearer the point count more (a tricube of twice their mean domain distance):
+  // each bin's k samples surround the point, and weighting them by distance interpolates over
+  // the surface instead of averaging a patch of it (it matters for textures).
+  const double domainRadius = std::max(2.0 * meanDomain / inFit, 1e-12);
+  auto binFade = [&](double cost) {
+    if (!std::isfinite(nextCost) || nextCost <= 0.0) return 1.0;
+    return std::max(tricube(cost / nextCost), 1e-9);  // never 0: a lone bin still answers
+  };
   thread_local std::vector<Vec2> x;
   thread_local std::vector<double> w;
   thread_local std::vector<Vec3> values;
@@ -284,7 +303,11 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
     Candidate& c = cands[i];
     x[i] = (c.projected - queryProjected) / radius;
     const float sourceWeight = store.sourceWeight(cb.samples[c.index].source);
-    c.weight = c.binRank < k ? tricube(x[i].norm()) * sourceWeight : 0.0;
+    c.weight = c.binRank < k
+                   ? tricube(x[i].norm()) * binFade(c.binCost) *
+                         std::max(tricube(std::sqrt(c.domainDistance2) / domainRadius), 1e-9) *
+                         sourceWeight
+                   : 0.0;
     w[i] = c.weight;
     values[i] = yiq ? rgbToYiq(c.colour) : c.colour;
   }
@@ -295,8 +318,8 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
   if (!yiq) return result;
 
   // Chroma from the samples closest on the surface, whatever their direction.
-  const Vec2 chroma = chromaNearPoint(store, cb, st, chromaSamples, s);
-  if (chroma.allFinite()) result.tail<2>() = chroma;
+  const Vec2 chromaticity = chromaNearPoint(store, cb, st, chromaSamples, s);
+  if (chromaticity.allFinite()) result.tail<2>() = std::max(result.x(), 0.0) * chromaticity;
   // Intensity and chroma come from different samples; their mix can leave the RGB cube below 0.
   return Vec3(yiqToRgb(result).cwiseMax(0.0));
 }
@@ -311,7 +334,7 @@ std::optional<Vec3> Reconstructor::radianceInChart(int chart, const Vec2& st, co
   const auto frame = store_->atlas().frame(chart, st);
   if (!frame) return std::nullopt;
   Scratch& s = scratch();
-  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k, options.directionBins),
+  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k + 1, options.directionBins),
                  options.domainPenalty, s) == 0)
     return std::nullopt;
   return fit(*store_, store_->chart(chart), st, manifold::stereographic(*frame, outgoing), k,
@@ -346,7 +369,7 @@ std::vector<GatheredSample> Reconstructor::gather(int chart, const Vec2& st, con
   const auto frame = store_->atlas().frame(chart, st);
   if (!frame) return out;
   Scratch& s = scratch();
-  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k, options.directionBins),
+  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k + 1, options.directionBins),
                  options.domainPenalty, s) == 0)
     return out;
   fit(*store_, store_->chart(chart), st, manifold::stereographic(*frame, outgoing), k, options.yiq,

@@ -11,8 +11,9 @@
 //     at the point (seed section 4.2), so directions become points of a plane.
 //  3. Fit: locally weighted regression in that plane over the samples of the k nearest bins,
 //     weighted by a tricube kernel of radius twice their mean distance from the query (the
-//     seed's rule), evaluated at the query: degree 0 (the weighted mean) by default, degree 1
-//     (the seed's linear fit) on request.
+//     seed's rule), times a fade of each bin toward the next bin's rank (below), times a tricube
+//     of the sample's domain distance (radius twice the mean), evaluated at the query: degree 0
+//     (the weighted mean) by default, degree 1 (the seed's linear fit) on request.
 // The charts' answers are blended by the charts' weights.
 //
 // Choices where the seed is silent, and why:
@@ -36,6 +37,15 @@
 //    one more direction into the kernel, so the blend between neighbouring views widens with k,
 //    which is what an artist dialling "samples per direction" expects.
 //  * The kernel is compact (tricube), so samples beyond twice the mean distance have no say.
+//  * Each bin's weight fades as tricube(its rank cost / the cost of the bin ranked k), the first
+//    bin left out: a bin has faded to nothing by the time another overtakes it, so the blend
+//    changes continuously over the surface and with the eye (Buehler et al. 2001 weight their
+//    cameras the same way). With the seed's kernel alone the k-th bin still carried weight when
+//    it dropped out, and novel views of the synthetic sphere showed blocky steps.
+//  * Within the fit, samples nearer the point on the surface count more (a tricube of twice the
+//    mean domain distance of the fit's samples): a bin's k samples surround the point, and
+//    weighting them by distance interpolates a texture instead of averaging a patch of it
+//    (measured on the synthetic textured sphere: +2.6 dB on novel views at k = 4).
 //  * Degree 0 by default. Snapshots give each view one direction per point, so the samples form
 //    a few tight clusters in the plane; a linear fit through clusters interpolates linearly
 //    between them whatever the kernel, and the blend between two drawings is then the same ramp
@@ -46,9 +56,12 @@
 //  * Ill-conditioned fits (fewer than three weighted samples, or samples nearly on a line) fall
 //    back to the kernel-weighted mean; every result is clamped to the range of the samples that
 //    carried weight, so the linear term never extrapolates past what was seen.
-//  * YIQ: intensity is fitted as above; chroma is the mean of the `chromaSamples` samples
-//    closest on the surface in the nine cells, whatever their direction, weighted by a tricube
-//    in domain distance (radius twice their mean distance).
+//  * YIQ: intensity is fitted as above; chroma is the chromaticity (I and Q per unit Y) of the
+//    `chromaSamples` samples closest on the surface in the nine cells, whatever their direction,
+//    weighted by a tricube in domain distance (radius twice their mean distance), scaled by the
+//    fitted Y. Relative chroma because the function has high dynamic range: the absolute I and Q
+//    of a bright sample (a window's reflection) under a dim intensity come out far too saturated
+//    (yellow blotches on the metal sphere).
 //
 // Thread-safe: any number of threads may query one reconstructor at once.
 
