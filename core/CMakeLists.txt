@@ -74,6 +74,7 @@ aspect_module(render
 
 aspect_module(scene
   SOURCES src/scene/environment.cpp src/scene/material.cpp src/scene/synthetic_scene.cpp
+          src/scene/synthetic_experiment.cpp
   DEPS aspect::render aspect::capture
   PRIVATE_DEPS embree TBB::tbb)
 

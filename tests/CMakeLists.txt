@@ -67,6 +67,12 @@ aspect_add_test(reconstruct_tests
 aspect_add_test(scene_tests
   SOURCES core/scene/environment_test.cpp core/scene/synthetic_scene_test.cpp
   DEPS aspect::scene)
+# Quality against the synthetic ground truth: whole experiments, too slow for the sanitizer run
+# (labelled quality, not core).
+aspect_add_test(scene_quality_tests
+  LABEL quality
+  SOURCES core/scene/synthetic_experiment_test.cpp
+  DEPS aspect::scene)
 aspect_add_test(project_tests
   SOURCES core/project/project_test.cpp
   DEPS aspect::project)

@@ -10,7 +10,8 @@ add_executable(aspect
   cmd_eval.cpp
   cmd_synth.cpp
   bench_geometry.cpp
-  bench_reconstruct.cpp)
+  bench_reconstruct.cpp
+  bench_synthetic.cpp)
 target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree
                                      aspect_warnings)
 target_compile_definitions(aspect PRIVATE ASPECT_VERSION="${PROJECT_VERSION}"

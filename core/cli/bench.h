@@ -8,6 +8,8 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace aspect::cli {
 
@@ -39,5 +41,15 @@ size_t residentBytes();
 nlohmann::json benchGeometry(const BenchOptions& options);
 // `views`: a folder with NAME.camera.json and NAME.png for the fish's nine views, and between/.
 nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesystem::path& views);
+
+struct SyntheticBenchOptions {
+  std::filesystem::path mesh;        // the bumpy sphere
+  std::filesystem::path experiment;  // snapshots/, novel/, torus-*.camera.json
+  std::filesystem::path torusMesh;   // empty: no torus
+  std::vector<std::string> materials = {"plastic", "metal", "textured"};
+  std::filesystem::path pictures;  // empty: none
+  bool quick = false;
+};
+nlohmann::json benchSynthetic(const SyntheticBenchOptions& options);
 
 }  // namespace aspect::cli

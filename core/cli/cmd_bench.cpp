@@ -96,6 +96,37 @@ void addBenchCommand(CLI::App& app) {
     std::fputs(text.c_str(), stdout);
     if (!rargs->output.empty()) orBadInput(writeFileAtomically(rargs->output, text));
   });
+
+  auto* synthetic = cmd->add_subcommand(
+      "synthetic",
+      "The sphere experiment: novel views against ground truth, Aspect vs. the Unstructured "
+      "Lumigraph, leave-one-out, the torus from inside its hole");
+  auto sargs = std::make_shared<SyntheticBenchOptions>();
+  sargs->mesh = std::string(ASPECT_EXAMPLES_DIR) + "/bumpy-sphere.obj";
+  sargs->experiment = std::string(ASPECT_EXAMPLES_DIR) + "/sphere-experiment";
+  sargs->torusMesh = std::string(ASPECT_EXAMPLES_DIR) + "/torus.obj";
+  auto soutput = std::make_shared<std::string>();
+  synthetic->add_option("--mesh", sargs->mesh, "The object's control mesh")->capture_default_str();
+  synthetic
+      ->add_option("--experiment", sargs->experiment,
+                   "Folder with snapshots/ and novel/ (NAME.camera.json) and the torus cameras")
+      ->capture_default_str();
+  synthetic->add_option("--torus", sargs->torusMesh, "The torus mesh (\"\" to skip it)")
+      ->capture_default_str();
+  synthetic->add_option("--materials", sargs->materials, "Materials to run")
+      ->check(CLI::IsMember({"plastic", "metal", "textured"}))
+      ->capture_default_str();
+  synthetic->add_option("--pictures", sargs->pictures,
+                        "Write Figure 12/13-style pictures (PNG) into this folder");
+  synthetic->add_option("-o,--output", *soutput, "Also write the JSON to this file");
+  synthetic->add_flag("--quick", sargs->quick,
+                      "Two novel views, three leave-one-out views, sparser uniform capture");
+  synthetic->callback([sargs, soutput] {
+    nlohmann::json result = benchSynthetic(*sargs);
+    const std::string text = result.dump(2) + "\n";
+    std::fputs(text.c_str(), stdout);
+    if (!soutput->empty()) orBadInput(writeFileAtomically(*soutput, text));
+  });
 }
 
 }  // namespace aspect::cli

@@ -28,12 +28,12 @@ void blendWeights(std::span<const double> penalties, int k, LumigraphBlend blend
   const double threshold = penalties[order[m - 1]];
 
   double sum = 0.0;
-  const bool epipole = blend == LumigraphBlend::kEpipoleConsistent && best == 0.0;
+  const bool epipole = blend == LumigraphBlend::EpipoleConsistent && best == 0.0;
   if (threshold > 0.0 && !epipole) {
     for (int r = 0; r < m - 1; ++r) {
       const double p = penalties[order[r]];
       double w = std::max(0.0, 1.0 - p / threshold);
-      if (blend == LumigraphBlend::kEpipoleConsistent) w /= p;
+      if (blend == LumigraphBlend::EpipoleConsistent) w /= p;
       weights[order[r]] = w;
       sum += w;
     }
@@ -43,7 +43,7 @@ void blendWeights(std::span<const double> penalties, int k, LumigraphBlend blend
     return;
   }
   // Nothing from the ramp: the m best are tied (one candidate, or the novel ray at several
-  // views' epipoles), or a view sits at the epipole under kEpipoleConsistent. The tied best share.
+  // views' epipoles), or a view sits at the epipole under EpipoleConsistent. The tied best share.
   int tied = 0;
   for (int r = 0; r < m && penalties[order[r]] == best; ++r) ++tied;
   for (int r = 0; r < tied; ++r) weights[order[r]] = 1.0 / tied;

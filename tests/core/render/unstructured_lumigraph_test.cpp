@@ -129,7 +129,7 @@ void expectWeights(const std::vector<double>& penalties, int k, LumigraphBlend b
 }
 
 TEST(UnstructuredLumigraph, WeightsAreBuehlersRampBelowTheKthPenalty) {
-  const auto buehler = LumigraphBlend::kBuehler;
+  const auto buehler = LumigraphBlend::Buehler;
   // k = 4: threshold 0.4 (the 4th best), which gets 0 like everything after it; 1 - p / 0.4.
   expectWeights({0.1, 0.2, 0.3, 0.4, 0.5}, 4, buehler,
                 {0.75 / 1.5, 0.5 / 1.5, 0.25 / 1.5, 0.0, 0.0});
@@ -151,7 +151,7 @@ TEST(UnstructuredLumigraph, WeightsAreBuehlersRampBelowTheKthPenalty) {
   // At an epipole (penalty 0) Buehler's ramp still gives the other views weight...
   expectWeights({0.0, 0.1, 0.2, 0.4}, 4, buehler, {1.0 / 2.25, 0.75 / 2.25, 0.5 / 2.25, 0.0});
   // ...the epipole-consistent ramp (divided by the penalty) gives the epipole view all of it,
-  const auto epipole = LumigraphBlend::kEpipoleConsistent;
+  const auto epipole = LumigraphBlend::EpipoleConsistent;
   expectWeights({0.0, 0.1, 0.2, 0.4}, 4, epipole, {1.0, 0.0, 0.0, 0.0});
   expectWeights({0.3, 0.0, 0.0}, 4, epipole, {0.0, 0.5, 0.5});
   // and elsewhere is (1 - p / t) / p normalised.
@@ -178,7 +178,7 @@ TEST(UnstructuredLumigraph, AnInputCameraReproducesItsViewAmongOthers) {
   };
 
   LumigraphOptions options;
-  options.blend = LumigraphBlend::kEpipoleConsistent;
+  options.blend = LumigraphBlend::EpipoleConsistent;
   LumigraphStats stats;
   const io::ImageRGBA exact = render(s, views, front, options, &stats);
   EXPECT_LT(maxError(exact), 1e-4);
@@ -186,7 +186,7 @@ TEST(UnstructuredLumigraph, AnInputCameraReproducesItsViewAmongOthers) {
   EXPECT_GT(stats.hits, 500);
 
   // Buehler's ramp with k = 2 uses the best view alone: exact too.
-  options.blend = LumigraphBlend::kBuehler;
+  options.blend = LumigraphBlend::Buehler;
   options.k = 2;
   EXPECT_LT(maxError(render(s, views, front, options)), 1e-4);
 
@@ -207,7 +207,7 @@ TEST(UnstructuredLumigraph, OrthographicCamerasAreRaysAlongTheirAxis) {
   const io::ImageRGBA red = flat(Vec3(1, 0, 0));
   const std::vector<LumigraphView> views = {{&side, &red}, {&front, &frontImage}};
   LumigraphOptions options;
-  options.blend = LumigraphBlend::kEpipoleConsistent;
+  options.blend = LumigraphBlend::EpipoleConsistent;
   LumigraphStats stats;
   const io::ImageRGBA image = render(s, views, front, options, &stats);
   EXPECT_EQ(stats.holes, 0);

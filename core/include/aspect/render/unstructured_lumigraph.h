@@ -48,17 +48,17 @@ enum class LumigraphBlend {
   // of an input view (the novel ray passes through its centre, penalty 0) that view gets weight 1
   // but the other k - 2 best keep theirs, so an input view is not reproduced exactly by its own
   // camera when k >= 3.
-  kBuehler,
+  Buehler,
   // The same ramp divided by the penalty, w_i = (1 - penalty_i / threshold) / penalty_i: still 0
   // at the threshold and continuous, and a view at penalty 0 takes all the weight (Buehler's
   // "epipole consistency" goal holds exactly).
-  kEpipoleConsistent,
+  EpipoleConsistent,
 };
 
 struct LumigraphOptions {
   int k = 4;                      // the k best candidates; the k-th sets the threshold (>= 1)
   double resolutionWeight = 0.2;  // radians of penalty per world unit of resolution penalty (>= 0)
-  LumigraphBlend blend = LumigraphBlend::kBuehler;
+  LumigraphBlend blend = LumigraphBlend::Buehler;
   int supersampling = 1;        // rays per pixel along each axis
   float alphaThreshold = 0.5f;  // an input pixel counts when its alpha is at least this
   // Where a ray hits surface that no input view sees (a hole), this linear colour is drawn.
@@ -77,10 +77,10 @@ struct LumigraphStats {
 // candidate 0, and the weights are normalised. Buehler thresholds at the k-th best; with fewer
 // than k candidates the worst one takes that role, so n candidates blend at most n - 1 of them
 // (one candidate, or two, use the best alone). When the ramp gives nothing (the m best are tied,
-// e.g. a single candidate) or a penalty is 0 under kEpipoleConsistent, the tied best (those at
+// e.g. a single candidate) or a penalty is 0 under EpipoleConsistent, the tied best (those at
 // penalty 0) share the weight equally.
 std::vector<double> lumigraphWeights(std::span<const double> penalties, int k,
-                                     LumigraphBlend blend = LumigraphBlend::kBuehler);
+                                     LumigraphBlend blend = LumigraphBlend::Buehler);
 
 // RGBA, linear; alpha is the fraction of the pixel the surface covers (holes included). Returns
 // nullopt if cancelled. Views are checked (non-null, image the camera's size, k >= 1).
