@@ -42,12 +42,15 @@ struct BinGroup {
   uint32_t begin, end;      // into the BinRef list
   uint32_t representative;  // its sample closest to the point
   double cost;              // how well the representative matches (see gatherInto)
+  double bound;             // a lower bound of the cost, from the bin's centre
 };
 
 // Per-thread scratch, so concurrent queries never share buffers and none allocates once warm.
 struct Scratch {
-  std::vector<BinRef> refs;
+  std::vector<BinRef> refs, sortedRefs;
   std::vector<BinGroup> groups;
+  std::vector<int> groupOf;  // per bin: its group, or -1
+  std::vector<double> bestCosts;
   std::vector<Candidate> binCandidates;
   std::vector<uint32_t> fillIndices;
   std::vector<Candidate> candidates;
@@ -72,25 +75,55 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
     for (int x = std::max(0, cx - 1); x <= std::min(cb.gridSize - 1, cx + 1); ++x)
       for (const samples::BinEntry& e : cb.cell(x, y)) s.refs.push_back({e.bin, &e});
   if (s.refs.empty()) return 0;
-  std::sort(s.refs.begin(), s.refs.end(),
-            [](const BinRef& a, const BinRef& b) { return a.bin < b.bin; });
+  // Group the entries by bin: a counting pass over a per-thread table of the bins, so no sort
+  // of the (with dense data, thousands of) entries.
+  const directions::IcosahedralBins& bins = store.bins();
+  auto& groupOf = s.groupOf;
+  if (groupOf.size() != size_t(bins.count())) groupOf.assign(size_t(bins.count()), -1);
   s.groups.clear();
-  for (uint32_t i = 0; i < s.refs.size();) {
-    uint32_t j = i;
-    while (j < s.refs.size() && s.refs[j].bin == s.refs[i].bin) ++j;
-    s.groups.push_back({s.refs[i].bin, i, j, 0, 0.0});
-    i = j;
+  for (const BinRef& r : s.refs) {
+    int& g = groupOf[r.bin];
+    if (g < 0) {
+      g = int(s.groups.size());
+      s.groups.push_back({r.bin, 0, 0, 0, 0.0, 0.0});
+    }
+    ++s.groups[g].end;  // the count, for now
   }
+  uint32_t offset = 0;
+  for (BinGroup& g : s.groups) {
+    g.begin = offset;
+    offset += g.end;
+    g.end = g.begin;
+  }
+  s.sortedRefs.resize(s.refs.size());
+  for (const BinRef& r : s.refs) s.sortedRefs[s.groups[groupOf[r.bin]].end++] = r;
+  for (const BinGroup& g : s.groups) groupOf[g.bin] = -1;
 
   // Rank the bins by how well their closest sample matches: the chord of its angle from the
   // query direction (monotone in the angle, and cheaper) plus the domain penalty times its
   // squared distance. Only the closest sample is looked at here; the k are collected below for
-  // the few bins that are used.
+  // the few bins that are used. Every sample of a bin lies within one neighbour spacing of its
+  // centre, so the bin's centre bounds its cost from below: bins are visited nearest centre
+  // first, and once that bound passes the cost of enough visited bins (twice those wanted, as
+  // some are passed over as repeats below) the rest cannot be among the chosen.
+  const double binRadius = std::acos(std::clamp(bins.neighbourCosine(), -1.0, 1.0));
   for (BinGroup& g : s.groups) {
+    const double angle = std::acos(std::clamp(bins.centre(g.bin).dot(outgoing), -1.0, 1.0));
+    g.bound = 2.0 * std::sin(0.5 * std::max(0.0, angle - binRadius));
+  }
+  std::sort(s.groups.begin(), s.groups.end(), [](const BinGroup& a, const BinGroup& b) {
+    return a.bound < b.bound || (a.bound == b.bound && a.bin < b.bin);
+  });
+  const size_t enough = size_t(2 * binsWanted + 2);
+  auto& bestCosts = s.bestCosts;  // a max-heap of the `enough` smallest costs so far
+  bestCosts.clear();
+  for (BinGroup& g : s.groups) {
+    g.cost = std::numeric_limits<double>::infinity();
+    if (bestCosts.size() >= enough && g.bound > bestCosts.front()) continue;  // cannot win
     double best = std::numeric_limits<double>::infinity();
     uint32_t bestIndex = 0;
     for (uint32_t r = g.begin; r < g.end; ++r)
-      cb.forEachSample(*s.refs[r].entry, [&](uint32_t index) {
+      cb.forEachSample(*s.sortedRefs[r].entry, [&](uint32_t index) {
         const samples::BinnedSample& bs = cb.samples[index];
         const double d2 = (cb.st(bs) - st).squaredNorm();
         if (d2 < best || (d2 == best && index < bestIndex)) {
@@ -99,11 +132,18 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
           bestIndex = index;
         }
       });
-    g.cost = std::numeric_limits<double>::infinity();
     g.representative = bestIndex;
     if (!std::isfinite(best)) continue;  // only hidden sources here
     const Vec3 d = directions::decodeOctahedral(cb.samples[bestIndex].direction);
     g.cost = (d - outgoing).norm() + domainPenalty * best;
+    if (bestCosts.size() < enough) {
+      bestCosts.push_back(g.cost);
+      std::push_heap(bestCosts.begin(), bestCosts.end());
+    } else if (g.cost < bestCosts.front()) {
+      std::pop_heap(bestCosts.begin(), bestCosts.end());
+      bestCosts.back() = g.cost;
+      std::push_heap(bestCosts.begin(), bestCosts.end());
+    }
   }
   std::sort(s.groups.begin(), s.groups.end(), [](const BinGroup& a, const BinGroup& b) {
     return a.cost < b.cost || (a.cost == b.cost && a.bin < b.bin);
@@ -139,7 +179,7 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
           {index, rank, g.cost, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
     };
     for (uint32_t r = g.begin; r < g.end; ++r) {
-      const samples::BinEntry& e = *s.refs[r].entry;
+      const samples::BinEntry& e = *s.sortedRefs[r].entry;
       if (!e.filled) {
         for (uint32_t i = e.first; i < e.first + e.count; ++i) add(i);
         continue;
