@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numeric>
 
@@ -61,15 +62,22 @@ size_t occupiedCells(const Grid& grid, std::span<const BinnedSample> samples,
 // (the average falls as the grid gets finer, up to noise).
 int chooseGridSize(const manifold::Atlas& atlas, int chart, std::span<const BinnedSample> samples,
                    const BinningOptions& options) {
+  // The finest grid whose occupied cells hold samplesPerCellTarget samples on average and that
+  // still has a quarter of its cells occupied. The second condition matters for samples that
+  // come in clusters at a few points (uniform capture: every direction at each of m x m points):
+  // their occupied cells never fall below the target, and the grid would otherwise go to the
+  // maximum with nearly every cell empty, each then filled from afar.
   std::vector<char> seen;
-  auto average = [&](int n) {
-    return double(samples.size()) / double(occupiedCells(makeGrid(atlas, chart, n), samples, seen));
+  auto fineEnough = [&](int n) {
+    const long occupied = occupiedCells(makeGrid(atlas, chart, n), samples, seen);
+    return double(samples.size()) / double(occupied) >= options.samplesPerCellTarget &&
+           4 * occupied >= long(n) * n;
   };
   int lo = 1, hi = std::max(1, options.maxGridSize);
-  if (average(hi) >= options.samplesPerCellTarget) return hi;
+  if (fineEnough(hi)) return hi;
   while (hi - lo > 1) {
     const int mid = (lo + hi) / 2;
-    if (average(mid) >= options.samplesPerCellTarget)
+    if (fineEnough(mid))
       lo = mid;
     else
       hi = mid;
@@ -154,26 +162,75 @@ ChartBins binChart(const manifold::Atlas& atlas, int chart, std::vector<BinnedSa
       uint32_t index;
     };
     std::vector<Nearest> best;
+    const double minCell = std::min(grid.cellSize.x(), grid.cellSize.y());
+    const int maxReach = std::max(reachX, reachY);
+    std::vector<int> ringOf(cells), queue;
+    queue.reserve(cells);
     for (int bin = 0; bin < binCount; ++bin) {
       const auto& list = binCells[bin];
       if (list.empty() || int(list.size()) == cells) continue;
       for (size_t k = 0; k < list.size(); ++k) occupied[list[k].first] = int(k);
+      // Each cell's distance in rings (Chebyshev, in cells) to the nearest occupied one: a
+      // breadth-first pass from the occupied cells.
+      std::fill(ringOf.begin(), ringOf.end(), std::numeric_limits<int>::max());
+      queue.clear();
+      for (const auto& entry : list) {
+        ringOf[entry.first] = 0;
+        queue.push_back(entry.first);
+      }
+      for (size_t q = 0; q < queue.size(); ++q) {
+        const int c = queue[q], cx = c % n, cy = c / n;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = cx + dx, yy = cy + dy;
+            if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
+            int& r = ringOf[yy * n + xx];
+            if (r > ringOf[c] + 1) {
+              r = ringOf[c] + 1;
+              queue.push_back(yy * n + xx);
+            }
+          }
+      }
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
           if (occupied[y * n + x] >= 0) continue;
           const Vec2 centre = grid.centre(x, y);
+          const int first = ringOf[y * n + x];
+          if (first > maxReach) continue;  // no sample of this bin within reach
           best.clear();
-          for (int yy = std::max(0, y - reachY); yy <= std::min(n - 1, y + reachY); ++yy)
-            for (int xx = std::max(0, x - reachX); xx <= std::min(n - 1, x + reachX); ++xx) {
-              const int k = occupied[yy * n + xx];
-              if (k < 0) continue;
-              const BinEntry& e = list[k].second;
-              for (uint32_t i = e.first; i < e.first + e.count; ++i) {
-                const BinnedSample& s = out.samples[i];
-                const double d2 = (out.st(s) - centre).squaredNorm();
-                if (d2 <= radius * radius) best.push_back({d2, i});
-              }
+          // Rings of cells outward from this one, from the nearest occupied ring: once the
+          // fillSamples-th closest found is nearer than anything a further ring can hold, the
+          // rest cannot change the choice (the full window was up to 2 reach + 1 cells across,
+          // which made fill dominate binning for uniform captures).
+          const size_t wanted = size_t(options.fillSamples);
+          auto visit = [&](int xx, int yy) {
+            if (xx < 0 || yy < 0 || xx >= n || yy >= n) return;
+            if (std::abs(xx - x) > reachX || std::abs(yy - y) > reachY) return;
+            const int k = occupied[yy * n + xx];
+            if (k < 0) return;
+            const BinEntry& e = list[k].second;
+            for (uint32_t i = e.first; i < e.first + e.count; ++i) {
+              const BinnedSample& s = out.samples[i];
+              const double d2 = (out.st(s) - centre).squaredNorm();
+              if (d2 <= radius * radius) best.push_back({d2, i});
             }
+          };
+          for (int ring = first; ring <= maxReach; ++ring) {
+            for (int d = -ring; d <= ring; ++d) {
+              visit(x + d, y - ring);
+              if (ring > 0) visit(x + d, y + ring);
+            }
+            for (int d = -ring + 1; d <= ring - 1; ++d) {
+              visit(x - ring, y + d);
+              visit(x + ring, y + d);
+            }
+            if (best.size() >= wanted) {
+              std::nth_element(best.begin(), best.begin() + (wanted - 1), best.end(),
+                               [](const Nearest& a, const Nearest& b) { return a.d2 < b.d2; });
+              const double beyond = (ring + 0.5) * minCell;
+              if (best[wanted - 1].d2 < beyond * beyond) break;
+            }
+          }
           if (best.empty()) continue;
           const size_t keep = std::min(best.size(), size_t(options.fillSamples));
           std::partial_sort(best.begin(), best.begin() + keep, best.end(),
