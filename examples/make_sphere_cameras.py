@@ -101,6 +101,11 @@ TORUS_INSIDE = {"width": 320, "height": 240, "eye": [0.0, 0.05, 0.0], "target": 
 TORUS_THROUGH = ("torus-through-hole", -40.0, 40.0, 3.80, (0.0, -0.1, 0.0), 0.0)
 TORUS_RADIUS = 1.45  # the torus's bounding sphere (1.0 + 0.4, and a little)
 
+# The room itself, as in the report's Figure 11 (for `aspect synth --room`): from the back
+# corner, high, looking down past the object toward the windows.
+ROOM_OVERVIEW = {"width": 480, "height": 360, "eye": [1.5, 2.5, 4.6], "target": [-0.3, -0.5, -3.0],
+                 "up": [0.0, 1.0, 0.0], "fov_y_deg": 75.0}
+
 # The room (core/src/scene/environment.cpp): cameras must stay inside ROOM_BOX.
 ROOM_BOX = ((-4.6, 4.6), (-2.7, 4.1), (-6.6, 4.6))
 TRUNK = ((3.2, -3.0, -2.2), (3.0, 2.8, -1.6), (0.5, 2.6, -0.3))  # quadratic Bezier base, control, crown
@@ -375,6 +380,9 @@ def main():
         name, json.dumps(cam), 100 * margin, "ok" if inside else "OUT", clearance, 100 * hidden))
     if not inside or clearance < 0.5 or hidden > 0.01 or margin < 0.03:
         problems.append(name)
+
+    write_camera(os.path.join(OUT, "room-overview.camera.json"), ROOM_OVERVIEW)
+    print("room overview: %s" % json.dumps(ROOM_OVERVIEW))
 
     if problems:
         print("PROBLEMS: %s" % ", ".join(problems), file=sys.stderr)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "aspect/directions/octahedral.h"
 #include "aspect/io/image_io.h"
 #include "aspect/raycast/ray_scene.h"
 #include "aspect/scene/synthetic_experiment.h"
@@ -98,6 +99,62 @@ io::ImageRGBA sheet(const std::vector<const io::ImageRGBA*>& images, int columns
         for (int c = 0; c < 3; ++c) q[c] = p[3] * p[c] + (1 - p[3]) * q[c];
       }
   }
+  return out;
+}
+
+// The report's Figure 9: one chart's samples on a grid x grid division of its domain; in each
+// square, the samples' directions projected stereographically in the frame at the square's
+// centre (the outward hemisphere fills the disk) in their colours; grey where there are none.
+io::ImageRGBA chartSamplesPicture(const samples::SampleStore& store, int chart, int grid,
+                                  int cellPixels) {
+  const manifold::Atlas& atlas = store.atlas();
+  const samples::ChartBins& cb = store.chart(chart);
+  Vec2 lo, hi;
+  atlas.domainBounds(chart, &lo, &hi);
+  const Vec2 cellSize = (hi - lo) / grid;
+  const int size = grid * cellPixels;
+  std::vector<Vec3> sum(size_t(size) * size, Vec3::Zero());
+  std::vector<int> count(size_t(size) * size, 0);
+  std::vector<std::optional<manifold::Frame>> frames(size_t(grid) * grid);
+  for (int j = 0; j < grid; ++j)
+    for (int i = 0; i < grid; ++i)
+      frames[size_t(j) * grid + i] =
+          atlas.frame(chart, lo + Vec2((i + 0.5) * cellSize.x(), (j + 0.5) * cellSize.y()));
+  for (const samples::BinnedSample& bs : cb.samples) {
+    const Vec2 st = cb.st(bs);
+    const int i = std::clamp(int((st.x() - lo.x()) / cellSize.x()), 0, grid - 1);
+    const int j = std::clamp(int((st.y() - lo.y()) / cellSize.y()), 0, grid - 1);
+    const auto& frame = frames[size_t(j) * grid + i];
+    if (!frame) continue;
+    const Vec2 uv = manifold::stereographic(*frame, directions::decodeOctahedral(bs.direction));
+    if (uv.norm() > 1.0) continue;  // pointing into the surface there
+    // Each sample a small disc, so sparse samples show.
+    const double r = 0.5 * cellPixels - 4;
+    const int cx = i * cellPixels + int(std::lround(0.5 * cellPixels + r * uv.x()));
+    const int cy = (grid - 1 - j) * cellPixels + int(std::lround(0.5 * cellPixels - r * uv.y()));
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx, y = cy + dy;
+        if (x < 0 || y < 0 || x >= size || y >= size) continue;
+        sum[size_t(y) * size + x] += Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
+        ++count[size_t(y) * size + x];
+      }
+  }
+  io::ImageRGBA out(size, size);
+  const float grey = io::srgbToLinear(0.5f), line = io::srgbToLinear(0.1f),
+              rim = io::srgbToLinear(0.38f);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      float* p = out.at(x, y);
+      const size_t k = size_t(y) * size + x;
+      const bool border = x % cellPixels == 0 || y % cellPixels == 0;
+      // The rim of the outward hemisphere's disk in each square.
+      const double ux = x % cellPixels - 0.5 * cellPixels, uy = y % cellPixels - 0.5 * cellPixels;
+      const bool onRim = std::abs(std::hypot(ux, uy) - (0.5 * cellPixels - 4)) < 0.5;
+      for (int c = 0; c < 3; ++c)
+        p[c] = border ? line : count[k] ? float(sum[k][c] / count[k]) : onRim ? rim : grey;
+      p[3] = 1.0f;
+    }
   return out;
 }
 
@@ -229,10 +286,20 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
         rows.push_back(&rendered["uniform_k4"][v]);
       }
       writePicture(options.pictures, "figure13-" + materialName + ".png", sheet(rows, 4), pictures);
+      // Figure 9: one face chart's samples from uniform capture (left) and from the snapshots.
+      const int faceChart = s.atlas->chartCount() - 1;
+      const io::ImageRGBA uniformSamples =
+          chartSamplesPicture(experiment.store(CaptureStyle::Uniform), faceChart, 6, 56);
+      const io::ImageRGBA snapshotSamples =
+          chartSamplesPicture(experiment.store(CaptureStyle::Snapshot), faceChart, 6, 56);
+      writePicture(options.pictures, "figure9-" + materialName + "-chart-samples.png",
+                   sheet({&uniformSamples, &snapshotSamples}, 2), pictures);
     }
     materials[materialName] = m;
-    std::fprintf(stderr, "bench synthetic: %s done (%.0f s)\n", materialName.c_str(),
-                 secondsSince(start));
+    std::fprintf(stderr,
+                 "bench synthetic: %s, novel views %s dB (Unstructured Lumigraph %s dB), %.0f s\n",
+                 materialName.c_str(), best["psnr"].dump().c_str(),
+                 novelJson["ulr"]["psnr"].dump().c_str(), secondsSince(start));
   }
 
   // The torus from inside its hole (the abstract's example), from uniform samples: a view no
