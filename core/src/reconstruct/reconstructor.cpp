@@ -258,12 +258,13 @@ Vec3 fitAtQuery(std::span<const Candidate> candidates, std::span<const Vec2> x,
   return result.cwiseMax(lo).cwiseMin(hi);
 }
 
-// YIQ chroma: the chromaticity (I and Q per unit of Y) of the `count` samples nearest st in the
-// nine cells around it (all bins, direct entries only), weighted by a tricube of radius twice
-// their mean distance: sum(w I) / sum(w Y) and likewise for Q. Relative, not absolute, chroma:
-// with high dynamic range a bright sample's I and Q are large, and pasted under a dim intensity
-// they would be far too saturated (a window's reflection next to the room's). NaN when there are
-// none.
+// YIQ chroma: the mean chromaticity (I and Q per unit of Y) of the `count` samples nearest st in
+// the nine cells around it (all bins, direct entries only), weighted by a tricube of radius twice
+// their mean distance. Relative, not absolute, chroma: with high dynamic range a bright sample's
+// I and Q are large, and pasted under a dim intensity they would be far too saturated (a window's
+// reflection next to the room's). Each sample's chromaticity counts by its distance only, not by
+// its brightness, so one highlight among the samples does not give the point its colour. NaN when
+// there are none.
 Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins& cb,
                      const Vec2& st, int count, Scratch& s) {
   auto& near = s.binCandidates;
@@ -290,15 +291,19 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
   double mean = 0.0;
   for (size_t i = 0; i < keep; ++i) mean += std::sqrt(near[i].domainDistance2);
   const double radius = std::max(2.0 * mean / keep, 1e-9);
-  Vec3 sum = Vec3::Zero();
+  Vec2 sum = Vec2::Zero();
+  double wsum = 0.0;
   for (size_t i = 0; i < keep; ++i) {
     const samples::BinnedSample& bs = cb.samples[near[i].index];
+    const Vec3 yiq = rgbToYiq(Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]));
+    if (!(yiq.x() > 1e-9)) continue;  // black: no chromaticity
     const double w =
         tricube(std::sqrt(near[i].domainDistance2) / radius) * store.sourceWeight(bs.source);
-    sum += w * rgbToYiq(Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]));
+    sum += w * yiq.tail<2>() / yiq.x();
+    wsum += w;
   }
-  if (!(sum.x() > 1e-12)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  return sum.tail<2>() / sum.x();
+  if (!(wsum > 0.0)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  return sum / wsum;
 }
 
 // Step 3 of the header, on the gathered candidates; nullopt if none carries weight.

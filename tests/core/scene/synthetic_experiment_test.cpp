@@ -65,7 +65,7 @@ Measured runExperiment(const std::string& materialName) {
 }
 
 TEST(SphereExperiment, PlasticNovelViews) {
-  const Measured m = runExperiment("plastic");  // measured 21.05, ULR 21.01, uniform 25.2
+  const Measured m = runExperiment("plastic");  // measured 21.33, ULR 21.01, uniform 25.2
   EXPECT_GE(m.aspect, 19.0);
   EXPECT_GE(m.lumigraph, 19.0);
   EXPECT_GE(m.uniform, 23.0);

@@ -56,9 +56,10 @@
 //  * Ill-conditioned fits (fewer than three weighted samples, or samples nearly on a line) fall
 //    back to the kernel-weighted mean; every result is clamped to the range of the samples that
 //    carried weight, so the linear term never extrapolates past what was seen.
-//  * YIQ: intensity is fitted as above; chroma is the chromaticity (I and Q per unit Y) of the
-//    `chromaSamples` samples closest on the surface in the nine cells, whatever their direction,
-//    weighted by a tricube in domain distance (radius twice their mean distance), scaled by the
+//  * YIQ: intensity is fitted as above; chroma is the mean chromaticity (I and Q per unit Y) of
+//    the `chromaSamples` samples closest on the surface in the nine cells, whatever their
+//    direction, weighted by a tricube in domain distance (radius twice their mean distance), not
+//    by brightness (one highlight among them would otherwise colour the point), scaled by the
 //    fitted Y. Relative chroma because the function has high dynamic range: the absolute I and Q
 //    of a bright sample (a window's reflection) under a dim intensity come out far too saturated
 //    (yellow blotches on the metal sphere).
