@@ -137,7 +137,7 @@ EnvironmentDescription paperRoom() {
     panels.push_back(lamp);
     // The lamp's housing behind the light, so it is a thing standing on the floor.
     const Vec3 base = centre - 0.12 * toObject;
-    panels.push_back(diffuse(lamp.name + " housing", base - 0.22 * across - 0.22 * up - 0.0 * up,
+    panels.push_back(diffuse(lamp.name + " housing", base - 0.22 * across - 0.22 * up,
                              0.44 * across, 0.44 * up, Vec3(0.15, 0.15, 0.17)));
     if (panels.back().normal().dot(toObject) > 0)
       std::swap(panels.back().edgeU, panels.back().edgeV);
