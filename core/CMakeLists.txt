@@ -72,6 +72,11 @@ aspect_module(render
   DEPS aspect::manifold aspect::raycast aspect::io aspect::reconstruct
   PRIVATE_DEPS TBB::tbb)
 
+aspect_module(compress
+  SOURCES src/compress/image_representation.cpp src/compress/image_representation_file.cpp
+  DEPS aspect::reconstruct aspect::manifold aspect::io aspect::project
+  PRIVATE_DEPS TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json)
+
 aspect_module(scene
   SOURCES src/scene/environment.cpp src/scene/material.cpp src/scene/synthetic_scene.cpp
           src/scene/synthetic_experiment.cpp
@@ -81,7 +86,7 @@ aspect_module(scene
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
-  aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io
+  aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io aspect::compress
   aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
   aspect::render aspect::scene)
 

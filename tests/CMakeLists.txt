@@ -55,6 +55,9 @@ aspect_add_test(io_tests
 aspect_add_test(directions_tests
   SOURCES core/directions/icosahedral_bins_test.cpp core/directions/octahedral_test.cpp
   DEPS aspect::directions)
+aspect_add_test(compress_tests
+  SOURCES core/compress/image_representation_test.cpp core/compress/image_representation_file_test.cpp
+  DEPS aspect::compress aspect::capture aspect::render)
 aspect_add_test(samples_tests
   SOURCES core/samples/sample_store_test.cpp
   DEPS aspect::samples)

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "aspect/capture/snapshot.h"
+#include "aspect/compress/image_representation.h"
 #include "aspect/io/image_io.h"
 #include "aspect/reconstruct/reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
@@ -102,7 +103,7 @@ void addRender(CLI::App& app) {
       "render", "Render the project from a camera: every pixel ray cast and reconstructed");
   struct Args {
     std::string project, camera, output, method = "lwr", fit = "constant";
-    int k = 0, width = 0, height = 0, supersampling = 1, bins = 3;
+    int k = 0, width = 0, height = 0, supersampling = 1, bins = 3, cells = 0, directions = 0;
     bool yiq = false;
   };
   auto args = std::make_shared<Args>();
@@ -126,9 +127,16 @@ void addRender(CLI::App& app) {
       ->check(CLI::IsMember({"constant", "linear"}))
       ->capture_default_str();
   cmd->add_option("--method", args->method,
-                  "Reconstruction: lwr (the compressed representations come later)")
-      ->check(CLI::IsMember({"lwr"}))
+                  "Reconstruction: lwr (the regression at every pixel) or image (the seed's image "
+                  "representation, baked from LWR and interpolated from sixteen pixels)")
+      ->check(CLI::IsMember({"lwr", "image"}))
       ->capture_default_str();
+  cmd->add_option("--cells", args->cells,
+                  "image: cells along each axis of every chart (default: from the samples)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--directions", args->directions,
+                  "image: direction pixels along each axis of a cell (default: from the samples)")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--width", args->width, "Image width (overrides the camera's, scaling it)")
       ->check(CLI::Range(1, camera::kMaxImageSize));
   cmd->add_option("--height", args->height, "Image height")
@@ -154,8 +162,26 @@ void addRender(CLI::App& app) {
     options.supersampling = args->supersampling;
     const reconstruct::Reconstructor reconstructor(*s.store);
     render::ReconstructionRenderStats stats;
+    std::optional<compress::ImageRepresentation> representation;
+    if (args->method == "image") {
+      compress::BakeOptions bake;
+      bake.reconstruct = options.reconstruct;
+      bake.layout.fixedCells = args->cells;
+      bake.layout.fixedDirections = args->directions;
+      compress::BakeStats bakeStats;
+      representation = compress::ImageRepresentation::bake(reconstructor, bake, {}, &bakeStats);
+      std::printf(
+          "baked %ld pixels (%ld from samples, %ld reconstructed, %ld empty cells) in %.2f s\n",
+          bakeStats.pixels, bakeStats.projectedPixels, bakeStats.reconstructedPixels,
+          bakeStats.emptyCells, bakeStats.seconds);
+    }
     const auto start = std::chrono::steady_clock::now();
-    auto image = render::renderReconstruction(reconstructor, *s.scene, cam, options, {}, &stats);
+    auto image =
+        representation
+            ? render::renderRadiance([&](const subd::PtexCoord& p,
+                                         const Vec3& d) { return representation->radiance(p, d); },
+                                     *s.scene, cam, options, {}, &stats)
+            : render::renderReconstruction(reconstructor, *s.scene, cam, options, {}, &stats);
     if (!image) throw BadInput{"cancelled"};
     const double seconds = secondsSince(start);
     if (stats.hits == 0) throw BadInput{args->camera + ": the camera does not see the surface"};

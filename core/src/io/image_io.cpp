@@ -118,7 +118,7 @@ Status validate(const ImageRGBA& image, const fs::path& path) {
 }
 
 Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp,
-                     const fs::path& target) {
+                     const fs::path& target, const WriteOptions& options) {
   const size_t count = size_t(image.width) * size_t(image.height);
   const int channels = kind == FileKind::Jpeg ? 3 : 4;
   OIIO::ImageSpec spec;
@@ -143,7 +143,8 @@ Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp
     spec = OIIO::ImageSpec(image.width, image.height, channels, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
     if (kind == FileKind::Jpeg) {
-      spec.attribute("Compression", "jpeg:90");
+      spec.attribute("Compression", "jpeg:" + std::to_string(options.jpegQuality));
+      if (!options.jpegSubsampleChroma) spec.attribute("jpeg:subsampling", "4:4:4");
     } else {
       // Our alpha is straight; without this OIIO would un-premultiply it on the way out.
       spec.attribute("oiio:UnassociatedAlpha", 1);
@@ -221,15 +222,19 @@ float linearToSrgb(float v) {
   return 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
-Status writeImage(const ImageRGBA& image, const fs::path& path) {
+Status writeImage(const ImageRGBA& image, const fs::path& path, const WriteOptions& options) {
   const FileKind kind = kindOf(path);
   if (kind == FileKind::Unknown) {
     return Error{path.string() + ": unknown image format '" + path.extension().string() +
                  "' (write .png, .jpg, .jpeg, .tif, .tiff or .exr)"};
   }
   if (Status valid = validate(image, path); !valid.ok()) return valid;
-  return replaceFileAtomically(
-      path, [&](const fs::path& temp) -> Status { return writeWithOiio(image, kind, temp, path); });
+  if (options.jpegQuality < 1 || options.jpegQuality > 100)
+    return Error{path.string() + ": JPEG quality must be 1 to 100 (got " +
+                 std::to_string(options.jpegQuality) + ")"};
+  return replaceFileAtomically(path, [&](const fs::path& temp) -> Status {
+    return writeWithOiio(image, kind, temp, path, options);
+  });
 }
 
 Expected<ImageRGBA> readImage(const fs::path& path) {

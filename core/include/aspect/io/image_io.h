@@ -20,11 +20,19 @@ struct ImageRGBA {
   const float* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * 4; }
 };
 
-// Writes by extension: .png/.jpg/.jpeg/.tif 8-bit sRGB (JPEG drops alpha, quality 90), .exr half
-// float linear (zip). Written to a temporary and renamed, so a failure leaves nothing behind.
+struct WriteOptions {
+  int jpegQuality = 90;  // 1 to 100
+  // JPEG halves the chroma resolution (4:2:0) unless told not to (4:4:4), for images whose
+  // neighbouring pixels are unrelated (atlases of small tiles).
+  bool jpegSubsampleChroma = true;
+};
+
+// Writes by extension: .png/.jpg/.jpeg/.tif 8-bit sRGB (JPEG drops alpha), .exr half float linear
+// (zip). Written to a temporary and renamed, so a failure leaves nothing behind.
 // 8-bit files keep alpha straight (colour under alpha 0 survives); EXR stores colour premultiplied,
 // as OpenEXR defines, and readImage divides it out again (colour under alpha 0 reads as 0).
-Status writeImage(const ImageRGBA& image, const std::filesystem::path& path);
+Status writeImage(const ImageRGBA& image, const std::filesystem::path& path,
+                  const WriteOptions& options = {});
 
 // Reads any format OpenImageIO reads. 8-bit and 16-bit integer data is taken as sRGB and decoded to
 // linear; float data is taken as linear. Grey becomes RGB; missing alpha becomes 1. Errors name the

@@ -3,6 +3,7 @@
 // reconstructed there toward the eye (seed section 5). Slow and exact; the interactive preview
 // bakes textures instead.
 
+#include <functional>
 #include <optional>
 
 #include "aspect/camera/camera.h"
@@ -26,8 +27,20 @@ struct ReconstructionRenderStats {
   long holes = 0;  // hits with no samples near them
 };
 
+// The emitted light of a surface point toward a direction (unit, surface to eye); nullopt where
+// nothing is known. Called concurrently. LWR and the image representation both answer it.
+using RadianceFunction = std::function<std::optional<Vec3>(const subd::PtexCoord&, const Vec3&)>;
+
 // RGBA, linear; alpha is the fraction of the pixel the surface covers (holes included). Returns
-// nullopt if cancelled.
+// nullopt if cancelled. options.reconstruct is not used: `radiance` has its own settings.
+std::optional<io::ImageRGBA> renderRadiance(const RadianceFunction& radiance,
+                                            const raycast::RayScene& scene,
+                                            const camera::Camera& camera,
+                                            const ReconstructionRenderOptions& options = {},
+                                            const ProgressCallback& progress = {},
+                                            ReconstructionRenderStats* stats = nullptr);
+
+// renderRadiance with LWR at options.reconstruct.
 std::optional<io::ImageRGBA> renderReconstruction(const reconstruct::Reconstructor& reconstructor,
                                                   const raycast::RayScene& scene,
                                                   const camera::Camera& camera,
