@@ -11,7 +11,7 @@ function(aspect_module name)
 endfunction()
 
 aspect_module(util
-  SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp
+  SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
   DEPS Eigen3::Eigen)
 
 aspect_module(mesh
