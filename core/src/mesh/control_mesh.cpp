@@ -170,9 +170,10 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
     for (int h = 0; h < nh; ++h) {
       const int a = m.halfedgeFrom(h), b = m.halfedgeTo(h);
       if (++uses[edgeKey(a, b)] == 3)
-        return err.face(m.halfedgeFace_[h],
-                        "edge " + std::to_string(a + 1) + "-" + std::to_string(b + 1) +
-                            " is shared by more than two faces (non-manifold edge)");
+        return err.face(
+            m.halfedgeFace_[h],
+            "edge " + std::to_string(a + 1) + "-" + std::to_string(b + 1) +
+                " is shared by more than two faces (non-manifold edge; aspect repair splits it)");
     }
   }
   for (int h = 0; h < nh; ++h) {
@@ -223,8 +224,9 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   for (int v = 0; v < nv; ++v) {
     if (outgoingCount[v] == 0) continue;
     if (boundaryStarts[v] > 1)
-      return err.vertex(v, "joins " + std::to_string(boundaryStarts[v]) +
-                               " separate fans of faces (non-manifold vertex)");
+      return err.vertex(
+          v, "joins " + std::to_string(boundaryStarts[v]) +
+                 " separate fans of faces (non-manifold vertex; aspect repair splits it)");
     const bool boundary = boundaryStarts[v] == 1;
     m.vertexBoundary_[v] = boundary ? 1 : 0;
     int h = boundary ? boundaryStart[v] : anyOutgoing[v];
@@ -236,7 +238,8 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
       h = m.twin_[m.prevHalfedge(h)];
     } while (h >= 0 && h != out[0]);
     if (count != outgoingCount[v])
-      return err.vertex(v, "joins separate fans of faces (non-manifold vertex)");
+      return err.vertex(
+          v, "joins separate fans of faces (non-manifold vertex; aspect repair splits it)");
   }
 
   // Boundary loops: from each unvisited boundary half-edge follow the boundary.

@@ -1,14 +1,17 @@
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "aspect/mesh/control_mesh.h"
 #include "aspect/util/atomic_file.h"
+#include "aspect/util/input_file.h"
+#include "aspect/util/log.h"
 
 namespace aspect::mesh {
 namespace {
@@ -26,8 +29,76 @@ struct LineScan {
   std::vector<CreaseTag> creases;
   std::vector<CornerTag> corners;
   std::vector<int> holes;
+  long textureCoordinates = 0, normals = 0, unknownStatements = 0;
   Status status;
 };
+
+// Warnings about a file, at most a few in full and then one count, so that a garbage file
+// cannot flood the terminal.
+class FileWarnings {
+ public:
+  FileWarnings(const std::string& name, std::string rest) : name_(name), rest_(std::move(rest)) {}
+  ~FileWarnings() {
+    if (count_ > kShown)
+      log(LogLevel::Warning, name_ + ": " + std::to_string(count_ - kShown) + " more " + rest_);
+  }
+  FileWarnings(const FileWarnings&) = delete;
+  FileWarnings& operator=(const FileWarnings&) = delete;
+
+  void warn(const std::string& what) {
+    if (++count_ <= kShown) log(LogLevel::Warning, name_ + ": " + what);
+  }
+
+ private:
+  static constexpr long kShown = 5;
+  const std::string& name_;
+  std::string rest_;
+  long count_ = 0;
+};
+
+// A token as it may be shown on a terminal: control and non-ASCII bytes as '?', at most 24.
+std::string printable(std::string_view tok) {
+  std::string out;
+  for (char c : tok.substr(0, 24)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  if (tok.size() > 24) out += "...";
+  return out;
+}
+
+// Statements Aspect does not use but that are ordinary in OBJ files: ignored without a word.
+bool isQuietlyIgnored(std::string_view cmd) {
+  static constexpr std::string_view kKnown[] = {"vp", "g", "o", "s", "mtllib", "usemtl", "l", "p"};
+  return cmd.front() == '#' ||
+         std::find(std::begin(kKnown), std::end(kKnown), cmd) != std::end(kKnown);
+}
+
+// The next line of `text` from `pos`, ending at LF, CRLF or a lone CR (as tinyobjloader splits).
+bool nextLine(std::string_view text, size_t& pos, std::string_view& line) {
+  if (pos >= text.size()) return false;
+  const size_t end = text.find_first_of("\r\n", pos);
+  if (end == std::string_view::npos) {
+    line = text.substr(pos);
+    pos = text.size();
+    return true;
+  }
+  line = text.substr(pos, end - pos);
+  pos = end + (text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n' ? 2 : 1);
+  return true;
+}
+
+// Resolves an OBJ index (1-based, negative counts back from the last element) against `count`
+// elements; 0 when it is not an index at all, -1 when it is out of range.
+long resolveIndex(std::string_view text, long count, bool* isZero) {
+  long index = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
+  *isZero = false;
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) return 0;
+  if (index == 0) {
+    *isZero = true;
+    return -1;
+  }
+  const long resolved = index < 0 ? count + index + 1 : index;
+  return resolved < 1 || resolved > count ? -1 : resolved;
+}
 
 // Reads a token as an integer or a number; false if it is not entirely one.
 bool parseInt(std::string_view tok, long* out) {
@@ -54,20 +125,26 @@ std::string_view nextToken(std::string_view& s) {
   return tok;
 }
 
-LineScan scanLines(const std::string& text, const std::string& name) {
+LineScan scanLines(std::string_view text, const std::string& name) {
   LineScan scan;
-  std::istringstream in(text);
-  std::string line;
+  FileWarnings unknown(name, "lines with statements Aspect does not read were ignored");
+  std::string_view line;
+  size_t pos = 0;
   int lineNumber = 0;
   long vertexCount = 0;
   auto fail = [&](const std::string& what) {
     scan.status = Error{name + ": line " + std::to_string(lineNumber) + ": " + what};
   };
-  while (std::getline(in, line)) {
+  while (nextLine(text, pos, line)) {
     ++lineNumber;
     std::string_view rest(line);
     std::string_view cmd = nextToken(rest);
-    if (cmd == "v") {
+    if (cmd.empty()) continue;
+    if (cmd == "vt") {
+      ++scan.textureCoordinates;
+    } else if (cmd == "vn") {
+      ++scan.normals;
+    } else if (cmd == "v") {
       ++vertexCount;
       scan.vertexLines.push_back(lineNumber);
       for (int c = 0; c < 3; ++c) {
@@ -133,23 +210,50 @@ LineScan scanLines(const std::string& text, const std::string& name) {
       int count = 0;
       for (std::string_view tok = nextToken(rest); !tok.empty(); tok = nextToken(rest)) {
         ++count;
-        std::string_view indexText = tok.substr(0, tok.find('/'));
-        long index = 0;
-        auto [ptr, ec] =
-            std::from_chars(indexText.data(), indexText.data() + indexText.size(), index);
-        if (ec != std::errc() || ptr != indexText.data() + indexText.size())
-          return fail("face " + std::to_string(face) + ": \"" + std::string(tok) +
-                      "\" is not a vertex index"),
+        // v, v/vt, v//vn or v/vt/vn; texture and normal indices are not used but must be valid,
+        // or the file is not what it claims to be.
+        std::string_view parts[3];
+        int partCount = 0;
+        for (std::string_view t = tok; partCount < 4; ++partCount) {
+          const size_t slash = t.find('/');
+          if (partCount < 3) parts[partCount] = t.substr(0, slash);
+          if (slash == std::string_view::npos) break;
+          t = t.substr(slash + 1);
+        }
+        const std::string faceName = "face " + std::to_string(face);
+        if (partCount > 2)
+          return fail(faceName + ": \"" + printable(tok) +
+                      "\" is not an index (v, v/vt, v//vn or v/vt/vn)"),
                  scan;
-        long resolved = index < 0 ? vertexCount + index + 1 : index;
-        if (index == 0)
-          return fail("face " + std::to_string(face) + " uses index 0 (OBJ indices start at 1)"),
-                 scan;
-        if (resolved < 1 || resolved > vertexCount)
-          return fail("face " + std::to_string(face) + " refers to vertex " +
-                      std::to_string(index) + " but only " + std::to_string(vertexCount) +
-                      " vertices precede it"),
-                 scan;
+        struct Kind {
+          const char* singular;
+          const char* plural;
+          long count;
+        };
+        const Kind kinds[3] = {
+            {"vertex", "vertices", vertexCount},
+            {"texture coordinate", "texture coordinates", scan.textureCoordinates},
+            {"normal", "normals", scan.normals}};
+        for (int k = 0; k <= partCount; ++k) {
+          if (k == 1 && parts[1].empty() && partCount == 2) continue;  // v//vn
+          bool isZero = false;
+          const long resolved = resolveIndex(parts[k], kinds[k].count, &isZero);
+          if (isZero)
+            return fail(faceName + " uses " + kinds[k].singular +
+                        " index 0 (OBJ indices start at 1)"),
+                   scan;
+          if (resolved == 0)
+            return fail(
+                       faceName + ": \"" + printable(tok) + "\" is not " +
+                       (k == 0 ? "a vertex index" : "an index triple (v, v/vt, v//vn or v/vt/vn)")),
+                   scan;
+          if (resolved < 0)
+            return fail(faceName + " refers to " + kinds[k].singular + " " + std::string(parts[k]) +
+                        " but only " + std::to_string(kinds[k].count) + " " +
+                        (kinds[k].count == 1 ? kinds[k].singular + std::string(" precedes it")
+                                             : kinds[k].plural + std::string(" precede it"))),
+                   scan;
+        }
       }
       if (count < 3)
         return fail("face " + std::to_string(face) + " has " + std::to_string(count) +
@@ -161,28 +265,28 @@ LineScan scanLines(const std::string& text, const std::string& name) {
                     " vertices; at most 255 are supported"),
                scan;
       scan.faceSizes.push_back(count);
+    } else if (!isQuietlyIgnored(cmd)) {
+      ++scan.unknownStatements;
+      unknown.warn("line " + std::to_string(lineNumber) + ": \"" + printable(cmd) +
+                   "\" is not a statement Aspect reads; the line is ignored");
     }
   }
   return scan;
 }
 
-Expected<std::string> readWholeFile(const fs::path& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) return Error{path.string() + ": is a directory, not a mesh file"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path.string() + ": cannot open: " + std::strerror(errno)};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return Error{path.string() + ": read error"};
-  return ss.str();
-}
-
 }  // namespace
 
-Expected<ControlMesh> readObj(const fs::path& path) {
+Expected<ObjFile> readObjData(const fs::path& path) {
   const std::string name = path.string();
-  auto text = readWholeFile(path);
+  auto text = readInputFile(path, kMeshFileLimit);
   if (!text.ok()) return text.error();
+  ObjFile file;
+  // Editors on Windows start UTF-8 files with a byte-order mark; left in, it hides the first
+  // statement of the file.
+  if (text->starts_with("\xEF\xBB\xBF")) {
+    text->erase(0, 3);
+    file.byteOrderMark = true;
+  }
   if (text->find('\0') != std::string::npos)
     return Error{name + ": is a binary file, not an OBJ mesh"};
 
@@ -200,9 +304,10 @@ Expected<ControlMesh> readObj(const fs::path& path) {
     while (!why.empty() && (why.back() == '\n' || why.back() == '.')) why.pop_back();
     return Error{name + ": " + (why.empty() ? "not a readable OBJ file" : why)};
   }
+  text = std::string();  // the text of a large mesh is no longer needed
 
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
-  MeshData data;
+  MeshData& data = file.data;
   data.positions.reserve(attrib.vertices.size() / 3);
   for (size_t i = 0; i + 2 < attrib.vertices.size(); i += 3)
     data.positions.emplace_back(attrib.vertices[i], attrib.vertices[i + 1], attrib.vertices[i + 2]);
@@ -218,14 +323,35 @@ Expected<ControlMesh> readObj(const fs::path& path) {
     }
   }
   // tinyobjloader repeats every tag in every group, so the tags come from the scan.
-  if (data.faceSizes != scan.faceSizes)
+  if (data.faceSizes != scan.faceSizes || data.positions.size() != scan.vertexLines.size())
     return Error{name + ": the faces could not be read consistently"};
   data.creases = std::move(scan.creases);
   data.corners = std::move(scan.corners);
   data.holes = std::move(scan.holes);
   data.faceLines = std::move(scan.faceLines);
   data.vertexLines = std::move(scan.vertexLines);
-  return ControlMesh::create(std::move(data), name);
+  file.textureCoordinates = scan.textureCoordinates;
+  file.normals = scan.normals;
+  file.unknownStatements = scan.unknownStatements;
+  return file;
+}
+
+Expected<ControlMesh> readObj(const fs::path& path) {
+  const std::string name = path.string();
+  auto file = readObjData(path);
+  if (!file.ok()) return file.error();
+  const std::vector<int> vertexLines = file->data.vertexLines;
+  auto mesh = ControlMesh::create(std::move(file->data), name);
+  if (!mesh.ok()) return mesh;
+  // A vertex no face uses has no chart and no limit surface: most likely an export mistake.
+  FileWarnings unused(name, "vertices are used by no face and are ignored");
+  for (int v = 0; v < mesh->vertexCount(); ++v)
+    if (!mesh->isUsedVertex(v)) {
+      const int line = v < int(vertexLines.size()) ? vertexLines[v] : 0;
+      unused.warn("line " + std::to_string(line) + ": vertex " + std::to_string(v + 1) +
+                  " is used by no face and is ignored (aspect repair drops it)");
+    }
+  return mesh;
 }
 
 Status writeObj(const ControlMesh& mesh, const fs::path& path) {

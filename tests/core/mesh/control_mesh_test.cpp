@@ -188,7 +188,7 @@ TEST(ControlMesh, RefusesNonManifoldEdge) {
   d.faceVertices.insert(d.faceVertices.end(), {1, 0, 4, 0, 1, 5});
   d.faceSizes.insert(d.faceSizes.end(), {3, 3});
   std::string why = refusal(d);
-  EXPECT_NE(why.find("non-manifold edge"), std::string::npos) << why;
+  EXPECT_NE(why.find("non-manifold edge; aspect repair splits it"), std::string::npos) << why;
 }
 
 TEST(ControlMesh, RefusesNonManifoldVertex) {
@@ -198,7 +198,9 @@ TEST(ControlMesh, RefusesNonManifoldVertex) {
   d.faceVertices = {0, 1, 2, 0, 3, 4};
   d.faceSizes = {3, 3};
   std::string why = refusal(d);
-  EXPECT_EQ(why, "bad.obj: vertex 1 joins 2 separate fans of faces (non-manifold vertex)");
+  EXPECT_EQ(why,
+            "bad.obj: vertex 1 joins 2 separate fans of faces (non-manifold vertex; aspect repair "
+            "splits it)");
 
   // Two closed fans through one vertex: two pyramids glued at their apex.
   MeshData p = test::pyramidData(), q = test::pyramidData();

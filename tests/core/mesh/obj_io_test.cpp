@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include "aspect/mesh/control_mesh.h"
+#include "aspect/util/log.h"
 #include "test_meshes.h"
 
 namespace aspect::mesh {
@@ -56,7 +58,7 @@ TEST(ObjIo, RefusesMissingFileAndDirectory) {
   auto missing = readObj("/nonexistent/none.obj");
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().message,
-            "/nonexistent/none.obj: cannot open: No such file or directory");
+            "/nonexistent/none.obj: cannot open the file (No such file or directory)");
   auto dir = readObj(test::assetPath("meshes"));
   ASSERT_FALSE(dir.ok());
   EXPECT_NE(dir.error().message.find("is a directory"), std::string::npos);
@@ -183,6 +185,116 @@ TEST_F(ObjText, UnderflowIsZeroAndVertexErrorsNameTheirLine) {
   EXPECT_EQ(m->position(0).x(), 0.0);
   EXPECT_EQ(refusal("v 0 0 0\nv 1 0 0\nv 0 1e300 0\nf 1 2 3\n"),
             path.string() + ": vertex 3 (line 3) has a coordinate beyond 1e15");
+}
+
+// Collects the warnings logged while it lives.
+struct CapturedWarnings {
+  std::vector<std::string> lines;
+  CapturedWarnings() {
+    setLogSink([this](LogLevel level, std::string_view message) {
+      if (level == LogLevel::Warning) lines.emplace_back(message);
+    });
+  }
+  ~CapturedWarnings() { setLogSink(nullptr); }
+  std::string all() const {
+    std::string out;
+    for (const std::string& l : lines) out += l + "\n";
+    return out;
+  }
+};
+
+const char* kQuadText = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+
+// A byte-order mark used to hide the first vertex: faces then referred to the wrong ones.
+TEST_F(ObjText, ByteOrderMarkIsSkipped) {
+  auto m = read("\xEF\xBB\xBF" + std::string(kQuadText));
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->vertexCount(), 4);
+  EXPECT_EQ(m->position(0), Vec3(0, 0, 0));
+  EXPECT_EQ(m->position(1), Vec3(1, 0, 0));
+  auto file = readObjData(path);
+  ASSERT_TRUE(file.ok());
+  EXPECT_TRUE(file->byteOrderMark);
+}
+
+TEST_F(ObjText, LineEndingsMayBeCrOrCrLf) {
+  std::string cr = kQuadText, crlf;
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  for (char c : std::string(kQuadText)) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  for (const std::string& text : {cr, crlf}) {
+    auto m = read(text);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    EXPECT_EQ(m->vertexCount(), 4);
+    EXPECT_EQ(m->faceCount(), 1);
+  }
+  // Errors in a CR-only file name their line like any other.
+  std::string bad = "v 0 0 0\rv 1 0 0\rv 1 1 0\rf 1 2 9\r";
+  EXPECT_NE(refusal(bad).find("line 4: face 1 refers to vertex 9"), std::string::npos)
+      << refusal(bad);
+}
+
+TEST_F(ObjText, UnknownStatementsAreWarnedAboutWithTheirLine) {
+  CapturedWarnings warnings;
+  auto m = read("# a comment\nV 9 9 9\n" + std::string(kQuadText) +
+                "g group\ns off\nusemtl x\n\x01\x02garbage line\n");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->vertexCount(), 4);
+  ASSERT_EQ(warnings.lines.size(), 2u) << warnings.all();
+  EXPECT_EQ(warnings.lines[0],
+            path.string() + ": line 2: \"V\" is not a statement Aspect reads; the line is ignored");
+  EXPECT_EQ(warnings.lines[1], path.string() +
+                                   ": line 11: \"??garbage\" is not a statement Aspect reads; "
+                                   "the line is ignored");
+}
+
+TEST_F(ObjText, WarningsAreBoundedByACount) {
+  CapturedWarnings warnings;
+  std::string text = kQuadText;
+  for (int i = 0; i < 1000; ++i) text += "junk\n";
+  ASSERT_TRUE(read(text).ok());
+  ASSERT_EQ(warnings.lines.size(), 6u) << warnings.all();
+  EXPECT_NE(warnings.lines[0].find("line 6: \"junk\""), std::string::npos) << warnings.all();
+  EXPECT_EQ(warnings.lines[5], path.string() +
+                                   ": 995 more lines with statements Aspect does not read were "
+                                   "ignored");
+}
+
+TEST_F(ObjText, UnusedVerticesAreWarnedAbout) {
+  CapturedWarnings warnings;
+  auto m = read(std::string(kQuadText) + "v 5 5 5\n");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  ASSERT_EQ(warnings.lines.size(), 1u) << warnings.all();
+  EXPECT_EQ(warnings.lines[0], path.string() +
+                                   ": line 6: vertex 5 is used by no face and is ignored (aspect "
+                                   "repair drops it)");
+}
+
+TEST_F(ObjText, TextureAndNormalIndicesAreChecked) {
+  const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvn 0 0 1\n";
+  EXPECT_EQ(refusal(head + "f 1/1 2/2 3/3\n"),
+            path.string() +
+                ": line 7: face 1 refers to texture coordinate 3 but only 2 texture "
+                "coordinates precede it");
+  EXPECT_EQ(refusal(head + "f 1//1 2//1 3//2\n"),
+            path.string() + ": line 7: face 1 refers to normal 2 but only 1 normal precedes it");
+  EXPECT_EQ(refusal(head + "f 1/1/1 2/0/1 3/2/1\n"),
+            path.string() +
+                ": line 7: face 1 uses texture coordinate index 0 (OBJ indices start "
+                "at 1)");
+  EXPECT_NE(refusal(head + "f 1/ 2/1 3/2\n").find("\"1/\" is not an index triple"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "f 1/1/1/1 2 3\n").find("\"1/1/1/1\" is not an index"),
+            std::string::npos);
+  auto good = read(head + "f 1/1/1 2/2/1 3/-1/-1\nf 3//1 2//1 4//1\n" + "v 1 1 0\n");
+  EXPECT_FALSE(good.ok());  // vertex 4 is defined after the face that uses it
+  auto fine = read(head + "f 1/1/1 2/2/1 3/-1/-1\n");
+  EXPECT_TRUE(fine.ok()) << fine.error().message;
+}
+
+TEST(ObjIo, RefusesDevicesAndPipes) {
+  auto zero = readObj("/dev/zero");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().message, "/dev/zero: is a device, not a mesh file");
 }
 
 TEST(ObjIo, NegativeIndicesAreRelative) {

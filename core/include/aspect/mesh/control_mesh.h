@@ -141,8 +141,22 @@ class ControlMesh {
   std::vector<int> holes_;
 };
 
-// Reads a Wavefront OBJ (positions, polygon faces of any size, `t crease/corner/hole` tags) and
-// validates it. Errors name the file and the line or element.
+// An OBJ file read and checked line by line (numbers, indices, tags), not yet validated as a mesh.
+struct ObjFile {
+  MeshData data;
+  bool byteOrderMark = false;  // the file started with a UTF-8 byte-order mark (skipped)
+  // Lines read and not kept: texture coordinates and normals (checked, unused) and statements
+  // Aspect does not read (each warned about).
+  long textureCoordinates = 0, normals = 0, unknownStatements = 0;
+};
+
+// Reads a Wavefront OBJ of at most kMeshFileLimit bytes: positions, polygon faces of any size,
+// `t crease/corner/hole` tags. Line ends may be LF, CRLF or CR; a UTF-8 byte-order mark is
+// skipped. Statements it does not read are logged as warnings with their line (the first few,
+// then a count). Errors name the file and the line.
+Expected<ObjFile> readObjData(const std::filesystem::path& path);
+
+// readObjData, then ControlMesh::create. Vertices no face uses are logged as warnings.
 Expected<ControlMesh> readObj(const std::filesystem::path& path);
 
 // Writes positions, faces and tags as OBJ (atomically).
