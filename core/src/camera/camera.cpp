@@ -4,13 +4,13 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <string>
+
+#include "aspect/util/input_file.h"
 
 namespace aspect::camera {
 
@@ -364,14 +364,11 @@ Expected<Camera> Camera::fromJson(const json& j, const std::string& sourceName) 
 
 Expected<Camera> Camera::load(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return Error{name + ": cannot open the file"};
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) return Error{name + ": cannot read the file"};
+  auto text = readInputFile(path, kCameraFileLimit);
+  if (!text.ok()) return text.error();
   json j;
   try {
-    j = json::parse(text.str());
+    j = json::parse(*text);
   } catch (const json::exception& e) {  // syntax errors and numbers out of range
     return Error{name + ": invalid JSON: " + e.what()};
   }

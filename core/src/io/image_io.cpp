@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "aspect/util/atomic_file.h"
+#include "aspect/util/input_file.h"
 #include "aspect/util/log.h"
 
 namespace aspect::io {
@@ -238,9 +239,10 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   const fs::file_status status = fs::status(path, ec);
   if (!fs::exists(status)) return Error{name + ": cannot read image: no such file"};
   if (fs::is_directory(status)) return Error{name + ": cannot read image: it is a directory"};
-  if (fs::is_regular_file(status) && fs::file_size(path, ec) == 0 && !ec) {
-    return Error{name + ": cannot read image: the file is empty"};
-  }
+  // OpenImageIO would read a device or a FIFO for as long as it gives bytes.
+  auto size = checkInputFile(path, kImageFileLimit);
+  if (!size.ok()) return size.error();
+  if (*size == 0) return Error{name + ": cannot read image: the file is empty"};
 
   // Ask for the stored alpha as it is; associated (premultiplied) files are divided below.
   OIIO::ImageSpec config;

@@ -19,6 +19,7 @@
 
 #include "aspect/util/atomic_file.h"
 #include "aspect/util/check.h"
+#include "aspect/util/input_file.h"
 
 namespace aspect::project {
 
@@ -132,19 +133,6 @@ bool writeAll(int fd, const void* data, size_t size) {
     done += size_t(n);
   }
   return true;
-}
-
-Expected<std::string> readWholeFile(const fs::path& path, const std::string& display) {
-  Fd in = openForReading(path);
-  if (!in.ok()) return Error{display + ": cannot open the file (" + errnoText() + ")"};
-  std::string text;
-  char buffer[65536];
-  for (;;) {
-    const ssize_t n = readUpTo(in.get(), buffer, sizeof buffer);
-    if (n < 0) return Error{display + ": cannot read the file (" + errnoText() + ")"};
-    text.append(buffer, size_t(n));
-    if (size_t(n) < sizeof buffer) return text;
-  }
 }
 
 // Best effort: makes renames inside `dir` durable before the next step depends on them. Some
@@ -267,6 +255,7 @@ struct SamplesRef {
 Expected<std::vector<Sample>> readSamplesFile(const fs::path& path, const std::string& display,
                                               const SamplesRef& ref, SourceId source,
                                               const std::string& viewName) {
+  if (auto checked = checkInputFile(path, kSamplesFileLimit); !checked) return checked.error();
   Fd in = openForReading(path);
   if (!in.ok()) return Error{display + ": cannot open the file (" + errnoText() + ")"};
   struct stat info {};
@@ -582,11 +571,7 @@ Expected<Project> Project::create(const fs::path& meshPath) {
   const std::string display = meshPath.string();
   std::error_code ec;
   if (fs::is_directory(meshPath, ec)) return Error{display + ": is a folder, not a mesh file"};
-  Fd in = openForReading(meshPath);
-  if (!in.ok()) return Error{display + ": cannot open the file (" + errnoText() + ")"};
-  char byte;
-  if (readUpTo(in.get(), &byte, 1) < 0)
-    return Error{display + ": cannot read the file (" + errnoText() + ")"};
+  if (auto checked = checkInputFile(meshPath, kMeshFileLimit); !checked) return checked.error();
   Project project;
   project.meshPath_ = absoluteNormal(meshPath);
   return project;
@@ -629,7 +614,7 @@ bool Project::removeView(const std::string& name) {
 
 Expected<Project> Project::load(const fs::path& manifestPath) {
   const std::string display = manifestPath.string();
-  auto text = readWholeFile(manifestPath, display);
+  auto text = readInputFile(manifestPath, kManifestFileLimit);
   if (!text) return text.error();
   json j;
   try {

@@ -372,6 +372,22 @@ TEST(Camera, LoadNamesTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+// /dev/zero used to be read without end; a camera file is small, so the limit is 1 MiB.
+TEST(Camera, LoadRefusesDevicesAndFilesPastTheLimit) {
+  auto zero = Camera::load("/dev/zero");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().message, "/dev/zero: is a device, not a camera file");
+  const auto padded = std::filesystem::temp_directory_path() /
+                      ("aspect_camera_padded_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(padded) << perspective().toJson().dump() << std::string(1 << 20, ' ');
+  auto p = Camera::load(padded);
+  std::filesystem::remove(padded);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("too large"), std::string::npos) << p.error().message;
+  EXPECT_NE(p.error().message.find("a camera file may have at most 1 MiB"), std::string::npos)
+      << p.error().message;
+}
+
 TEST(Camera, FramingCameraSeesTheWholeBoundingSphere) {
   Bounds3 b;
   b.add({-1, -2, 0.5});

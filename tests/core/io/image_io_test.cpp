@@ -1,6 +1,7 @@
 #include "aspect/io/image_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -398,6 +399,26 @@ TEST_F(ImageIoTest, GarbageAndEmptyFilesAreRefusedByName) {
     ASSERT_FALSE(out.ok()) << name;
     EXPECT_NE(out.error().message.find(name), std::string::npos) << out.error().message;
   }
+}
+
+// OpenImageIO read /dev/zero for minutes and would wait for a FIFO's writer forever; a file past
+// the limit is refused before it is decoded (a sparse file holds no data).
+TEST_F(ImageIoTest, DevicesFifosAndHugeFilesAreRefusedBeforeDecoding) {
+  auto zero = readImage("/dev/zero");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().message, "/dev/zero: is a device, not an image file");
+  const fs::path fifo = file("pipe.png");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto pipe = readImage(fifo);
+  ASSERT_FALSE(pipe.ok());
+  EXPECT_EQ(pipe.error().message, fifo.string() + ": is a FIFO (pipe), not an image file");
+  const fs::path huge = file("huge.exr");
+  writeBytes(huge, "");
+  fs::resize_file(huge, (uint64_t(4) << 30) + 1);
+  auto big = readImage(huge);
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.error().message,
+            huge.string() + ": too large (4294967297 bytes); an image file may have at most 4 GiB");
 }
 
 TEST_F(ImageIoTest, TruncatedFilesAreRefused) {

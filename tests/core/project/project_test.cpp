@@ -244,6 +244,12 @@ TEST_F(ProjectTest, CreateRefusesAMissingMeshAndNamesIt) {
       << p.error().message;
 }
 
+TEST_F(ProjectTest, CreateRefusesADevice) {
+  auto p = Project::create("/dev/zero");
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().message, "/dev/zero: is a device, not a mesh file");
+}
+
 TEST_F(ProjectTest, CreateRefusesAFolder) {
   auto p = Project::create(dir);
   ASSERT_FALSE(p.ok());
@@ -642,6 +648,25 @@ TEST_F(ProjectTest, RefusesAMissingManifest) {
   ASSERT_FALSE(p.ok());
   EXPECT_EQ(p.error().message.rfind(manifest.string() + ": cannot open the file", 0), 0u)
       << p.error().message;
+}
+
+// Sparse files: past the limit without holding any data.
+TEST_F(ProjectTest, RefusesAManifestPastTheLimitAndDevices) {
+  spit(manifest, "");
+  fs::resize_file(manifest, 64 * (uint64_t(1) << 20) + 1);
+  auto p = Project::load(manifest);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().message, inManifest() +
+                                   "too large (67108865 bytes); a project manifest "
+                                   "may have at most 64 MiB");
+  auto zero = Project::load("/dev/zero");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().message, "/dev/zero: is a device, not a project manifest");
+}
+
+TEST_F(ProjectTest, RefusesASamplesFilePastTheLimit) {
+  expectRefusedAfter([&] { fs::resize_file(samplesFileOf(0), 16 * (uint64_t(1) << 30) + 8); },
+                     inSidecars(), {"samples-", "a samples file may have at most 16 GiB"});
 }
 
 TEST_F(ProjectTest, RefusesTruncatedJson) {
