@@ -15,7 +15,7 @@ aspect_module(util
   DEPS Eigen3::Eigen)
 
 aspect_module(mesh
-  SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp
+  SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp src/mesh/repair.cpp
   DEPS aspect::util
   PRIVATE_DEPS tinyobjloader::tinyobjloader_double)
 

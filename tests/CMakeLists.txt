@@ -25,6 +25,7 @@ aspect_add_test(util_tests
   DEPS aspect::util)
 aspect_add_test(mesh_tests
   SOURCES core/mesh/control_mesh_test.cpp core/mesh/obj_io_test.cpp core/mesh/primitives_test.cpp
+          core/mesh/repair_test.cpp
   DEPS aspect::mesh)
 aspect_add_test(subd_tests
   SOURCES core/subd/limit_surface_test.cpp core/subd/corner_coordinates_test.cpp
