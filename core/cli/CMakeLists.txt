@@ -9,6 +9,7 @@ add_executable(aspect
   project_session.cpp
   cmd_eval.cpp
   cmd_synth.cpp
+  cmd_repair.cpp
   bench_geometry.cpp
   bench_reconstruct.cpp
   bench_synthetic.cpp)

@@ -54,5 +54,6 @@ void addBenchCommand(CLI::App& app);
 void addProjectCommands(CLI::App& app);  // new, add-view, render
 void addEvalCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
+void addRepairCommand(CLI::App& app);
 
 }  // namespace aspect::cli

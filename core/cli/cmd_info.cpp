@@ -22,9 +22,13 @@ nlohmann::json describe(const LoadedSurface& s, const std::string& path) {
   nlohmann::json evValences = nlohmann::json::object();
   for (auto [k, count] : valences) evValences[std::to_string(k)] = count;
   const Bounds3 b = m.bounds();
+  // Vertices no face uses have no chart and no surface: counted apart (readObj warns about them).
+  int unused = 0;
+  for (int v = 0; v < m.vertexCount(); ++v) unused += m.isUsedVertex(v) ? 0 : 1;
   return {
       {"mesh", path},
-      {"vertices", m.vertexCount()},
+      {"vertices", m.vertexCount() - unused},
+      {"unused_vertices", unused},
       {"edges", m.edgeCount()},
       {"faces", m.faceCount()},
       {"face_sizes", faceSizes},
@@ -54,6 +58,8 @@ void printText(const nlohmann::json& j) {
   std::printf("  vertices %d, edges %d, faces %d (sizes %s), ptex faces %d\n",
               j["vertices"].get<int>(), j["edges"].get<int>(), j["faces"].get<int>(),
               str(j["face_sizes"]).c_str(), j["ptex_faces"].get<int>());
+  if (const int unused = j["unused_vertices"].get<int>(); unused > 0)
+    std::printf("  unused vertices %d (used by no face, ignored)\n", unused);
   std::printf("  charts %d: %d vertex + %d edge + %d face\n", j["charts"]["total"].get<int>(),
               j["charts"]["vertex"].get<int>(), j["charts"]["edge"].get<int>(),
               j["charts"]["face"].get<int>());

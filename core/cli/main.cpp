@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   aspect::cli::addBenchCommand(app);
   aspect::cli::addEvalCommand(app);
   aspect::cli::addSynthCommand(app);
+  aspect::cli::addRepairCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -80,6 +80,106 @@ TEST_F(Cli, BadMeshesAreRefusedWithOneLine) {
   EXPECT_NE(missing.err.find("missing.obj: cannot open"), std::string::npos) << missing.err;
 }
 
+// Endless inputs are refused at once, with the reason, instead of read without bound.
+TEST_F(Cli, DevicesAreRefusedAsInputs) {
+  CliRun info = run("info /dev/zero");
+  EXPECT_EQ(info.status, 2);
+  EXPECT_EQ(info.err, "aspect: /dev/zero: is a device, not a mesh file\n");
+  CliRun made = run("new --mesh /dev/zero -o " + (dir / "p.aspect").string());
+  EXPECT_EQ(made.status, 2);
+  EXPECT_EQ(made.err, "aspect: /dev/zero: is a device, not a mesh file\n");
+  EXPECT_FALSE(fs::exists(dir / "p.aspect"));
+  CliRun charts =
+      run("charts " + example("cube.obj") + " --camera /dev/zero -o " + (dir / "c.png").string());
+  EXPECT_EQ(charts.status, 2);
+  EXPECT_EQ(charts.err, "aspect: /dev/zero: is a device, not a camera file\n");
+}
+
+// Warnings go to stderr with the file and line and leave the exit status alone.
+TEST_F(Cli, InfoWarnsAboutUnknownStatementsAndUnusedVertices) {
+  const std::string mesh =
+      write("odd.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nV 2 2 2\nv 9 9 9\nf 1 2 3 4\n");
+  CliRun r = run("info " + mesh + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "aspect: warning: " + mesh +
+                       ": line 5: \"V\" is not a statement Aspect reads; the line is ignored\n"
+                       "aspect: warning: " +
+                       mesh +
+                       ": line 6: vertex 5 is used by no face and is ignored (aspect repair drops "
+                       "it)\n");
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["vertices"], 4);
+  EXPECT_EQ(j["unused_vertices"], 1);
+  EXPECT_EQ(j["charts"]["vertex"], 4);
+}
+
+TEST_F(Cli, NonManifoldRefusalsPointToRepair) {
+  for (const char* bad : {"nonmanifold_edge.obj", "nonmanifold_vertex.obj"}) {
+    CliRun r = run("info " + asset(std::string("meshes/") + bad));
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.err.find("aspect repair splits it"), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(Cli, RepairMakesANonManifoldMeshUsable) {
+  const fs::path out = dir / "fixed.obj";
+  const std::string in = asset("meshes/nonmanifold_vertex.obj");
+  CliRun r = run("repair " + in + " -o " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, out.string() + ": written from " + in +
+                       " (10 vertices, 10 faces)\n"
+                       "  split 1 non-manifold vertex into 2, one per fan of faces\n");
+  CliRun info = run("info " + out.string() + " --json");
+  ASSERT_EQ(info.status, 0) << info.err;
+  auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["components"], 2);
+  EXPECT_EQ(j["boundaries"], 0);
+  // Repairing the repaired mesh finds nothing to do.
+  CliRun again = run("repair " + out.string() + " -o " + (dir / "again.obj").string());
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_NE(again.out.find("  nothing to repair\n"), std::string::npos) << again.out;
+}
+
+TEST_F(Cli, RepairReportsEveryChange) {
+  // A byte-order mark, a duplicate of vertex 1 used by the second quad, an unused vertex,
+  // texture coordinates and an unknown statement.
+  const std::string in = write("messy.obj",
+                               "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+                               "v 1 0 0\nv 7 7 7\nvt 0 0\nfoo bar\nf 1/1 2/1 3/1 4/1\nf 7 5 6 3\n");
+  const fs::path out = dir / "clean.obj";
+  CliRun r = run("repair " + in + " -o " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, out.string() + ": written from " + in +
+                       " (6 vertices, 2 faces)\n"
+                       "  stripped a UTF-8 byte-order mark\n"
+                       "  welded 1 duplicate vertex (exactly the same position)\n"
+                       "  dropped 1 unused vertex\n"
+                       "  dropped 1 texture coordinate and 0 normals (Aspect does not use them)\n"
+                       "  dropped 1 line with statements Aspect does not read\n");
+  CliRun info = run("info " + out.string() + " --json");
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_TRUE(info.err.empty()) << info.err;
+  auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["vertices"], 6);
+  EXPECT_EQ(j["edges"], 7);
+  EXPECT_EQ(j["boundaries"], 1);
+}
+
+// A mesh repair cannot fix is refused with the reason, and nothing is written.
+TEST_F(Cli, RepairRefusesWhatItCannotFixAndWritesNothing) {
+  const fs::path out = dir / "out.obj";
+  const std::string in = asset("meshes/inconsistent_orientation.obj");
+  CliRun r = run("repair " + in + " -o " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.rfind("aspect: " + in + ": cannot be repaired: face ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("inconsistent orientation"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  CliRun missingFolder = run("repair " + asset("meshes/nonmanifold_edge.obj") + " -o " +
+                             (dir / "no" / "such" / "out.obj").string());
+  EXPECT_EQ(missingFolder.status, 2);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);
+}
+
 TEST_F(Cli, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("info").status, 2);
