@@ -11,11 +11,11 @@ function(aspect_module name)
 endfunction()
 
 aspect_module(util
-  SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp
+  SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
   DEPS Eigen3::Eigen)
 
 aspect_module(mesh
-  SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp
+  SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp src/mesh/repair.cpp
   DEPS aspect::util
   PRIVATE_DEPS tinyobjloader::tinyobjloader_double)
 
