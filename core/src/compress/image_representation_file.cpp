@@ -2,12 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <fstream>
-#include <sstream>
-
 #include "aspect/io/image_io.h"
 #include "aspect/project/project.h"
 #include "aspect/util/atomic_file.h"
+#include "aspect/util/input_file.h"
 
 namespace aspect::compress {
 namespace fs = std::filesystem;
@@ -18,7 +16,9 @@ namespace {
 constexpr int kVersion = 1;
 constexpr const char* kFormat = "aspect-image-representation";
 // A layout names at most a few thousand pages and lists every chart: far below this.
-constexpr uintmax_t kMaxLayoutBytes = uintmax_t(256) << 20;
+constexpr InputLimit kLayoutFileLimit{256 * kMiB, "an image representation layout"};
+// A page of at most 65536 x 65536 pixels (they are 4096 wide by default).
+constexpr InputLimit kPageFileLimit{32 * kGiB, "an image representation page"};
 
 const char* formatName(PixelFormat f) {
   switch (f) {
@@ -30,20 +30,6 @@ const char* formatName(PixelFormat f) {
       return "jpeg";
   }
   return "exr";
-}
-
-Expected<std::string> readBytes(const fs::path& path, uintmax_t limit) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return Error{path.string() + ": no such file"};
-  const uintmax_t size = fs::file_size(path, ec);
-  if (ec) return Error{path.string() + ": cannot read: " + ec.message()};
-  if (size > limit)
-    return Error{path.string() + ": larger than " + std::to_string(limit >> 20) + " MiB"};
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (!in && !in.eof()) return Error{path.string() + ": cannot read"};
-  return bytes.str();
 }
 
 }  // namespace
@@ -78,7 +64,7 @@ Status writeImageRepresentation(const ImageRepresentation& rep, const fs::path& 
     const fs::path path = layoutPath.parent_path() / name;
     // Full chroma: a tile's neighbouring cells are unrelated, and 4:2:0 would bleed their colours.
     if (Status s = io::writeImage(image, path, {options.jpegQuality, false}); !s.ok()) return s;
-    auto bytes = readBytes(path, uintmax_t(-1));
+    auto bytes = readInputFile(path, kPageFileLimit);
     if (!bytes.ok()) return bytes.error();
     pages.push_back({{"file", name},
                      {"width", w},
@@ -122,7 +108,7 @@ struct ParsedLayout {
 
 Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
   const std::string name = layoutPath.string();
-  auto bytes = readBytes(layoutPath, kMaxLayoutBytes);
+  auto bytes = readInputFile(layoutPath, kLayoutFileLimit);
   if (!bytes.ok()) return Error{bytes.error().message};
   ParsedLayout out;
   try {
@@ -211,8 +197,8 @@ Expected<ImageRepresentation> readImageRepresentation(const fs::path& layoutPath
   std::vector<std::vector<float>> pages;
   for (size_t p = 0; p < parsed->info.pages.size(); ++p) {
     const fs::path& path = parsed->info.pages[p];
-    auto bytes = readBytes(path, uintmax_t(4) << 30);
-    if (!bytes.ok()) return Error{name + ": page " + bytes.error().message};
+    auto bytes = readInputFile(path, kPageFileLimit);
+    if (!bytes.ok()) return bytes.error();
     if (project::hashHex(project::contentHash(*bytes)) != parsed->pageHashes[p])
       return Error{path.string() + ": damaged (its hash does not match " + name + ")"};
     auto image = io::readImage(path);

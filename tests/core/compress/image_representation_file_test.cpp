@@ -184,7 +184,7 @@ TEST(ImageRepresentationFile, RefusesWhatItCannotTrust) {
   std::ofstream(page, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
   EXPECT_NE(refusal().find("damaged"), std::string::npos);
   fs::remove(page);
-  EXPECT_NE(refusal().find("no such file"), std::string::npos);
+  EXPECT_NE(refusal().find("cannot open the file"), std::string::npos);
 
   StoreOptions badQuality;
   badQuality.format = PixelFormat::Jpeg;
