@@ -62,7 +62,7 @@ aspect_module(reconstruct
   DEPS aspect::samples)
 
 aspect_module(project
-  SOURCES src/project/project.cpp
+  SOURCES src/project/project.cpp src/project/project_lock.cpp
   DEPS aspect::camera aspect::directions
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

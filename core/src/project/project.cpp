@@ -377,6 +377,22 @@ bool isSidecarTemporary(std::string_view name) {
          isSidecarName(name.substr(1, tmp - 1));
 }
 
+// A temporary of the manifest `manifestName` that a killed save left beside it:
+// ".<name>.tmp-<pid>-<random><ext>", as aspect/util/atomic_file.cpp names them.
+bool isManifestTemporary(std::string_view name, const fs::path& manifestName) {
+  const std::string prefix = "." + manifestName.string() + ".tmp-";
+  const std::string ext = manifestName.extension().string();
+  if (!name.starts_with(prefix) || !name.ends_with(ext)) return false;
+  std::string_view rest = name.substr(prefix.size(), name.size() - prefix.size() - ext.size());
+  const size_t dash = rest.find('-');
+  auto digits = [](std::string_view t) {
+    return !t.empty() &&
+           std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  return dash != std::string_view::npos && digits(rest.substr(0, dash)) &&
+         digits(rest.substr(dash + 1));
+}
+
 bool isPlainFileName(const std::string& name) {
   return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
          name.find('\\') == std::string::npos && name.find('\0') == std::string::npos;
@@ -576,6 +592,55 @@ fs::path sidecarFolder(const fs::path& manifestPath) {
   return folder;
 }
 
+fs::path resolveManifestPath(const fs::path& manifestPath) {
+  constexpr int kMaxLinks = 40;  // as the kernel's limit on nested links (ELOOP)
+  fs::path path = manifestPath;
+  for (int i = 0; i < kMaxLinks; ++i) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(path, ec))) break;
+    const fs::path to = fs::read_symlink(path, ec);
+    if (ec) break;
+    path = to.is_absolute() ? to : path.parent_path() / to;
+  }
+  return path;
+}
+
+namespace {
+
+// "X.d" with a file X beside it and, inside, a lock file or a mesh sidecar.
+bool isSidecarFolder(const fs::path& folder) {
+  const std::string name = folder.filename().string();
+  if (name.size() <= 2 || !name.ends_with(".d")) return false;
+  std::error_code ec;
+  const fs::path manifest = folder.parent_path() / name.substr(0, name.size() - 2);
+  if (!fs::is_regular_file(manifest, ec) || !fs::is_directory(folder, ec)) return false;
+  if (fs::exists(folder / ".lock", ec)) return true;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (file.starts_with("mesh-") && isSidecarName(file)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::optional<fs::path> sidecarFolderContaining(const fs::path& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) return std::nullopt;
+  for (; !p.empty(); p = p.parent_path()) {
+    if (isSidecarFolder(p)) return p;
+    if (p == p.root_path()) break;
+  }
+  return std::nullopt;
+}
+
+bool isProjectManifest(const fs::path& path) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  return !ec && isSidecarFolder(sidecarFolder(p));
+}
+
 // ---- Project ----------------------------------------------------------------------------------
 
 Expected<Project> Project::create(const fs::path& meshPath) {
@@ -702,7 +767,7 @@ Expected<Project> Project::load(const fs::path& manifestPath) {
   }
 
   // Sidecars: present, and their bytes what the manifest says.
-  const fs::path folder = sidecarFolder(manifestPath);
+  const fs::path folder = sidecarFolder(resolveManifestPath(manifestPath));
   auto verifyFile = [&](const std::string& file, uint64_t hash,
                         const std::string& what) -> Expected<fs::path> {
     const fs::path path = folder / file;
@@ -780,6 +845,21 @@ void removeUnreferenced(const fs::path& folder, const std::set<std::string>& kee
   for (const fs::path& p : doomed) fs::remove(p, ec);
 }
 
+// Removes the manifest's temporaries that killed saves left in its folder (the caller holds the
+// lock, so no save of this manifest is under way).
+void removeManifestTemporaries(const fs::path& manifest) {
+  const fs::path dir = manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path();
+  std::error_code ec;
+  std::vector<fs::path> doomed;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code typeError;
+    if (isManifestTemporary(it->path().filename().string(), manifest.filename()) &&
+        it->is_regular_file(typeError))
+      doomed.push_back(it->path());
+  }
+  for (const fs::path& p : doomed) fs::remove(p, ec);
+}
+
 }  // namespace
 
 Status Project::save(const fs::path& manifestPath) {
@@ -812,7 +892,9 @@ Status Project::save(const fs::path& manifestPath) {
     if (auto problem = checkSamples(v.samples, v.source, v.name)) return refuse(*problem);
   }
 
-  const fs::path folder = sidecarFolder(manifestPath);
+  // Through a symbolic link to its target: replacing the link would leave the target stale.
+  const fs::path manifestFile = resolveManifestPath(manifestPath);
+  const fs::path folder = sidecarFolder(manifestFile);
   SaveRollback rollback;
   std::error_code ec;
   const fs::file_status folderStatus = fs::status(folder, ec);
@@ -922,15 +1004,16 @@ Status Project::save(const fs::path& manifestPath) {
   // The sidecars' renames (and a new folder's entry) must not be lost while the manifest's
   // rename survives.
   syncFolder(folder);
-  if (folderStatus.type() == fs::file_type::not_found) syncFolder(manifestPath.parent_path());
-  if (auto s = writeFileAtomically(manifestPath, manifest.dump(2) + "\n"); !s) return s;
-  syncFolder(manifestPath.parent_path());
+  if (folderStatus.type() == fs::file_type::not_found) syncFolder(manifestFile.parent_path());
+  if (auto s = writeFileAtomically(manifestFile, manifest.dump(2) + "\n"); !s) return s;
+  syncFolder(manifestFile.parent_path());
   rollback.commit();
 
   meshPath_ = mesh->path;
   for (size_t i = 0; i < views_.size(); ++i) views_[i].image = imagePaths[i];
   knownFiles_ = std::move(known);
   removeUnreferenced(folder, referenced);
+  removeManifestTemporaries(manifestFile);
   return {};
 }
 

@@ -449,6 +449,66 @@ TEST_F(ProjectTest, SaveRemovesOnlyUnreferencedSidecarsOfOurs) {
   EXPECT_EQ(loaded->findView("top"), nullptr);
 }
 
+TEST_F(ProjectTest, SaveRemovesTheManifestTemporariesOfKilledSaves) {
+  Project p = sampleProject();
+  ASSERT_TRUE(p.save(manifest).ok());
+  // As aspect/util/atomic_file.cpp names a manifest's temporary; a kill -9 leaves it behind.
+  spit(dir / ".fish.aspect.tmp-4242-123456.aspect", "half a manifest");
+  spit(dir / ".other.aspect.tmp-4242-123456.aspect", "another project's");  // not ours: kept
+  spit(dir / ".fish.aspect.tmp-notes", "the user's");                       // not the pattern
+  ASSERT_TRUE(p.removeView("P"));
+  ASSERT_TRUE(p.save(manifest).ok());
+  EXPECT_FALSE(fs::exists(dir / ".fish.aspect.tmp-4242-123456.aspect"));
+  EXPECT_TRUE(fs::exists(dir / ".other.aspect.tmp-4242-123456.aspect"));
+  EXPECT_TRUE(fs::exists(dir / ".fish.aspect.tmp-notes"));
+}
+
+TEST_F(ProjectTest, SaveThroughASymlinkedManifestUpdatesItsTarget) {
+  // The project lives in real/; the user reaches it through a link in dir/.
+  fs::create_directory(dir / "real");
+  const fs::path target = dir / "real" / "fish.aspect";
+  Project p = sampleProject();
+  ASSERT_TRUE(p.save(target).ok());
+  fs::create_symlink("real/fish.aspect", manifest);  // relative, as `ln -s` makes them
+
+  auto loaded = Project::load(manifest);  // the target's sidecars, not dir/fish.aspect.d
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ASSERT_TRUE(loaded->removeView("top"));
+  ASSERT_TRUE(loaded->save(manifest).ok());
+
+  EXPECT_TRUE(fs::is_symlink(manifest));  // still the link, not a copy beside it
+  EXPECT_EQ(fs::read_symlink(manifest), fs::path("real/fish.aspect"));
+  EXPECT_FALSE(fs::exists(sidecars));
+  auto again = Project::load(target);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->findView("top"), nullptr);
+  EXPECT_EQ(again->views().size(), 4u);
+  EXPECT_EQ(resolveManifestPath(manifest), dir / "real/fish.aspect");
+  EXPECT_EQ(resolveManifestPath(target), target);
+}
+
+TEST_F(ProjectTest, SidecarFoldersAreFoundFromAnyPathInside) {
+  Project p = sampleProject();
+  ASSERT_TRUE(p.save(manifest).ok());
+  const std::string mesh = readManifest()["mesh"]["file"];
+  EXPECT_EQ(sidecarFolderContaining(sidecars / mesh), sidecars);
+  EXPECT_EQ(sidecarFolderContaining(sidecars / "new.png"), sidecars);
+  EXPECT_EQ(sidecarFolderContaining(sidecars / "sub" / "new.png"), sidecars);
+  EXPECT_EQ(sidecarFolderContaining(sidecars), sidecars);
+  EXPECT_EQ(sidecarFolderContaining(dir / "out.png"), std::nullopt);
+  EXPECT_EQ(sidecarFolderContaining(manifest), std::nullopt);
+  fs::create_directory_symlink(sidecars, dir / "link");  // through a link to the folder
+  EXPECT_EQ(sidecarFolderContaining(dir / "link" / "new.png"), sidecars);
+  // "X.d" beside a file X that is not a project (no lock, no mesh sidecar): not a project.
+  fs::create_directory(dir / "sources.list.d");
+  spit(dir / "sources.list", "deb ...");
+  spit(dir / "sources.list.d" / "a.list", "deb ...");
+  EXPECT_EQ(sidecarFolderContaining(dir / "sources.list.d" / "b.list"), std::nullopt);
+  EXPECT_TRUE(isProjectManifest(manifest));
+  EXPECT_FALSE(isProjectManifest(dir / "sources.list"));
+  EXPECT_FALSE(isProjectManifest(dir / "missing.aspect"));
+}
+
 TEST_F(ProjectTest, SaveAsCopiesEverythingAndLeavesTheOriginal) {
   Project p = sampleProject();
   ASSERT_TRUE(p.save(manifest).ok());

@@ -35,8 +35,14 @@
 //   "fish.aspect: views[2].camera: field \"width\" is missing",
 //   "fish.aspect.d/samples-0123456789abcdef.bin: damaged (checksum mismatch)".
 //
-// One writer at a time: two programs saving the same project concurrently may remove each
-// other's new sidecars. POSIX only, like aspect/util/atomic_file.h.
+// One writer at a time: two programs saving the same project concurrently would remove each
+// other's new sidecars, and a reader loading while a save removes old ones would fail. Callers
+// hold the project's lock (aspect/project/project_lock.h): exclusively from before load() until
+// after save(), shared around load(). A save also removes what a killed save left behind (its
+// temporaries and sidecars no manifest names), which only the lock's holder may do.
+// A manifest that is a symbolic link is followed: load() and save() use its target and the
+// target's sidecar folder, and a save replaces the target, leaving the link a link.
+// POSIX only, like aspect/util/atomic_file.h.
 
 #include <cstdint>
 #include <filesystem>
@@ -137,6 +143,17 @@ class Project {
 
 // The sidecar folder of a manifest: "fish.aspect" -> "fish.aspect.d".
 std::filesystem::path sidecarFolder(const std::filesystem::path& manifestPath);
+
+// The file a manifest path names: symbolic links in its last component followed (a link to a
+// missing file gives that file's path); anything else as given.
+std::filesystem::path resolveManifestPath(const std::filesystem::path& manifestPath);
+
+// The sidecar folder of a project that `path` is, or lies in, after resolving symbolic links, or
+// nothing: what commands refuse to write into. A folder "X.d" counts when a file X sits beside it
+// and the folder holds a project's lock file or a mesh sidecar (a project always has one).
+std::optional<std::filesystem::path> sidecarFolderContaining(const std::filesystem::path& path);
+// True when `path` is a project's manifest, by the same test (X beside such an X.d).
+bool isProjectManifest(const std::filesystem::path& path);
 
 // The content hash of sidecar names and checksums: 64-bit FNV-1a, written here rather than taken
 // from a library because its value is part of the file format: it must be identical on every
