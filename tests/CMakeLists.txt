@@ -46,7 +46,7 @@ aspect_add_test(cli_tests
   LABEL cli
   SOURCES core/cli/cli_test.cpp core/cli/eval_cli_test.cpp core/cli/project_cli_test.cpp
           core/cli/synth_cli_test.cpp
-  DEPS aspect::util aspect::io nlohmann_json::nlohmann_json)
+  DEPS aspect::util aspect::io aspect::project nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
 add_dependencies(cli_tests aspect)
 aspect_add_test(io_tests
@@ -74,5 +74,5 @@ aspect_add_test(scene_quality_tests
   SOURCES core/scene/synthetic_experiment_test.cpp
   DEPS aspect::scene)
 aspect_add_test(project_tests
-  SOURCES core/project/project_test.cpp
+  SOURCES core/project/project_test.cpp core/project/project_lock_test.cpp
   DEPS aspect::project)

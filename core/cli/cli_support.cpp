@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "aspect/project/project.h"
+
 namespace aspect::cli {
 
 LoadedSurface loadSurface(const std::filesystem::path& meshPath) {
@@ -23,6 +25,14 @@ camera::Camera resizedCamera(const camera::Camera& cam, int width, int height) {
                    std::to_string(h) + " pixels; each side must be 1 to " +
                    std::to_string(camera::kMaxImageSize)};
   return cam.resized(int(w), int(h));
+}
+
+void refuseProjectOutput(const std::filesystem::path& output, bool manifestAllowed) {
+  if (auto folder = project::sidecarFolderContaining(output))
+    throw BadInput{output.string() + ": is inside the sidecar folder " + folder->string() +
+                   " of a project, whose files only Aspect may write; write it elsewhere"};
+  if (!manifestAllowed && project::isProjectManifest(output))
+    throw BadInput{output.string() + ": is the manifest of a project; write it elsewhere"};
 }
 
 }  // namespace aspect::cli

@@ -37,6 +37,10 @@ LoadedSurface loadSurface(const std::filesystem::path& meshPath);
 // given; 0 leaves a side as it is. Throws BadInput for sizes out of range.
 camera::Camera resizedCamera(const camera::Camera& camera, int width, int height);
 
+// Throws BadInput for an output path that would damage a project: one in a project's sidecar
+// folder (its files are Aspect's alone) or, unless `manifestAllowed` (`new -o`), a manifest.
+void refuseProjectOutput(const std::filesystem::path& output, bool manifestAllowed = false);
+
 // Unwraps an Expected or throws BadInput with its message.
 template <class T>
 T orBadInput(Expected<T> e) {

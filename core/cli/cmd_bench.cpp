@@ -67,6 +67,7 @@ void addBenchCommand(CLI::App& app) {
   geometry->add_option("-o,--output", args->output, "Also write the JSON to this file");
   geometry->add_flag("--quick", args->quick, "Fewer repetitions (smoke test)");
   geometry->callback([args] {
+    if (!args->output.empty()) refuseProjectOutput(args->output);
     nlohmann::json result = benchGeometry({args->mesh, args->quick});
     const std::string text = result.dump(2) + "\n";
     std::fputs(text.c_str(), stdout);
@@ -91,6 +92,7 @@ void addBenchCommand(CLI::App& app) {
   reconstruct->add_option("-o,--output", rargs->output, "Also write the JSON to this file");
   reconstruct->add_flag("--quick", rargs->quick, "Fewer repetitions and queries (smoke test)");
   reconstruct->callback([rargs] {
+    if (!rargs->output.empty()) refuseProjectOutput(rargs->output);
     nlohmann::json result = benchReconstruct({rargs->mesh, rargs->quick}, rargs->views);
     const std::string text = result.dump(2) + "\n";
     std::fputs(text.c_str(), stdout);
@@ -122,6 +124,8 @@ void addBenchCommand(CLI::App& app) {
   synthetic->add_flag("--quick", sargs->quick,
                       "Two novel views, three leave-one-out views, sparser uniform capture");
   synthetic->callback([sargs, soutput] {
+    if (!soutput->empty()) refuseProjectOutput(*soutput);
+    if (!sargs->pictures.empty()) refuseProjectOutput(sargs->pictures);
     nlohmann::json result = benchSynthetic(*sargs);
     const std::string text = result.dump(2) + "\n";
     std::fputs(text.c_str(), stdout);

@@ -32,6 +32,7 @@ void addChartsCommand(CLI::App& app) {
       ->check(CLI::Range(1, 8));
   cmd->add_flag("--no-edges", args->noEdges, "Do not draw the control mesh's edges");
   cmd->callback([args] {
+    refuseProjectOutput(args->output);
     LoadedSurface s = loadSurface(args->mesh);
     std::optional<camera::Camera> given;
     if (!args->camera.empty()) given = orBadInput(camera::Camera::load(args->camera));

@@ -22,16 +22,24 @@ void addNew(CLI::App& app) {
   struct Args {
     std::string mesh, output;
     bool force = false;
+    double wait = kDefaultLockWaitSeconds;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--mesh", args->mesh, "Control mesh (OBJ)")->required();
   cmd->add_option("-o,--output", args->output, "The project manifest to write (NAME.aspect)")
       ->required();
   cmd->add_flag("--force", args->force, "Replace an existing project");
+  addLockWaitOption(*cmd, args->wait);
   cmd->callback([args] {
-    if (std::filesystem::exists(args->output) && !args->force)
-      throw BadInput{args->output + ": already exists (use --force to replace it)"};
+    refuseProjectOutput(args->output, /*manifestAllowed=*/true);
+    auto refuseExisting = [&] {
+      if (std::filesystem::exists(args->output) && !args->force)
+        throw BadInput{args->output + ": already exists (use --force to replace it)"};
+    };
+    refuseExisting();
     const LoadedSurface s = loadSurface(args->mesh);  // refuse meshes that will not work
+    const project::ProjectLock lock = lockForWriting(args->output, "new", args->wait);
+    refuseExisting();  // again, now that no other program can be making it
     project::Project p = orBadInput(project::Project::create(args->mesh));
     orBadInput(p.save(args->output));
     std::printf("%s: new project on %s (%d faces, %d charts)\n", args->output.c_str(),
@@ -47,6 +55,7 @@ void addAddView(CLI::App& app) {
     std::string project, name, camera, image, mask;
     float alphaThreshold = 0.5f;
     bool replace = false;
+    double wait = kDefaultLockWaitSeconds;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
@@ -60,8 +69,9 @@ void addAddView(CLI::App& app) {
                   "Alpha (and mask) at or above which a pixel counts")
       ->check(CLI::Range(0.0f, 1.0f));
   cmd->add_flag("--replace", args->replace, "Replace a view of the same name");
+  addLockWaitOption(*cmd, args->wait);
   cmd->callback([args] {
-    ProjectSession s = ProjectSession::open(args->project);
+    ProjectSession s = ProjectSession::openForWriting(args->project, "add-view", args->wait);
     const camera::Camera cam = orBadInput(camera::Camera::load(args->camera));
     if (s.project.findView(args->name)) {
       if (!args->replace)
@@ -86,7 +96,7 @@ void addAddView(CLI::App& app) {
       view->samples = std::move(captured);
     }
     const double seconds = secondsSince(start);
-    orBadInput(s.project.save(args->project));
+    s.save();
     if (args->image.empty())
       std::printf("%s: view \"%s\" (camera only, %dx%d)\n", args->project.c_str(),
                   args->name.c_str(), cam.width(), cam.height());
@@ -138,6 +148,7 @@ void addRender(CLI::App& app) {
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
   cmd->callback([args] {
+    refuseProjectOutput(args->output);
     ProjectSession s = ProjectSession::open(args->project);
     const camera::Camera cam =
         resizedCamera(orBadInput(camera::Camera::load(args->camera)), args->width, args->height);

@@ -41,6 +41,7 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_flag("--room", args->room,
                 "Draw the room too (alpha 1); without it only the object, alpha = coverage");
   cmd->callback([args] {
+    refuseProjectOutput(args->output);
     const auto start = std::chrono::steady_clock::now();
     const scene::Material material = orBadInput(scene::materialByName(args->material));
     const camera::Camera cam =

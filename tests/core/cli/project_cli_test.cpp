@@ -5,12 +5,18 @@
 // Every run of the binary costs a few tenths of a second (mostly loading OpenImageIO's shared
 // libraries), so each test makes as few runs as its checks need.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -20,11 +26,15 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
+#include <set>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "aspect/io/image_io.h"
+#include "aspect/project/project.h"
+#include "aspect/project/project_lock.h"
 #include "cli_run.h"
 #include "test_meshes.h"
 
@@ -419,6 +429,375 @@ TEST_F(ProjectCli, DamagedProjectsAreRefusedByName) {
     EXPECT_TRUE(snapshotTree(c.folder) == c.before) << c.args << ": files written or changed";
   }
   EXPECT_EQ(readBytes(project), manifestText);  // the original is untouched
+}
+
+// ---- Writers at once, outputs into a project, symlinked manifests ------------------------------
+
+// 16 x 12 views of the cube: capture is cheap, so these tests are about the project, not pixels.
+std::string tinyCamera(double x, double y, double z) {
+  return R"({"width": 16, "height": 12, "eye": [)" + std::to_string(x) + ", " + std::to_string(y) +
+         ", " + std::to_string(z) + R"(], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40})";
+}
+
+TEST_F(ProjectCli, ConcurrentWritersAllLand) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("tiny.json", tinyCamera(2, 1.5, 3));
+  const std::string png = image("tiny.png", noise(16, 12, 7));
+  std::mt19937 rng(12);
+  std::set<std::string> expected;
+  int round = 0;
+  // Two writers eight times, then eight four times; every other round they start up to 0.5 s
+  // apart (the issue's report), the others together.
+  for (const auto& [writers, rounds] : {std::pair{2, 8}, std::pair{8, 4}}) {
+    for (int r = 0; r < rounds; ++r, ++round) {
+      std::vector<std::future<CliRun>> runs;
+      std::vector<std::string> names;
+      for (int w = 0; w < writers; ++w) {
+        const std::string name = "r" + std::to_string(round) + "w" + std::to_string(w);
+        const int delayMs = round % 2 ? std::uniform_int_distribution<int>(0, 500)(rng) : 0;
+        // Half the views with an image (sidecars written and removed), half camera only.
+        const std::string args = "add-view " + project + " --name " + name + " --camera " + cam +
+                                 (w % 2 ? "" : " --image " + png);
+        names.push_back(name);
+        runs.push_back(std::async(std::launch::async, [this, args, name, delayMs] {
+          std::this_thread::sleep_for(std::chrono::milliseconds(delayMs));
+          return run(args, name);
+        }));
+      }
+      for (size_t w = 0; w < runs.size(); ++w) {
+        const CliRun r2 = runs[w].get();
+        EXPECT_EQ(r2.status, 0) << names[w] << ": " << r2.err;
+        EXPECT_TRUE(r2.err.empty()) << r2.err;
+        expected.insert(names[w]);
+      }
+      std::set<std::string> landed;
+      const json now = manifest();  // not in the loop's head: the temporary would die first
+      for (const json& v : now["views"]) landed.insert(v["name"].get<std::string>());
+      ASSERT_EQ(landed, expected) << writers << " writers, round " << r;
+      auto loaded = aspect::project::Project::load(project);
+      ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+    }
+  }
+  CliRun rendered =
+      run("render " + project + " --camera " + cam + " -o " + (dir / "o.png").string());
+  EXPECT_EQ(rendered.status, 0) << rendered.err;
+}
+
+TEST_F(ProjectCli, AWriterGivesUpAfterItsWaitNamingTheHolder) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("tiny.json", tinyCamera(2, 1.5, 3));
+  auto held =
+      aspect::project::ProjectLock::acquire(project, aspect::project::ProjectLock::Mode::Exclusive,
+                                            std::chrono::milliseconds(0), "the editor");
+  ASSERT_TRUE(held.ok()) << held.error().message;
+  const std::string holder = "in use by process " + std::to_string(::getpid()) + " (the editor)";
+  // expectRefused's snapshot includes the lock file, whose holder line must not be touched.
+  expectRefused("add-view " + project + " --name v --camera " + cam + " --wait 0.2", project,
+                {holder, "gave up after 0.2 s"});
+  expectRefused("new --mesh " + cube + " -o " + project + " --force --wait 0", project, {holder});
+  // Once the holder lets go, the writer that waits gets in.
+  auto waiting = std::async(std::launch::async, [&] {
+    return run("add-view " + project + " --name v --camera " + cam + " --wait 60", "waiting");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  { auto released = std::move(held).value(); }
+  const CliRun added = waiting.get();
+  EXPECT_EQ(added.status, 0) << added.err;
+  EXPECT_EQ(manifest()["views"].size(), 1u);
+}
+
+TEST_F(ProjectCli, OutputsInsideAProjectAreRefused) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("tiny.json", tinyCamera(2, 1.5, 3));
+  const std::string png = image("tiny.png", noise(16, 12, 7));
+  ASSERT_EQ(run("add-view " + project + " --name v --camera " + cam + " --image " + png).status, 0);
+  // The issue's case: a render over the view's own image sidecar.
+  const std::string sidecar =
+      sidecars + "/" + manifest()["views"][0]["image"]["file"].get<std::string>();
+  const std::string folder = fs::canonical(sidecars).string();
+  const std::vector<std::string> inside = {"is inside the sidecar folder " + folder};
+  expectRefused("render " + project + " --camera " + cam + " -o " + sidecar, sidecar, inside);
+  const std::string fresh = sidecars + "/new.png";
+  expectRefused("render " + project + " --camera " + cam + " -o " + fresh, fresh, inside);
+  fs::create_directory_symlink(sidecars, dir / "link");
+  const std::string viaLink = (dir / "link" / "new.png").string();
+  expectRefused("render " + project + " --camera " + cam + " -o " + viaLink, viaLink, inside);
+  expectRefused("charts " + cube + " -o " + fresh, fresh, inside);
+  expectRefused("synth --mesh " + cube + " --material plastic --camera " + cam + " -o " + fresh,
+                fresh, inside);
+  const std::string nested = sidecars + "/q.aspect";
+  expectRefused("new --mesh " + cube + " -o " + nested, nested, inside);
+  expectRefused("render " + project + " --camera " + cam + " -o " + project, project,
+                {"is the manifest of a project"});
+  CliRun fine = run("render " + project + " --camera " + cam + " -o " + (dir / "o.png").string());
+  EXPECT_EQ(fine.status, 0) << fine.err;
+}
+
+TEST_F(ProjectCli, ASymlinkedManifestIsFollowed) {
+  fs::create_directory(dir / "real");
+  const std::string target = (dir / "real" / "p.aspect").string();
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + target).status, 0);
+  fs::create_symlink("real/p.aspect", project);
+  const std::string cam = write("tiny.json", tinyCamera(2, 1.5, 3));
+  const std::string png = image("tiny.png", noise(16, 12, 7));
+  CliRun added = run("add-view " + project + " --name v --camera " + cam + " --image " + png);
+  ASSERT_EQ(added.status, 0) << added.err;
+  EXPECT_TRUE(fs::is_symlink(project));
+  EXPECT_FALSE(fs::exists(sidecars));
+  EXPECT_EQ(json::parse(readBytes(target))["views"].size(), 1u);
+  CliRun rendered =
+      run("render " + project + " --camera " + cam + " -o " + (dir / "o.png").string());
+  EXPECT_EQ(rendered.status, 0) << rendered.err;
+  CliRun replaced = run("new --mesh " + cube + " -o " + project + " --force");
+  ASSERT_EQ(replaced.status, 0) << replaced.err;
+  EXPECT_TRUE(fs::is_symlink(project));
+  EXPECT_EQ(json::parse(readBytes(target))["views"].size(), 0u);
+}
+
+// ---- kill -9 at random moments of every command that writes a project ---------------------------
+
+// Starts `aspect ARGS` (split at spaces; the tests' paths have none) with its output discarded.
+pid_t spawnCli(const std::string& args) {
+  std::vector<std::string> words = {ASPECT_CLI_PATH};
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+// The project as a test compares it: the manifest and every file of its folder, byte for byte;
+// the lock file only by name (a killed holder leaves its line in it).
+Tree projectFiles(const fs::path& manifestPath) {
+  Tree tree;
+  if (fs::exists(manifestPath)) tree["manifest"] = readBytes(manifestPath);
+  const fs::path folder = aspect::project::sidecarFolder(manifestPath);
+  if (fs::exists(folder))
+    for (const auto& e : fs::directory_iterator(folder)) {
+      const std::string name = e.path().filename().string();
+      tree[name] = name == ".lock" ? std::string("<lock>") : readBytes(e.path());
+    }
+  return tree;
+}
+
+void restoreProject(const fs::path& manifestPath, const Tree& tree) {
+  const fs::path folder = aspect::project::sidecarFolder(manifestPath);
+  fs::remove(manifestPath);
+  fs::remove_all(folder);
+  for (const auto& e : fs::directory_iterator(manifestPath.parent_path()))  // killed saves' temps
+    if (e.path().filename().string().rfind("." + manifestPath.filename().string() + ".tmp-", 0) ==
+        0)
+      fs::remove(e.path());
+  fs::create_directory(folder);
+  for (const auto& [name, bytes] : tree) {
+    if (name == "manifest")
+      std::ofstream(manifestPath, std::ios::binary) << bytes;
+    else
+      std::ofstream(folder / name, std::ios::binary) << (name == ".lock" ? "" : bytes);
+  }
+}
+
+bool isTemporaryName(const std::string& name) {
+  return name.rfind(".", 0) == 0 && name.find(".tmp-") != std::string::npos;
+}
+
+struct KillOutcome {
+  int before = 0, after = 0, litter = 0, finished = 0;
+};
+
+// A started command's timeline: when the lock file first named it (it holds the project from
+// then on; -1 if that was never seen) and when it ended, in seconds from its start.
+struct Timeline {
+  double locked = -1, ended = -1;
+  int status = -1;
+};
+
+// Waits for `pid`, watching the lock file for its line; kills it `killAfterLock` seconds after
+// that line appears (or `killAt` seconds after `start`), if either is given and it still runs.
+Timeline follow(pid_t pid, const fs::path& lockFile, std::chrono::steady_clock::time_point start,
+                double killAt = -1, double killAfterLock = -1) {
+  const std::string line = std::to_string(pid) + " ";
+  auto since = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  Timeline t;
+  bool killed = false;
+  for (;;) {
+    int status = 0;
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) {
+      t.ended = since();
+      t.status = status;
+      return t;
+    }
+    if (done < 0) return t;
+    if (t.locked < 0 && readBytes(lockFile).rfind(line, 0) == 0) t.locked = since();
+    const bool due = (killAt >= 0 && since() >= killAt) ||
+                     (killAfterLock >= 0 && t.locked >= 0 && since() >= t.locked + killAfterLock);
+    if (due && !killed) {
+      ::kill(pid, SIGKILL);
+      killed = true;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+}
+
+// Runs `args`, which takes the project at `manifestPath` from `before` to `after`, `trials`
+// times from `before`, killing it with SIGKILL at a random moment of its run. After each kill
+// the project must be exactly `before` or exactly `after` (the manifest, and every file it names)
+// but for litter: temporaries and the other state's files, which the command, run again to the
+// end, must clear away, leaving exactly `after`. Every tenth killed project is also rendered
+// with `renderArgs` (a project without samples, as `new` makes, is refused for that alone).
+//
+// Most of a run is the start of the process (loading shared libraries); the project is touched
+// only while the lock is held. So one kill in ten falls anywhere before the lock is taken and
+// the others anywhere from taking it to the end, measured here first.
+KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs::path& manifestPath,
+                         const Tree& before, const Tree& after, const std::string& renderArgs,
+                         int trials) {
+  auto hasSamples = [](const Tree& tree) {
+    return !json::parse(tree.at("manifest"))["views"].empty();
+  };
+  const fs::path lockFile = aspect::project::lockFilePath(manifestPath);
+  auto temporaries = [&] {
+    const std::string prefix = "." + manifestPath.filename().string() + ".tmp-";
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(manifestPath.parent_path()))
+      if (e.path().filename().string().rfind(prefix, 0) == 0)
+        found.push_back(e.path().filename().string());
+    return found;
+  };
+  double startup = 0, locked = 0;  // the longest of three runs
+  for (int i = 0; i < 3; ++i) {
+    restoreProject(manifestPath, before);
+    const auto start = std::chrono::steady_clock::now();
+    const Timeline run = follow(spawnCli(args), lockFile, start);
+    EXPECT_TRUE(WIFEXITED(run.status) && WEXITSTATUS(run.status) == 0) << args;
+    EXPECT_GE(run.locked, 0) << args << ": never seen holding the lock";
+    startup = std::max(startup, run.locked);
+    locked = std::max(locked, run.ended - run.locked);
+    EXPECT_TRUE(projectFiles(manifestPath) == after) << args << ": not deterministic";
+  }
+  const char* seedText = std::getenv("ASPECT_KILL_SEED");
+  const unsigned seed = seedText ? unsigned(std::strtoul(seedText, nullptr, 10)) : 20261217u;
+  SCOPED_TRACE("kill moments from seed " + std::to_string(seed) +
+               " (ASPECT_KILL_SEED repeats or varies them); " + args);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> beforeLock(0.0, startup), withLock(0.0, 1.05 * locked);
+  KillOutcome outcome;
+  for (int trial = 0; trial < trials; ++trial) {
+    restoreProject(manifestPath, before);
+    const bool early = trial % 10 == 0;
+    const double at = early ? beforeLock(rng) : withLock(rng);
+    SCOPED_TRACE("trial " + std::to_string(trial) + ": killed " + std::to_string(at) + " s " +
+                 (early ? "after the start" : "after taking the lock"));
+    const pid_t pid = spawnCli(args);
+    EXPECT_GT(pid, 0);
+    if (pid <= 0) break;
+    const Timeline run =
+        follow(pid, lockFile, std::chrono::steady_clock::now(), early ? at : -1, early ? -1 : at);
+    if (WIFEXITED(run.status)) {
+      ++outcome.finished;
+      EXPECT_EQ(WEXITSTATUS(run.status), 0);
+    }
+
+    const Tree now = projectFiles(manifestPath);
+    const bool isAfter = now.count("manifest") && now.at("manifest") == after.at("manifest");
+    const bool isBefore = now.count("manifest") && now.at("manifest") == before.at("manifest");
+    EXPECT_TRUE(isBefore || isAfter) << "the manifest is neither the old nor the new one";
+    if (!isBefore && !isAfter) break;
+    const Tree& state = isAfter ? after : before;
+    const Tree& other = isAfter ? before : after;
+    for (const auto& [name, bytes] : state)
+      EXPECT_TRUE(now.count(name) && now.at(name) == bytes) << name << " missing or changed";
+    bool litter = !temporaries().empty();
+    for (const auto& [name, bytes] : now) {
+      if (state.count(name)) continue;
+      litter = true;
+      EXPECT_TRUE(isTemporaryName(name) || (other.count(name) && other.at(name) == bytes))
+          << name << ": neither of the two projects' files nor a temporary";
+    }
+    ++(isAfter ? outcome.after : outcome.before);
+    outcome.litter += litter;
+    auto loaded = aspect::project::Project::load(manifestPath);
+    EXPECT_TRUE(loaded.ok()) << loaded.error().message;
+    if (trial % 10 == 0) {
+      const CliRun r = t.run(renderArgs, "render");
+      if (hasSamples(state))
+        EXPECT_EQ(r.status, 0) << r.err;
+      else
+        EXPECT_TRUE(r.status == 2 && contains(r.err, "has no samples yet")) << r.err;
+    }
+    if (litter) {  // the next writer clears it away
+      const CliRun again = t.run(args, "again");
+      EXPECT_EQ(again.status, 0) << again.err;
+      EXPECT_TRUE(projectFiles(manifestPath) == after) << "not exactly the new project";
+      EXPECT_TRUE(temporaries().empty()) << ::testing::PrintToString(temporaries());
+    }
+    if (::testing::Test::HasFailure()) break;  // one failed trial says it; the seed repeats it
+  }
+  std::printf(
+      "[ kill -9  ] %s: %d kills: %d left the project as before, %d as after (%d had already "
+      "finished), %d left litter the next run cleared; the command starts in up to %.2f s and "
+      "then holds the lock for up to %.2f s\n",
+      args.substr(0, args.find(' ')).c_str(), trials, outcome.before, outcome.after,
+      outcome.finished, outcome.litter, startup, locked);
+  return outcome;
+}
+
+constexpr int kKillTrials = 100;
+
+TEST_F(ProjectCli, KillNineDuringAddViewLosesNothing) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string camA = write("a.json", tinyCamera(2, 1.5, 3));
+  const std::string camB = write("b.json", tinyCamera(-3, 1, 2));
+  const std::string pngA = image("a.png", noise(16, 12, 1)),
+                    pngB = image("b.png", noise(16, 12, 2));
+  ASSERT_EQ(run("add-view " + project + " --name a --camera " + camA + " --image " + pngA).status,
+            0);
+  const Tree before = projectFiles(project);
+  // --replace, so that a run after a kill that came too late (the view is there) still succeeds.
+  const std::string args =
+      "add-view " + project + " --name b --camera " + camB + " --image " + pngB + " --replace";
+  CliRun added = run(args);
+  ASSERT_EQ(added.status, 0) << added.err;
+  const Tree after = projectFiles(project);
+  ASSERT_NE(before, after);
+  const std::string render =
+      "render " + project + " --camera " + camA + " -o " + (dir / "o.png").string();
+  const KillOutcome outcome =
+      killAtRandom(*this, args, project, before, after, render, kKillTrials);
+  EXPECT_GT(outcome.before, 0)
+      << "no kill came early enough: the kill moments do not cover the run";
+  EXPECT_GT(outcome.after, 0) << "no kill came late enough";
+}
+
+TEST_F(ProjectCli, KillNineDuringNewForceLosesNothing) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("a.json", tinyCamera(2, 1.5, 3));
+  const std::string png = image("a.png", noise(16, 12, 1));
+  ASSERT_EQ(run("add-view " + project + " --name a --camera " + cam + " --image " + png).status, 0);
+  const Tree before = projectFiles(project);
+  const std::string other = write("other.obj", readBytes(cube) + "# another mesh file\n");
+  const std::string args = "new --mesh " + other + " -o " + project + " --force";
+  CliRun made = run(args);
+  ASSERT_EQ(made.status, 0) << made.err;
+  const Tree after = projectFiles(project);
+  ASSERT_NE(before, after);
+  const std::string render =
+      "render " + project + " --camera " + cam + " -o " + (dir / "o.png").string();
+  const KillOutcome outcome =
+      killAtRandom(*this, args, project, before, after, render, kKillTrials);
+  EXPECT_GT(outcome.before, 0) << "no kill came early enough";
+  EXPECT_GT(outcome.after, 0) << "no kill came late enough";
 }
 
 TEST_F(ProjectCli, HelpForEachCommand) {
