@@ -260,7 +260,9 @@ TEST_F(ProjectCli, ViewsAreReplacedOnlyWhenAsked) {
   EXPECT_NE((*newFront)["samples"]["file"], before["views"][0]["samples"]["file"]);
   // The replaced view's sidecars are gone; the other view's are kept.
   const std::vector<std::string> listing = folderListing(sidecars);
-  EXPECT_EQ(listing.size(), 5u) << ::testing::PrintToString(listing);  // mesh, 2 images, 2 samples
+  // The mesh, two images, two samples and the project's lock.
+  EXPECT_EQ(listing.size(), 6u) << ::testing::PrintToString(listing);
+  EXPECT_TRUE(std::count(listing.begin(), listing.end(), ".lock"));
   const std::string oldSamples = before["views"][0]["samples"]["file"];
   EXPECT_FALSE(std::count(listing.begin(), listing.end(), oldSamples)) << oldSamples;
   EXPECT_TRUE(fs::exists(fs::path(sidecars) / before["views"][1]["samples"]["file"]));
