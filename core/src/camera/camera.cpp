@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
@@ -40,18 +41,42 @@ std::optional<std::string> checkSize(int width, int height) {
   return std::nullopt;
 }
 
+// Numbers in messages: four significant digits, exponents without '+' or leading zeros (1e-300).
+std::string shortNumber(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", x);
+  const std::string s = buffer;
+  const size_t e = s.find('e');
+  if (e == std::string::npos) return s;
+  std::string exponent = s.substr(e + 1);
+  const bool negative = exponent.front() == '-';
+  exponent.erase(0, 1);
+  exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+  return s.substr(0, e) + "e" + (negative ? "-" : "") + exponent;
+}
+
+std::optional<std::string> withinReach(const char* field, const Vec3& p) {
+  const double distance = p.stableNorm();
+  if (distance <= kMaxEyeDistance) return std::nullopt;
+  return inQuotes(field) + " must be within " + shortNumber(kMaxEyeDistance) +
+         " of the origin (got a distance of " + shortNumber(distance) + ")";
+}
+
 // The rotation rows (right, down, forward) of a camera at `eye` looking at `target`.
 std::optional<std::string> lookAtRotation(const Vec3& eye, const Vec3& target, const Vec3& up,
                                           Mat3* R) {
   if (!finite(eye)) return "\"eye\" must be 3 finite numbers";
   if (!finite(target)) return "\"target\" must be 3 finite numbers";
   if (!finite(up)) return "\"up\" must be 3 finite numbers";
+  if (auto e = withinReach("eye", eye)) return e;
+  if (auto e = withinReach("target", target)) return e;
+  // Within reach, the difference is finite, and exact when the two are close (Sterbenz), so
+  // any non-zero difference is a direction; the stable norms survive tiny and huge vectors.
   const Vec3 view = target - eye;
-  const double scale = std::max({1.0, eye.norm(), target.norm()});
-  if (!(view.norm() > 1e-12 * scale)) return "\"target\" must differ from \"eye\"";
-  if (!(up.norm() > 0.0)) return "\"up\" must not be zero";
-  const Vec3 f = view.normalized();
-  const Vec3 rightRaw = f.cross(up.normalized());
+  if (!(view.stableNorm() > 0.0)) return "\"target\" must differ from \"eye\"";
+  if (!(up.stableNorm() > 0.0)) return "\"up\" must not be zero";
+  const Vec3 f = view.stableNormalized();
+  const Vec3 rightRaw = f.cross(up.stableNormalized());
   if (!(rightRaw.norm() > 1e-6)) return "\"up\" must not be parallel to the view direction";
   const Vec3 right = rightRaw.normalized();
   const Vec3 down = f.cross(right);
@@ -61,13 +86,55 @@ std::optional<std::string> lookAtRotation(const Vec3& eye, const Vec3& target, c
   return std::nullopt;
 }
 
+// Which form a camera came in, so that a limit names the field the user wrote.
+enum class Form { LookAt, KRt, P };
+
+// The limits of camera.h on K (K(2,2) = 1, positive focal lengths) of the K/R/t and P forms;
+// look-ats check their own fields instead.
+std::optional<std::string> intrinsicsProblem(const Mat3& K, int width, int height,
+                                             bool orthographic, Form form) {
+  const std::string field = form == Form::P ? "\"P\"" : "\"K\"";
+  const std::string its = form == Form::P ? "its " : "";
+  for (int axis = 0; axis < 2; ++axis) {
+    const double size = axis == 0 ? width : height;
+    const double f = K(axis, axis);
+    const std::string entry =
+        its + "K[" + std::to_string(axis) + "][" + std::to_string(axis) + "] = " + shortNumber(f);
+    const char* across = axis == 0 ? "across the width" : "down the height";
+    if (orthographic) {
+      const double view = size / f;  // f is in pixels per world unit
+      if (!(view >= kMinViewSize && view <= kMaxViewSize))
+        return field + " must give an orthographic view between " + shortNumber(kMinViewSize) +
+               " and " + shortNumber(kMaxViewSize) + " world units across (" + entry + " gives " +
+               shortNumber(view) + " " + across + ")";
+    } else {
+      const double fov = 2.0 * std::atan(0.5 * size / f) * 180.0 / kPi;
+      if (!(fov >= kMinFovDegrees && fov <= kMaxFovDegrees))
+        return field + " must give a field of view between " + shortNumber(kMinFovDegrees) +
+               " and " + shortNumber(kMaxFovDegrees) + " degrees (" + entry + " gives " +
+               shortNumber(fov) + " " + across + ")";
+    }
+    const double offset = std::abs(K(axis, 2) - 0.5 * size) / size;
+    if (!(offset <= kMaxPrincipalPointOffset))
+      return field + " must put the principal point within " +
+             shortNumber(kMaxPrincipalPointOffset) + " image sizes of the image's centre (" + its +
+             "K[" + std::to_string(axis) + "][2] = " + shortNumber(K(axis, 2)) + " is " +
+             shortNumber(offset) + (axis == 0 ? " widths" : " heights") + " away)";
+  }
+  if (!(std::abs(K(0, 1)) <= K(0, 0)))
+    return field + " must have a skew K[0][1] no larger than K[0][0] (" + its +
+           "K[0][1] = " + shortNumber(K(0, 1)) + ", K[0][0] = " + shortNumber(K(0, 0)) + ")";
+  return std::nullopt;
+}
+
 }  // namespace
 
 // Builds cameras after validation; messages are prefixed by the caller's context.
 class CameraBuilder {
  public:
   static Expected<Camera> make(const Mat3& Kin, const Mat3& Rin, const Vec3& t, int width,
-                               int height, bool orthographic, const std::string& prefix) {
+                               int height, bool orthographic, const std::string& prefix,
+                               Form form) {
     if (auto e = checkSize(width, height)) return fail(prefix, *e);
     if (!finite(Kin)) return fail(prefix, "\"K\" must contain finite numbers");
     if (!finite(Rin)) return fail(prefix, "\"R\" must contain finite numbers");
@@ -91,6 +158,16 @@ class CameraBuilder {
     // Snap to the nearest rotation so that R^T is its exact inverse.
     Eigen::JacobiSVD<Mat3> svd(Rin, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Mat3 R = svd.matrixU() * svd.matrixV().transpose();
+    if (form != Form::LookAt) {
+      if (auto e = intrinsicsProblem(K, width, height, orthographic, form)) return fail(prefix, *e);
+      // The eye is -R^T t, as far from the origin as t is long.
+      const double distance = t.stableNorm();
+      if (!(distance <= kMaxEyeDistance))
+        return fail(prefix, std::string(form == Form::P ? "\"P\"" : "\"t\"") + " puts " +
+                                (orthographic ? "the view's centre " : "the eye ") +
+                                shortNumber(distance) + " from the origin; it must be within " +
+                                shortNumber(kMaxEyeDistance));
+    }
 
     Camera c;
     c.K_ = K;
@@ -109,14 +186,16 @@ class CameraBuilder {
     if (auto e = checkSize(width, height)) return fail(prefix, *e);
     Mat3 R;
     if (auto e = lookAtRotation(eye, target, up, &R)) return fail(prefix, *e);
-    if (!(fovYDegrees > 0.0 && fovYDegrees < 180.0))
-      return fail(prefix, "\"fov_y_deg\" must be a number in (0, 180)");
+    if (!(fovYDegrees >= kMinFovDegrees && fovYDegrees <= kMaxFovDegrees))
+      return fail(prefix, "\"fov_y_deg\" must be between " + shortNumber(kMinFovDegrees) + " and " +
+                              shortNumber(kMaxFovDegrees) + " degrees (got " +
+                              shortNumber(fovYDegrees) + ")");
     const double f = 0.5 * height / std::tan(0.5 * fovYDegrees * kPi / 180.0);
     Mat3 K = Mat3::Identity();
     K(0, 0) = K(1, 1) = f;
     K(0, 2) = 0.5 * width;
     K(1, 2) = 0.5 * height;
-    return make(K, R, -R * eye, width, height, false, prefix);
+    return make(K, R, -R * eye, width, height, false, prefix, Form::LookAt);
   }
 
   static Expected<Camera> orthographicLookAt(const Vec3& eye, const Vec3& target, const Vec3& up,
@@ -125,14 +204,22 @@ class CameraBuilder {
     if (auto e = checkSize(width, height)) return fail(prefix, *e);
     Mat3 R;
     if (auto e = lookAtRotation(eye, target, up, &R)) return fail(prefix, *e);
-    if (!(heightWorld > 0.0 && std::isfinite(heightWorld)))
-      return fail(prefix, "\"height_world\" must be a positive finite number");
+    const std::string range =
+        "between " + shortNumber(kMinViewSize) + " and " + shortNumber(kMaxViewSize);
+    if (!(heightWorld >= kMinViewSize && heightWorld <= kMaxViewSize))
+      return fail(prefix,
+                  "\"height_world\" must be " + range + " (got " + shortNumber(heightWorld) + ")");
+    const double widthWorld = heightWorld * width / height;
+    if (!(widthWorld >= kMinViewSize && widthWorld <= kMaxViewSize))
+      return fail(prefix, "\"height_world\" must make the view " + range +
+                              " wide (height_world x width / height = " + shortNumber(widthWorld) +
+                              ")");
     const double f = height / heightWorld;  // pixels per world unit
     Mat3 K = Mat3::Identity();
     K(0, 0) = K(1, 1) = f;
     K(0, 2) = 0.5 * width;
     K(1, 2) = 0.5 * height;
-    return make(K, R, -R * eye, width, height, true, prefix);
+    return make(K, R, -R * eye, width, height, true, prefix, Form::LookAt);
   }
 
   static Expected<Camera> fromP(const Mat34& Pin, int width, int height,
@@ -172,7 +259,7 @@ class CameraBuilder {
     K /= s;
     p4 /= s;
     const Vec3 t = K.triangularView<Eigen::Upper>().solve(p4);
-    return make(K, Q, t, width, height, false, prefix);
+    return make(K, Q, t, width, height, false, prefix, Form::P);
   }
 };
 
@@ -188,7 +275,7 @@ Expected<Camera> Camera::orthographicLookAt(const Vec3& eye, const Vec3& target,
 
 Expected<Camera> Camera::fromKRt(const Mat3& K, const Mat3& R, const Vec3& t, int width,
                                  int height) {
-  return CameraBuilder::make(K, R, t, width, height, false, "camera: ");
+  return CameraBuilder::make(K, R, t, width, height, false, "camera: ", Form::KRt);
 }
 
 Expected<Camera> Camera::fromP(const Mat34& P, int width, int height) {
@@ -335,12 +422,14 @@ Expected<Camera> Camera::fromJson(const json& j, const std::string& sourceName) 
     if (orthographic) {
       if (in.has("fov_y_deg"))
         return in.error("fov_y_deg", "does not apply to orthographic cameras (use height_world)");
-      auto hw = in.number("height_world", "a positive number");
+      auto hw = in.number("height_world", "a number between " + shortNumber(kMinViewSize) +
+                                              " and " + shortNumber(kMaxViewSize));
       if (!hw) return hw.error();
       return CameraBuilder::orthographicLookAt(*eye, *target, *up, *hw, *width, *height,
                                                fieldPrefix);
     }
-    auto fov = in.number("fov_y_deg", "a number in (0, 180)");
+    auto fov = in.number("fov_y_deg", "a number of degrees between " + shortNumber(kMinFovDegrees) +
+                                          " and " + shortNumber(kMaxFovDegrees));
     if (!fov) return fov.error();
     return CameraBuilder::lookAt(*eye, *target, *up, *fov, *width, *height, fieldPrefix);
   }
@@ -354,7 +443,7 @@ Expected<Camera> Camera::fromJson(const json& j, const std::string& sourceName) 
     if (!t) return t.error();
     if (orthographic && in.has("height_world"))
       return in.error("height_world", "belongs to the eye/target/up form (K gives the scale)");
-    return CameraBuilder::make(*K, *R, *t, *width, *height, orthographic, fieldPrefix);
+    return CameraBuilder::make(*K, *R, *t, *width, *height, orthographic, fieldPrefix, Form::KRt);
   }
   if (orthographic) return in.error("orthographic", "is not supported with \"P\"");
   auto P = in.matrix<3, 4>("P");
@@ -466,9 +555,10 @@ Camera Camera::resized(int width, int height) const {
 Camera framingCamera(const Bounds3& bounds, int width, int height) {
   Vec3 centre = Vec3::Zero();
   double radius = 1.0;
-  if (!bounds.empty() && bounds.diagonal() > 0.0 && std::isfinite(bounds.diagonal())) {
+  if (!bounds.empty() && std::isfinite(bounds.diagonal())) {
     centre = bounds.center();
-    radius = 0.5 * bounds.diagonal();
+    // A single point (or a box too small for its norm) is framed as a unit sphere around it.
+    if (bounds.diagonal() > 0.0) radius = 0.5 * bounds.diagonal();
   }
   // Three-quarter view: 35 degrees to the right of the front (+z), 25 degrees above (+y up).
   const double azimuth = 35.0 * kPi / 180.0, elevation = 25.0 * kPi / 180.0;
@@ -477,7 +567,10 @@ Camera framingCamera(const Bounds3& bounds, int width, int height) {
   constexpr double kFovY = 40.0, kMargin = 1.1;
   const double halfY = 0.5 * kFovY * kPi / 180.0;
   const double halfX = std::atan(std::tan(halfY) * width / height);
-  const double distance = kMargin * radius / std::sin(std::min(halfX, halfY));
+  // Far from the origin a tiny surface's eye would round onto its centre: stay a few thousand
+  // units in the last place away, so the view always has a direction.
+  const double distance = std::max(kMargin * radius / std::sin(std::min(halfX, halfY)),
+                                   1e-12 * centre.lpNorm<Eigen::Infinity>());
   auto camera =
       Camera::lookAt(centre + distance * toEye, centre, Vec3::UnitY(), kFovY, width, height);
   ASPECT_CHECK_MSG(camera.ok(), camera.ok() ? "" : camera.error().message);

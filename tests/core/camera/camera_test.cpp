@@ -344,7 +344,120 @@ TEST(Camera, JsonRefusesEveryMalformedField) {
   j["fov_y_deg"] = std::nan("");
   auto nanFov = Camera::fromJson(j, "cam.json");
   ASSERT_FALSE(nanFov.ok());
-  EXPECT_EQ(nanFov.error().message, "cam.json: field \"fov_y_deg\" must be a number in (0, 180)");
+  EXPECT_EQ(nanFov.error().message,
+            "cam.json: field \"fov_y_deg\" must be a number of degrees between 0.001 and 179");
+}
+
+// Cameras that used to pass validation and then abort inside Embree (a NaN or huge ray) or
+// mislead: each is refused naming the field the user wrote and the limit.
+TEST(Camera, RefusesCamerasWhoseRaysCannotBeTraced) {
+  const std::string base = R"("width": 64, "height": 48, )";
+  const std::string look = R"("target": [0, 0, 0], "up": [0, 1, 0], )";
+  const std::string R = R"("R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], )";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"("eye": [0, 0, 5], )" + look + R"("fov_y_deg": 1e-300)",
+       "cam.json: field \"fov_y_deg\" must be between 0.001 and 179 degrees (got 1e-300)"},
+      {R"("eye": [0, 0, 5], )" + look + R"("fov_y_deg": 5e-324)",
+       "cam.json: field \"fov_y_deg\" must be between 0.001 and 179 degrees (got 4.941e-324)"},
+      {R"("eye": [0, 0, 5], )" + look + R"("fov_y_deg": 179.5)",
+       "cam.json: field \"fov_y_deg\" must be between 0.001 and 179 degrees (got 179.5)"},
+      {R"("eye": [0, 0, 2e18], )" + look + R"("fov_y_deg": 40)",
+       "cam.json: field \"eye\" must be within 1e16 of the origin (got a distance of 2e18)"},
+      {R"("eye": [0, 0, 1e300], )" + look + R"("fov_y_deg": 40)",
+       "cam.json: field \"eye\" must be within 1e16 of the origin (got a distance of 1e300)"},
+      {R"("eye": [0, 0, 5], "target": [0, 0, -1e300], "up": [0, 1, 0], "fov_y_deg": 40)",
+       "cam.json: field \"target\" must be within 1e16 of the origin (got a distance of "
+       "1e300)"},
+      {R"("eye": [0, 0, 5], )" + look + R"("orthographic": true, "height_world": 1e300)",
+       "cam.json: field \"height_world\" must be between 1e-20 and 1e16 (got 1e300)"},
+      {R"("eye": [0, 0, 5], )" + look + R"("orthographic": true, "height_world": 1e-300)",
+       "cam.json: field \"height_world\" must be between 1e-20 and 1e16 (got 1e-300)"},
+      {R"("eye": [0, 0, 5], )" + look + R"("orthographic": true, "height_world": 9e15)",
+       "cam.json: field \"height_world\" must make the view between 1e-20 and 1e16 wide "
+       "(height_world x width / height = 1.2e16)"},
+      {R"("K": [[1e-300, 0, 32], [0, 1e-300, 24], [0, 0, 1]], )" + R + R"("t": [0, 0, 5])",
+       "cam.json: field \"K\" must give a field of view between 0.001 and 179 degrees "
+       "(K[0][0] = 1e-300 gives 180 across the width)"},
+      {R"("K": [[100, 0, 32], [0, 1e300, 24], [0, 0, 1]], )" + R + R"("t": [0, 0, 5])",
+       "cam.json: field \"K\" must give a field of view between 0.001 and 179 degrees "
+       "(K[1][1] = 1e300 gives 2.75e-297 down the height)"},
+      {R"("K": [[100, 0, 1e300], [0, 100, 24], [0, 0, 1]], )" + R + R"("t": [0, 0, 5])",
+       "cam.json: field \"K\" must put the principal point within 100 image sizes of the "
+       "image's centre (K[0][2] = 1e300 is 1.563e298 widths away)"},
+      {R"("K": [[100, 1e300, 32], [0, 100, 24], [0, 0, 1]], )" + R + R"("t": [0, 0, 5])",
+       "cam.json: field \"K\" must have a skew K[0][1] no larger than K[0][0] (K[0][1] = "
+       "1e300, K[0][0] = 100)"},
+      {R"("K": [[100, 0, 32], [0, 100, 24], [0, 0, 1]], )" + R + R"("t": [0, 0, 2e18])",
+       "cam.json: field \"t\" puts the eye 2e18 from the origin; it must be within 1e16"},
+      {R"("orthographic": true, "K": [[1e-300, 0, 32], [0, 1e-300, 24], [0, 0, 1]], )" + R +
+           R"("t": [0, 0, 5])",
+       "cam.json: field \"K\" must give an orthographic view between 1e-20 and 1e16 world "
+       "units across (K[0][0] = 1e-300 gives 6.4e301 across the width)"},
+      {R"("P": [[1e8, 0, 32, 0], [0, 1e8, 24, 0], [0, 0, 1, 5]])",
+       "cam.json: field \"P\" must give a field of view between 0.001 and 179 degrees (its "
+       "K[0][0] = 1e8 gives 3.667e-5 across the width)"},
+      {R"("P": [[100, 0, 32, 0], [0, 100, 24, 0], [0, 0, 1, 2e18]])",
+       "cam.json: field \"P\" puts the eye 2.154e18 from the origin; it must be within 1e16"},
+  };
+  for (const auto& [body, message] : cases) {
+    const std::string text = "{" + base + body + "}";
+    auto c = Camera::fromJson(json::parse(text), "cam.json");
+    ASSERT_FALSE(c.ok()) << "accepted: " << text;
+    EXPECT_EQ(c.error().message, message) << text;
+  }
+}
+
+// Embree asserts that no ray origin or direction coordinate exceeds 1.844e18 (FLT_LARGE);
+// cameras at every limit at once still stay inside, with finite unit directions.
+TEST(Camera, CamerasAtTheLimitsMakeTraceableRays) {
+  const double far = kMaxEyeDistance / std::sqrt(3.0) * (1 - 1e-12);
+  const Vec3 eye(far, -far, far), target(-far, far, -far);
+  std::vector<Camera> cameras;
+  for (auto [w, h] : {std::pair{kMaxImageSize, 1}, {1, kMaxImageSize}, {640, 480}}) {
+    for (double fov : {kMinFovDegrees, kMaxFovDegrees})
+      cameras.push_back(Camera::lookAt(eye, target, Vec3::UnitY(), fov, w, h).value());
+    const double tallest = kMaxViewSize * std::min(1.0, double(h) / w);
+    for (double view : {kMinViewSize * std::max(1.0, double(h) / w), tallest})
+      cameras.push_back(Camera::orthographicLookAt(eye, target, Vec3::UnitY(), view, w, h).value());
+    const Mat3 R = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    const Vec3 t = -R * eye;
+    const double offset = kMaxPrincipalPointOffset * (1 - 1e-9);
+    // Widest field of view, principal point as far off as allowed, largest skew.
+    const double fx = 0.5 * w / std::tan(0.5 * kMaxFovDegrees * kPi / 180) * (1 + 1e-9);
+    const double fy = 0.5 * h / std::tan(0.5 * kMaxFovDegrees * kPi / 180) * (1 + 1e-9);
+    Mat3 K;
+    K << fx, fx, 0.5 * w - offset * w, 0, fy, 0.5 * h + offset * h, 0, 0, 1;
+    cameras.push_back(Camera::fromKRt(K, R, t, w, h).value());
+    // Orthographic: the largest view with its centre off by as much.
+    const double largest = kMaxViewSize * (1 - 1e-9);
+    auto ortho = Camera::fromJson(json{{"width", w},
+                                       {"height", h},
+                                       {"orthographic", true},
+                                       {"K",
+                                        {{w / largest, 0.0, 0.5 * w + offset * w},
+                                         {0.0, h / largest, 0.5 * h - offset * h},
+                                         {0.0, 0.0, 1.0}}},
+                                       {"R",
+                                        {{R(0, 0), R(0, 1), R(0, 2)},
+                                         {R(1, 0), R(1, 1), R(1, 2)},
+                                         {R(2, 0), R(2, 1), R(2, 2)}}},
+                                       {"t", {t.x(), t.y(), t.z()}}},
+                                  "ortho.json");
+    ASSERT_TRUE(ortho.ok()) << ortho.error().message;
+    cameras.push_back(*ortho);
+  }
+  constexpr float kEmbreeLargest = 1.844e18f;
+  for (const Camera& c : cameras)
+    for (double px : {0.0, 0.5 * c.width(), double(c.width())})
+      for (double py : {0.0, 0.5 * c.height(), double(c.height())}) {
+        const CameraRay r = c.ray(px, py);
+        ASSERT_NEAR(r.direction.norm(), 1.0, 1e-12);
+        for (int i = 0; i < 3; ++i) {
+          const float o = float(r.origin[i]), d = float(r.direction[i]);
+          ASSERT_TRUE(std::isfinite(o) && std::abs(o) <= kEmbreeLargest) << r.origin.transpose();
+          ASSERT_TRUE(std::isfinite(d)) << r.direction.transpose();
+        }
+      }
 }
 
 TEST(Camera, LoadNamesTheFile) {
@@ -411,6 +524,29 @@ TEST(Camera, FramingCameraSeesTheWholeBoundingSphere) {
   }
   // An empty box still gives a usable camera.
   EXPECT_EQ(framingCamera(Bounds3{}, 64, 64).width(), 64);
+}
+
+// Any box a mesh can have (coordinates within 1e15) is framed: tiny, far from the origin, or
+// both; the view used to be refused as "target" equal to "eye" and abort.
+TEST(Camera, FramingCameraFramesTinyAndFarSurfaces) {
+  auto box = [](const Vec3& centre, double size) {
+    Bounds3 b;
+    b.add(centre - Vec3::Constant(0.5 * size));
+    b.add(centre + Vec3::Constant(0.5 * size));
+    return b;
+  };
+  for (const Bounds3& b :
+       {box(Vec3::Zero(), 2e-15), box(Vec3(1e14, 0, 0), 2), box(Vec3(1e14, 0, 0), 1e-3),
+        box(Vec3(-1e15, 1e15, 1e15), 1e-9), box(Vec3::Zero(), 2e15), box(Vec3(3, 4, 5), 1e-300)}) {
+    const Camera c = framingCamera(b, 80, 60);
+    double depth = 0.0;
+    const auto centre = c.project(b.center(), &depth);
+    ASSERT_TRUE(centre) << b.center().transpose();
+    EXPECT_GT(depth, 0.0);
+    // Far from the origin, double rounding of the eye moves the picture by a few hundredths.
+    EXPECT_NEAR(centre->x(), 40.0, 0.1) << b.center().transpose();
+    EXPECT_NEAR(centre->y(), 30.0, 0.1) << b.center().transpose();
+  }
 }
 
 }  // namespace

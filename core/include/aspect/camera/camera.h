@@ -19,6 +19,20 @@ using Mat34 = Eigen::Matrix<double, 3, 4>;
 // Images are at most this many pixels wide and high.
 inline constexpr int kMaxImageSize = 16384;
 
+// Every camera that validates makes finite rays that Embree's single-precision tracing accepts
+// (it asserts that no origin or direction coordinate exceeds 1.8e18) and that stay well
+// conditioned. The limits are far beyond any real view:
+// the eye (or an orthographic view's centre) within this distance of the world origin; meshes
+// stop at coordinates of 1e15.
+inline constexpr double kMaxEyeDistance = 1e16;
+// Perspective: the vertical field of view of a look-at, and each axis's of K or P, in degrees.
+inline constexpr double kMinFovDegrees = 1e-3, kMaxFovDegrees = 179.0;
+// Orthographic: the view's width and height in world units.
+inline constexpr double kMinViewSize = 1e-20, kMaxViewSize = 1e16;
+// K or P: the principal point within this many image widths (heights) of the image's centre,
+// and the skew K[0][1] no larger than the focal length K[0][0].
+inline constexpr double kMaxPrincipalPointOffset = 100.0;
+
 struct CameraRay {
   Vec3 origin;
   Vec3 direction;  // unit length
@@ -34,6 +48,7 @@ class Camera {
                                              double heightWorld, int width, int height);
   // x = K (R X + t). R must be a rotation (orthonormal, det +1) within 1e-6 (it is then made
   // exactly orthonormal); K upper triangular with positive focal lengths (scaled so K(2,2) = 1).
+  // Every form also keeps to the limits above.
   static Expected<Camera> fromKRt(const Mat3& K, const Mat3& R, const Vec3& t, int width,
                                   int height);
   // The paper's camera matrix, pixel ~ P [X 1]: decomposed into K [R | t] (RQ decomposition,
@@ -78,7 +93,9 @@ class Camera {
   bool orthographic_ = false;
 };
 
-// A camera that frames `bounds` from a three-quarter view above, for quick pictures.
+// A camera that frames `bounds` from a three-quarter view above, for quick pictures. Any bounds a
+// mesh can have (coordinates within 1e15, however small) are framed; empty or non-finite bounds
+// give a view of the unit sphere.
 Camera framingCamera(const Bounds3& bounds, int width, int height);
 
 }  // namespace aspect::camera
