@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <string>
@@ -32,18 +33,21 @@ Status syncFile(const fs::path& path) {
 
 Status replaceFileAtomically(const fs::path& path,
                              const std::function<Status(const fs::path&)>& write) {
+  // Renaming a file onto a folder fails, and std::filesystem reports that as "Success".
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    return Error{path.string() + ": cannot write: it is a folder (give a file name)"};
   const fs::path temp = temporaryBeside(path);
   Status written = write(temp);
-  std::error_code ec;
   if (written.ok()) written = syncFile(temp);
   if (!written.ok()) {
     fs::remove(temp, ec);
     return written;
   }
-  fs::rename(temp, path, ec);
-  if (ec) {
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
     fs::remove(temp, ec);
-    return Error{path.string() + ": cannot write: " + ec.message()};
+    return Error{path.string() + ": cannot write: " + why};
   }
   return {};
 }

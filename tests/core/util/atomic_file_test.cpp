@@ -55,5 +55,25 @@ TEST_F(AtomicFile, MissingDirectoryIsAnError) {
   EXPECT_NE(s.error().message.find("x.txt"), std::string::npos);
 }
 
+// A folder in the file's place is named as such (it used to be "cannot write: Success"), and
+// nothing is written beside or into it.
+TEST_F(AtomicFile, FolderInPlaceOfTheFileIsRefusedSayingSo) {
+  const fs::path folder = dir / "out.png";
+  fs::create_directories(folder);
+  bool called = false;
+  Status s = replaceFileAtomically(folder, [&](const fs::path& temp) -> Status {
+    called = true;
+    std::ofstream(temp) << "data";
+    return {};
+  });
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().message,
+            folder.string() + ": cannot write: it is a folder (give a file name)");
+  EXPECT_FALSE(called);
+  EXPECT_EQ(entriesIn(dir), 1u);
+  EXPECT_EQ(entriesIn(folder), 0u);
+  EXPECT_FALSE(writeFileAtomically(folder, "data").ok());
+}
+
 }  // namespace
 }  // namespace aspect
