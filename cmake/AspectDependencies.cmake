@@ -17,6 +17,8 @@ target_link_libraries(aspect_opensubdiv INTERFACE ${OPENSUBDIV_CPU_LIBRARY})
 
 # OpenImageIO's CMake config references a missing OpenCV include; pkg-config works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# libpng directly, to check PNGs quietly before OpenImageIO reads them (image_io.cpp).
+find_package(PNG REQUIRED)
 
 if(ASPECT_BUILD_TESTS)
   find_package(GTest REQUIRED)

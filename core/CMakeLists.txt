@@ -41,7 +41,7 @@ aspect_module(raycast
 aspect_module(io
   SOURCES src/io/image_io.cpp src/io/image_metrics.cpp
   DEPS aspect::util
-  PRIVATE_DEPS PkgConfig::OIIO)
+  PRIVATE_DEPS PkgConfig::OIIO PNG::PNG)
 
 aspect_module(directions
   SOURCES src/directions/icosahedral_bins.cpp src/directions/octahedral.cpp

@@ -2,13 +2,17 @@
 
 #include <OpenImageIO/half.h>
 #include <OpenImageIO/imageio.h>
+#include <png.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -209,6 +213,53 @@ const std::vector<float>& decodeTable(int bits) {
   return bits == 8 ? table8 : table16;
 }
 
+// OpenImageIO's libpng error handler returns, and libpng then falls back to its default one,
+// which prints "libpng error: ..." on stderr: a second line beside Aspect's own. libpng's
+// simplified API reports errors quietly, so PNG files are decoded once by it (to one grey byte
+// a pixel) before OpenImageIO reads them; a broken one is refused here, quietly.
+std::optional<std::string> pngProblem(const fs::path& path) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return std::string(image.message);
+  // Too large a picture is OpenImageIO's to refuse, before anything is allocated.
+  if (int64_t(image.width) * int64_t(image.height) > kMaxPixels) {
+    png_image_free(&image);
+    return std::nullopt;
+  }
+  image.format = PNG_FORMAT_GRAY;
+  std::vector<png_byte> grey(PNG_IMAGE_SIZE(image));
+  const bool read = png_image_finish_read(&image, nullptr, grey.data(), 0, nullptr) != 0;
+  const std::string message = image.message;
+  png_image_free(&image);
+  if (read) return std::nullopt;
+  return message;
+}
+
+bool startsLikePng(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  png_byte signature[8] = {};
+  in.read(reinterpret_cast<char*>(signature), sizeof signature);
+  return in.gcount() == std::streamsize(sizeof signature) &&
+         png_sig_cmp(signature, 0, sizeof signature) == 0;
+}
+
+// What is wrong with a linear RGBA pixel read from a float file, if anything.
+std::optional<std::string> pixelProblem(const float* rgba) {
+  auto shown = [](float v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", double(v));
+    return std::string(text);
+  };
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(rgba[c])) return "has a non-finite colour (" + shown(rgba[c]) + ")";
+    if (rgba[c] < 0.0f)
+      return "has a negative colour (" + shown(rgba[c]) + "); colours must be at least 0";
+  }
+  if (!(rgba[3] >= 0.0f && rgba[3] <= 1.0f))
+    return "has alpha " + shown(rgba[3]) + "; alpha must be in [0, 1]";
+  return std::nullopt;
+}
+
 }  // namespace
 
 float srgbToLinear(float v) {
@@ -240,6 +291,15 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   if (fs::is_directory(status)) return Error{name + ": cannot read image: it is a directory"};
   if (fs::is_regular_file(status) && fs::file_size(path, ec) == 0 && !ec) {
     return Error{name + ": cannot read image: the file is empty"};
+  }
+
+  if (startsLikePng(path)) {
+    if (auto problem = pngProblem(path)) {
+      // libpng's reader says "Read Error" when the file ends early.
+      if (soundsTruncated(*problem) || problem->find("Read Error") != std::string::npos)
+        return Error{name + ": cannot read image data (the file is truncated): " + *problem};
+      return Error{name + ": cannot read image: a damaged PNG file (" + *problem + ")"};
+    }
   }
 
   // Ask for the stored alpha as it is; associated (premultiplied) files are divided below.
@@ -330,6 +390,13 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
       const float unpremultiply = associated && a > 0.0f ? 1.0f / a : 1.0f;
       for (int c = 0; c < 3; ++c) q[c] = p[rgb[size_t(c)]] * unpremultiply;
       q[3] = a;
+      // Light is never negative and every later step needs finite numbers: a float file is
+      // refused here, naming the pixel, rather than turned into samples or figures.
+      if (auto problem = pixelProblem(q)) {
+        const long x = long(i % size_t(spec.width)), y = long(i / size_t(spec.width));
+        return Error{name + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") " +
+                     *problem};
+      }
     }
   }
   // Some decoders (libjpeg) fill a truncated file's missing rows with grey and only leave a

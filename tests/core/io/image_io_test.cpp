@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -415,6 +417,72 @@ TEST_F(ImageIoTest, TruncatedFilesAreRefused) {
   auto out = readImage(file("head.png"));
   ASSERT_FALSE(out.ok());
   EXPECT_NE(out.error().message.find("truncated"), std::string::npos) << out.error().message;
+}
+
+// Light is never negative and later steps need finite numbers: a float file with such a pixel
+// is refused, naming the file and the pixel.
+TEST_F(ImageIoTest, NegativeOrNonFiniteFloatPixelsAreRefusedByName) {
+  const std::vector<std::pair<float, std::string>> colours = {
+      {-0.5f, ": pixel (3, 1) has a negative colour (-0.5); colours must be at least 0"},
+      {std::numeric_limits<float>::infinity(), ": pixel (3, 1) has a non-finite colour (inf)"}};
+  for (const auto& [value, message] : colours) {
+    ImageRGBA in = randomImage(5, 4, 9, /*opaque=*/true);
+    in.at(3, 1)[2] = value;
+    ASSERT_TRUE(writeImage(in, file("bad.exr")).ok());
+    auto out = readImage(file("bad.exr"));
+    ASSERT_FALSE(out.ok()) << value;
+    EXPECT_EQ(out.error().message, file("bad.exr").string() + message);
+  }
+  ImageRGBA nan = randomImage(5, 4, 9, /*opaque=*/true);
+  nan.at(0, 2)[0] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_TRUE(writeImage(nan, file("nan.exr")).ok());
+  auto out = readImage(file("nan.exr"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().message.rfind(
+                file("nan.exr").string() + ": pixel (0, 2) has a non-finite colour", 0),
+            0u)
+      << out.error().message;
+  ImageRGBA overOne = randomImage(5, 4, 9, /*opaque=*/true);
+  overOne.at(4, 3)[3] = 1.5f;
+  ASSERT_TRUE(writeImage(overOne, file("alpha.exr")).ok());
+  out = readImage(file("alpha.exr"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().message,
+            file("alpha.exr").string() + ": pixel (4, 3) has alpha 1.5; alpha must be in [0, 1]");
+}
+
+// libpng used to print "libpng error: ..." on stderr beside Aspect's own message.
+TEST_F(ImageIoTest, DamagedPngIsRefusedWithoutLibpngPrinting) {
+  ASSERT_TRUE(writeImage(randomImage(40, 30, 10, false), file("good.png")).ok());
+  std::ifstream in(file("good.png"), std::ios::binary);
+  std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  const size_t idat = bytes.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (size_t i = idat + 8; i < idat + 24; ++i) bytes[i] = char(bytes[i] ^ 0x5a);
+  writeBytes(file("damaged.png"), bytes);
+  writeBytes(file("cut.png"), bytes.substr(0, idat + 40));
+  for (const char* name : {"damaged.png", "cut.png"}) {
+    ::testing::internal::CaptureStderr();
+    auto out = readImage(file(name));
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    ASSERT_FALSE(out.ok()) << name;
+    EXPECT_EQ(out.error().message.rfind(file(name).string() + ": cannot read image", 0), 0u)
+        << out.error().message;
+    EXPECT_EQ(printed, "") << name;
+  }
+  // Damage to a chunk a reader may skip (its checksum) still reads, as it did before.
+  const size_t text = bytes.find("IDAT") - 4;
+  const std::string chunk(
+      "\0\0\0\x07"
+      "tEXt"
+      "key\0abc"
+      "\x01\x02\x03\x04",
+      19);
+  std::ifstream again(file("good.png"), std::ios::binary);
+  std::string good{std::istreambuf_iterator<char>(again), {}};
+  writeBytes(file("text.png"), good.substr(0, text) + chunk + good.substr(text));
+  auto odd = readImage(file("text.png"));
+  EXPECT_TRUE(odd.ok()) << odd.error().message;
 }
 
 TEST_F(ImageIoTest, UnknownExtensionIsRefusedAndWritesNothing) {
