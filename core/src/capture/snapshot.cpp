@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include "aspect/directions/octahedral.h"
@@ -13,7 +14,7 @@ namespace aspect::capture {
 namespace {
 
 bool counted(const io::ImageRGBA& image, const SnapshotOptions& options, int x, int y) {
-  if (image.at(x, y)[3] < options.alphaThreshold) return false;
+  if (!(image.at(x, y)[3] >= options.alphaThreshold)) return false;
   return !options.mask || options.mask->at(x, y)[0] >= options.alphaThreshold;
 }
 
@@ -30,10 +31,15 @@ Expected<std::vector<samples::Sample>> captureSnapshot(
   if (image.width != camera.width() || image.height != camera.height())
     return Error{imageName + ": the image is " + sizeText(image.width, image.height) +
                  " but its camera is " + sizeText(camera.width(), camera.height())};
+  if (!(options.alphaThreshold >= 0.0f && options.alphaThreshold <= 1.0f)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", double(options.alphaThreshold));
+    return Error{imageName + ": the alpha threshold must be a number in [0, 1] (got " + got + ")"};
+  }
   if (options.mask && (options.mask->width != image.width || options.mask->height != image.height))
-    return Error{imageName + ": the mask is " +
-                 sizeText(options.mask->width, options.mask->height) + " but the image is " +
-                 sizeText(image.width, image.height)};
+    return Error{(options.maskName.empty() ? std::string("the mask") : options.maskName) +
+                 ": the mask is " + sizeText(options.mask->width, options.mask->height) +
+                 " but the image " + imageName + " is " + sizeText(image.width, image.height)};
   long countedPixels = 0;
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {

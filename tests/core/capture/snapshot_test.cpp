@@ -130,6 +130,30 @@ TEST(Snapshot, RefusesBadInputWithTheImageName) {
   expectError(gradientImage(80, 60), cam, "the mask is 10x10", o);
 }
 
+// The mask's own file is named when the mask is at fault, and a NaN threshold is refused rather
+// than letting every pixel through the alpha test and none through the mask's.
+TEST(Snapshot, NamesTheMaskAndRefusesThresholdsOutsideTheUnitInterval) {
+  test::SurfaceScene s("cube.obj");
+  const camera::Camera cam = frontCamera(s);
+  io::ImageRGBA smallMask(10, 10);
+  SnapshotOptions o;
+  o.mask = &smallMask;
+  o.maskName = "matte.png";
+  auto r = captureSnapshot(*s.atlas, *s.scene, cam, gradientImage(80, 60), 1, "scan.png", o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "matte.png: the mask is 10x10 but the image scan.png is 80x60");
+  for (float threshold : {std::numeric_limits<float>::quiet_NaN(), -0.1f, 1.5f}) {
+    SnapshotOptions t;
+    t.alphaThreshold = threshold;
+    auto bad = captureSnapshot(*s.atlas, *s.scene, cam, gradientImage(80, 60), 1, "scan.png", t);
+    ASSERT_FALSE(bad.ok()) << threshold;
+    EXPECT_EQ(
+        bad.error().message.rfind("scan.png: the alpha threshold must be a number in [0, 1]", 0),
+        0u)
+        << bad.error().message;
+  }
+}
+
 TEST(Snapshot, CanBeCancelled) {
   test::SurfaceScene s("cube.obj");
   const camera::Camera cam = frontCamera(s);

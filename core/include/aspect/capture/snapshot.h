@@ -3,6 +3,7 @@
 // sample per covered pixel for each chart containing the surface point the pixel's centre ray
 // hits first (so occluded surface gets nothing).
 
+#include <string>
 #include <vector>
 
 #include "aspect/camera/camera.h"
@@ -17,8 +18,9 @@ namespace aspect::capture {
 struct SnapshotOptions {
   // A pixel counts when its alpha (and the mask's first channel, if there is a mask) is at least
   // this: straight alpha from a drawing program or a matte, not a weight.
-  float alphaThreshold = 0.5f;
+  float alphaThreshold = 0.5f;          // in [0, 1]
   const io::ImageRGBA* mask = nullptr;  // same size as the image
+  std::string maskName;                 // the mask's file, for messages
 };
 
 struct SnapshotStats {
@@ -29,7 +31,8 @@ struct SnapshotStats {
 };
 
 // Refuses, with `imageName` in the message: an image whose size differs from the camera's, a
-// mask of another size, non-finite colours, an image with no counted pixel (all transparent or
+// threshold outside [0, 1] (or NaN), a mask of another size (named by `maskName`), non-finite
+// colours, an image with no counted pixel (all transparent or
 // masked out), and a view in which no counted pixel sees the surface. Returns the samples
 // (nullopt-free: an empty result is an error) or, if cancelled, an error saying so.
 Expected<std::vector<samples::Sample>> captureSnapshot(
