@@ -505,7 +505,8 @@ Expected<ViewEntry> readView(const json& j, const std::string& display, size_t i
   // Checked against the float range before the conversion, which is undefined beyond it.
   if (!w.is_number() || !(w.get<double>() >= 0.0) ||
       !(w.get<double>() <= double(std::numeric_limits<float>::max())))
-    return in.error("weight", "must be a finite number >= 0");
+    return in.error("weight",
+                    "must be a number from 0 to 3.4e38, the largest float (got " + w.dump() + ")");
 
   ViewEntry entry{View{*name, SourceId(*source), *camera, std::nullopt, float(w.get<double>()), {}},
                   std::nullopt, std::nullopt};

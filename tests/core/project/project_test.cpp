@@ -711,6 +711,14 @@ TEST_F(ProjectTest, RefusesANegativeWeight) {
                      inManifest(), {"field \"views[0].weight\""});
 }
 
+// 1e39 is finite; it is refused because a float cannot hold it, and the message says so.
+TEST_F(ProjectTest, RefusesAWeightBeyondTheFloatRangeSayingWhy) {
+  expectRefusedAfter([&] { editManifest([](json& j) { j["views"][0]["weight"] = 1e39; }); },
+                     inManifest(),
+                     {"field \"views[0].weight\" must be a number from 0 to 3.4e38, the largest "
+                      "float (got 1e+39)"});
+}
+
 TEST_F(ProjectTest, RefusesDuplicateViewNames) {
   expectRefusedAfter([&] { editManifest([](json& j) { j["views"][3]["name"] = "top"; }); },
                      inManifest(), {"duplicate view name \"top\""});
