@@ -33,6 +33,7 @@ void addChartsCommand(CLI::App& app) {
   cmd->add_flag("--no-edges", args->noEdges, "Do not draw the control mesh's edges");
   cmd->callback([args] {
     LoadedSurface s = loadSurface(args->mesh);
+    checkTraceable(s.mesh().bounds(), args->mesh);  // before tessellating it
     std::optional<camera::Camera> given;
     if (!args->camera.empty()) given = orBadInput(camera::Camera::load(args->camera));
     raycast::Tessellation tessellation = raycast::Tessellation::build(*s.limit);

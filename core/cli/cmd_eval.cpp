@@ -38,7 +38,7 @@ void addEvalCommand(CLI::App& app) {
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--coverage", args->coverage,
                   "Alpha at least this counts as covered, in both images (default 0.5)")
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(unitInterval());
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   cmd->callback([args] {
     const io::ImageRGBA a = orBadInput(io::readImage(args->a));

@@ -1,5 +1,6 @@
 // aspect new / add-view / render: projects and the reference renderer (DESIGN.md section 5).
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -52,13 +53,16 @@ void addAddView(CLI::App& app) {
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
   cmd->add_option("--name", args->name, "View name: letters, digits, '_', '.', '-'")->required();
   cmd->add_option("--camera", args->camera, "Camera JSON (see README)")->required();
-  cmd->add_option("--image", args->image,
-                  "Image seen from the camera (any format OpenImageIO reads; its size must match "
-                  "the camera's). Its alpha, if any, limits the pixels that count");
-  cmd->add_option("--mask", args->mask, "Image whose first channel limits the pixels that count");
+  auto* imageOption = cmd->add_option(
+      "--image", args->image,
+      "Image seen from the camera (any format OpenImageIO reads; its size must match "
+      "the camera's). Its alpha, if any, limits the pixels that count");
+  cmd->add_option("--mask", args->mask, "Image whose first channel limits the pixels that count")
+      ->needs(imageOption);
   cmd->add_option("--alpha-threshold", args->alphaThreshold,
                   "Alpha (and mask) at or above which a pixel counts")
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(unitInterval())
+      ->needs(imageOption);
   cmd->add_flag("--replace", args->replace, "Replace a view of the same name");
   cmd->callback([args] {
     ProjectSession s = ProjectSession::open(args->project);
@@ -80,6 +84,7 @@ void addAddView(CLI::App& app) {
       capture::SnapshotOptions options;
       options.alphaThreshold = args->alphaThreshold;
       options.mask = mask ? &*mask : nullptr;
+      options.maskName = args->mask;
       captured = orBadInput(capture::captureSnapshot(
           *s.surface.atlas, *s.scene, cam, image, view->source, args->image, options, {}, &stats));
       view->image = std::filesystem::absolute(args->image);
@@ -115,10 +120,10 @@ void addRender(CLI::App& app) {
                   "Samples per direction: 1 switches crisply between views, 4 to 6 blend them "
                   "(default: the project's setting)")
       ->check(CLI::Range(1, 64));
-  cmd->add_option("--direction-bins", args->bins,
-                  "Direction bins gathered per query (at least k; the report uses 3 to 5)")
-      ->check(CLI::Range(1, 16))
-      ->capture_default_str();
+  auto* bins = cmd->add_option("--direction-bins", args->bins,
+                               "Direction bins gathered per query (at least k; the report uses 3 "
+                               "to 5; default 3, or k if larger)")
+                   ->check(CLI::Range(1, 16));
   cmd->add_flag("--yiq", args->yiq,
                 "Intensity from samples pointing the right way, colour from the samples closest "
                 "on the surface");
@@ -137,7 +142,7 @@ void addRender(CLI::App& app) {
                   "Rays per pixel along each axis (1 reproduces imported views pixel for pixel)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
-  cmd->callback([args] {
+  cmd->callback([args, bins] {
     ProjectSession s = ProjectSession::open(args->project);
     const camera::Camera cam =
         resizedCamera(orBadInput(camera::Camera::load(args->camera)), args->width, args->height);
@@ -145,9 +150,13 @@ void addRender(CLI::App& app) {
       throw BadInput{args->project +
                      ": the project has no samples yet (add a view with an image first)"};
     render::ReconstructionRenderOptions options;
-    options.reconstruct.samplesPerDirection =
-        args->k > 0 ? args->k : s.project.settings().samplesPerDirection;
-    options.reconstruct.directionBins = args->bins;
+    const int k = args->k > 0 ? args->k : s.project.settings().samplesPerDirection;
+    if (bins->count() > 0 && args->bins < k)
+      throw BadInput{"--direction-bins " + std::to_string(args->bins) +
+                     " is less than the samples per direction, " + std::to_string(k) +
+                     "; it must be at least k"};
+    options.reconstruct.samplesPerDirection = k;
+    options.reconstruct.directionBins = bins->count() > 0 ? args->bins : std::max(3, k);
     options.reconstruct.yiq = args->yiq || s.project.settings().yiq;
     options.reconstruct.fit =
         args->fit == "linear" ? reconstruct::FitModel::Linear : reconstruct::FitModel::Constant;

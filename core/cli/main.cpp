@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "aspect/util/log.h"
 #include "cli_support.h"
@@ -19,6 +20,22 @@ int main(int argc, char** argv) {
   aspect::cli::addBenchCommand(app);
   aspect::cli::addEvalCommand(app);
   aspect::cli::addSynthCommand(app);
+  // CLI11 would answer a misspelt command with "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->check_name(word);
+    }
+    if (!known) {
+      std::fprintf(stderr,
+                   "aspect: unknown command \"%s\" (the commands are %s; see aspect --help)\n",
+                   word.c_str(), names.c_str());
+      return aspect::cli::kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_run.h"
 #include "test_meshes.h"
@@ -121,6 +124,93 @@ TEST_F(Cli, ChartsRefusesBadCamerasAndWritesNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
             3);  // the cameras
+}
+
+// The unit cube of examples/cube.obj scaled by `scale` and moved by `offsetX`.
+std::string movedCube(double scale, double offsetX) {
+  std::ifstream in(example("cube.obj"));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    double x, y, z;
+    if (line.rfind("v ", 0) == 0 && std::sscanf(line.c_str(), "v %lf %lf %lf", &x, &y, &z) == 3) {
+      char text[128];
+      std::snprintf(text, sizeof text, "v %.17g %.17g %.17g", x * scale + offsetX, y * scale,
+                    z * scale);
+      line = text;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+// Cameras that passed validation used to abort in Embree (exit 134); each is refused with one
+// line naming the file and the field.
+TEST_F(Cli, ChartsRefusesCamerasWhoseRaysCannotBeTraced) {
+  const fs::path out = dir / "never.png";
+  const std::string size = R"("width": 64, "height": 48, )";
+  const std::string look = R"("target": [0, 0, 0], "up": [0, 1, 0], )";
+  const std::vector<std::pair<std::string, std::string>> cameras = {
+      {size + R"("K": [[1e-300, 0, 32], [0, 1e-300, 24], [0, 0, 1]],
+                 "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 5])",
+       "field \"K\" must give a field of view between 0.001 and 179 degrees"},
+      {size + R"("eye": [3, 2, 4], )" + look + R"("fov_y_deg": 1e-300)",
+       "field \"fov_y_deg\" must be between 0.001 and 179 degrees (got 1e-300)"},
+      {size + R"("eye": [3, 2, 4], )" + look + R"("orthographic": true, "height_world": 1e300)",
+       "field \"height_world\" must be between 1e-20 and 1e16 (got 1e300)"},
+      {size + R"("eye": [0, 0, 2e18], )" + look + R"("fov_y_deg": 40)",
+       "field \"eye\" must be within 1e16 of the origin (got a distance of 2e18)"},
+  };
+  for (const auto& [body, problem] : cameras) {
+    const std::string cam = write("cam.json", "{" + body + "}");
+    CliRun r = run("charts " + example("cube.obj") + " --camera " + cam + " -o " + out.string());
+    EXPECT_EQ(r.status, 2) << body << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("aspect: " + cam + ": " + problem, 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// The default framing used to abort ("target" must differ from "eye") on surfaces that `info`
+// accepts: tiny ones are framed, ones a float ray cannot resolve are refused by name.
+TEST_F(Cli, ChartsFramesTinySurfacesAndRefusesUntraceableOnes) {
+  const fs::path out = dir / "charts.png";
+  const std::string tiny = write("tiny.obj", movedCube(1e-15, 0));
+  CliRun framed = run("charts " + tiny + " --width 80 -o " + out.string());
+  ASSERT_EQ(framed.status, 0) << framed.err;
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(out);
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {write("far.obj", movedCube(1, 1e14)), " from the origin; single-precision ray tracing"},
+      {write("tinier.obj", movedCube(1e-20, 0)), " across; ray tracing needs at least 1e-15"}};
+  for (const auto& [mesh, problem] : refused) {
+    ASSERT_EQ(run("info " + mesh).status, 0);
+    CliRun r = run("charts " + mesh + " -o " + out.string());
+    EXPECT_EQ(r.status, 2) << mesh;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("aspect: " + mesh + ": the mesh is ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(problem), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// `-o` naming a folder used to say "cannot write: Success".
+TEST_F(Cli, AFolderAsOutputIsRefusedSayingSo) {
+  const fs::path folder = dir / "out.png";
+  fs::create_directories(folder);
+  CliRun r = run("charts " + example("cube.obj") + " --width 40 -o " + folder.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err,
+            "aspect: " + folder.string() + ": cannot write: it is a folder (give a file name)\n");
+  EXPECT_TRUE(fs::is_empty(folder));
+}
+
+// CLI11 answered a misspelt command with "A subcommand is required".
+TEST_F(Cli, AnUnknownCommandIsNamed) {
+  CliRun r = run("frobnicate");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err,
+            "aspect: unknown command \"frobnicate\" (the commands are info, charts, new, "
+            "add-view, render, bench, eval, synth; see aspect --help)\n");
 }
 
 TEST_F(Cli, PictureSizesOutOfRangeAreRefused) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -154,6 +155,39 @@ TEST_F(EvalCli, BadInputIsRefusedWithOneLine) {
   EXPECT_EQ(run("eval " + a).status, 2);
   EXPECT_EQ(run("eval " + a + " " + a + " --coverage 2").status, 2);
   EXPECT_EQ(run("eval " + a + " " + a + " --margin -1").status, 2);
+}
+
+// NaN used to be scored as 0 and a NaN threshold let CLI11's range check through; a damaged PNG
+// made libpng print a line of its own before Aspect's.
+TEST_F(EvalCli, NonFiniteImagesThresholdsAndDamagedFilesAreRefusedWithOneLine) {
+  const std::string a = png("a.exr", picture(0));
+  ImageRGBA withNan = picture(0);
+  withNan.at(20, 20)[1] = std::nanf("");
+  const std::string nan = png("nan.exr", withNan);
+  CliRun scored = run("eval " + nan + " " + a);
+  EXPECT_EQ(scored.status, 2) << scored.out;
+  EXPECT_EQ(lines(scored.err), 1) << scored.err;
+  EXPECT_EQ(scored.err.rfind("aspect: " + nan + ": pixel (20, 20) has a non-finite colour", 0), 0u)
+      << scored.err;
+
+  CliRun threshold = run("eval " + a + " " + a + " --coverage nan");
+  EXPECT_EQ(threshold.status, 2) << threshold.out;
+  EXPECT_EQ(lines(threshold.err), 1) << threshold.err;
+  EXPECT_NE(threshold.err.find("--coverage"), std::string::npos) << threshold.err;
+
+  const std::string good = png("good.png", picture(0));
+  std::ifstream in(good, std::ios::binary);
+  std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  const size_t idat = bytes.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (size_t i = idat + 8; i < idat + 24 && i < bytes.size(); ++i)
+    bytes[i] = char(bytes[i] ^ 0x5a);
+  const std::string damaged = (dir / "damaged.png").string();
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  CliRun broken = run("eval " + damaged + " " + good);
+  EXPECT_EQ(broken.status, 2) << broken.out;
+  EXPECT_EQ(lines(broken.err), 1) << broken.err;
+  EXPECT_EQ(broken.err.rfind("aspect: " + damaged + ": cannot read image", 0), 0u) << broken.err;
 }
 
 }  // namespace

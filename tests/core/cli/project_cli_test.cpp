@@ -316,28 +316,49 @@ TEST_F(ProjectCli, BadViewsAreRefusedAndChangeNothing) {
   const std::string away = write("away.json", kAway);
   const std::string good = image("good.png", noise(kWidth, kHeight, 1));
   expectRefused(addAs + away + " --image " + good, good, {"camera"});
-  // A non-finite colour on a pixel that sees the surface, in a half-float EXR: NaN, or should the
-  // writer ever make NaN finite, Inf; the test fails rather than pass vacuously if neither stays.
-  bool nonFinite = false;
+  // A non-finite colour on a pixel that sees the surface, in a half-float EXR: refused as the
+  // image is read.
   for (const float bad :
        {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     ImageRGBA picture = noise(kWidth, kHeight, 1);
     picture.at(kWidth / 2, kHeight / 2)[1] = bad;
     const std::string exr = image("bad.exr", picture);
-    auto back = aspect::io::readImage(exr);
-    ASSERT_TRUE(back.ok()) << back.error().message;
-    if (std::isfinite(back.value().at(kWidth / 2, kHeight / 2)[1])) continue;
-    nonFinite = true;
-    expectRefused(addAs + front + " --image " + exr, exr);
-    break;
+    expectRefused(addAs + front + " --image " + exr, exr, {"non-finite colour"});
+    fs::remove(exr);
   }
-  EXPECT_TRUE(nonFinite) << "the EXR writer turns NaN and Inf into finite values";
   // Files that are not there or not cameras.
   const std::string missing = (dir / "missing.png").string();
   expectRefused(addAs + front + " --image " + missing, missing);
   const std::string broken = write("broken.json", R"({"width": 64, "height": )");
   expectRefused(addAs + broken + " --image " + good, broken);
   EXPECT_EQ(manifest()["views"].size(), 1u);
+}
+
+// Options that used to be accepted and ignored or misread, a camera that used to abort inside
+// Embree, and a mask of the wrong size reported against the image.
+TEST_F(ProjectCli, AddViewAndRenderRefuseWhatTheyCannotUse) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront);
+  const std::string good = image("good.png", noise(kWidth, kHeight, 1));
+  const std::string addAs = "add-view " + project + " --name x --camera ";
+  const std::string far = write("far.json", R"({"width": 64, "height": 48, "eye": [0, 0, 2e18],
+      "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40})");
+  expectRefused(addAs + far + " --image " + good, far, {"field \"eye\" must be within 1e16"});
+  expectRefused("render " + project + " --camera " + far + " -o " + (dir / "o.png").string(), far,
+                {"field \"eye\" must be within 1e16"});
+  const std::string smallMask = image("small-mask.png", noise(32, 24, 2));
+  expectRefused(addAs + front + " --mask " + smallMask, "--mask", {"requires --image"});
+  expectRefused(addAs + front + " --image " + good + " --alpha-threshold nan", "--alpha-threshold");
+  expectRefused(addAs + front + " --image " + good + " --mask " + smallMask, smallMask,
+                {smallMask + ": the mask is 32x24 but the image " + good + " is 64x48"});
+
+  ASSERT_EQ(run(addAs + front + " --image " + good).status, 0);
+  const std::string out = (dir / "o.png").string();
+  expectRefused(
+      "render " + project + " --camera " + front + " -o " + out + " -k 4 --direction-bins 2",
+      "--direction-bins 2", {"less than the samples per direction, 4"});
+  CliRun enough = run("render " + project + " --camera " + front + " -o " + out + " -k 4");
+  EXPECT_EQ(enough.status, 0) << enough.err;
 }
 
 TEST_F(ProjectCli, NewRefusesToOverwriteOrToUseABadMesh) {
