@@ -1,6 +1,8 @@
 #include "cli_support.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "aspect/project/project.h"
@@ -13,6 +15,28 @@ LoadedSurface loadSurface(const std::filesystem::path& meshPath) {
   s.limit = std::make_unique<subd::LimitSurface>(orBadInput(subd::LimitSurface::create(mesh)));
   s.atlas = std::make_unique<manifold::Atlas>(manifold::Atlas::create(*s.limit));
   return s;
+}
+
+void checkTraceable(const Bounds3& bounds, const std::string& meshName) {
+  if (bounds.empty()) return;
+  auto shown = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return std::string(text);
+  };
+  const double size = bounds.diagonal();
+  const double distance =
+      std::max(bounds.min.lpNorm<Eigen::Infinity>(), bounds.max.lpNorm<Eigen::Infinity>());
+  constexpr double kMinSize = 1e-15, kMinSizePerDistance = 1e-5;
+  if (!(size >= kMinSize))
+    throw BadInput{meshName + ": the mesh is " + shown(size) +
+                   " across; ray tracing needs at least " + shown(kMinSize) +
+                   " (scale the mesh up)"};
+  if (!(size >= kMinSizePerDistance * distance))
+    throw BadInput{meshName + ": the mesh is " + shown(size) + " across at " + shown(distance) +
+                   " from the origin; single-precision ray tracing needs it at least " +
+                   shown(kMinSizePerDistance) +
+                   " of that distance across (move it nearer the origin)"};
 }
 
 // The camera at another size, keeping its aspect ratio when only one side is given.
@@ -33,6 +57,16 @@ void refuseProjectOutput(const std::filesystem::path& output, bool manifestAllow
                    " of a project, whose files only Aspect may write; write it elsewhere"};
   if (!manifestAllowed && project::isProjectManifest(output))
     throw BadInput{output.string() + ": is the manifest of a project; write it elsewhere"};
+}
+
+CLI::Validator unitInterval() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        if (CLI::detail::lexical_cast(text, value) && value >= 0.0 && value <= 1.0) return {};
+        return "Value " + text + " not in range [0 - 1]";
+      },
+      "FLOAT in [0 - 1]");
 }
 
 }  // namespace aspect::cli

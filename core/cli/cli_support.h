@@ -33,6 +33,11 @@ struct LoadedSurface {
 // Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.
 LoadedSurface loadSurface(const std::filesystem::path& meshPath);
 
+// Embree traces in single precision: refuses (BadInput naming `meshName`) a surface under 1e-15
+// across, or under 1e-5 of its distance from the origin (about a hundred float steps), which
+// no ray would hit.
+void checkTraceable(const Bounds3& surfaceBounds, const std::string& meshName);
+
 // The camera at another size (--width/--height), keeping its aspect ratio when only one side is
 // given; 0 leaves a side as it is. Throws BadInput for sizes out of range.
 camera::Camera resizedCamera(const camera::Camera& camera, int width, int height);
@@ -40,6 +45,10 @@ camera::Camera resizedCamera(const camera::Camera& camera, int width, int height
 // Throws BadInput for an output path that would damage a project: one in a project's sidecar
 // folder (its files are Aspect's alone) or, unless `manifestAllowed` (`new -o`), a manifest.
 void refuseProjectOutput(const std::filesystem::path& output, bool manifestAllowed = false);
+
+// A number in [0, 1] for options such as thresholds. CLI::Range lets NaN through (every
+// comparison with it is false).
+CLI::Validator unitInterval();
 
 // Unwraps an Expected or throws BadInput with its message.
 template <class T>
