@@ -4,6 +4,7 @@
 #include <opensubdiv/bfr/surface.h>
 #include <opensubdiv/bfr/surfaceFactoryCache.h>
 #include <opensubdiv/far/error.h>
+#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 #include <tbb/blocked_range.h>
@@ -13,6 +14,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <shared_mutex>
 #include <string>
 #include <vector>
@@ -57,6 +59,18 @@ void installFarCallbacks() {
   });
 }
 
+std::unique_ptr<osd::Far::TopologyRefiner> createRefiner(const osd::Far::TopologyDescriptor& desc,
+                                                         const osd::Sdc::Options& sdc,
+                                                         std::string* messages) {
+  using Factory = osd::Far::TopologyRefinerFactory<osd::Far::TopologyDescriptor>;
+  installFarCallbacks();
+  tCapturedMessages = messages;
+  std::unique_ptr<osd::Far::TopologyRefiner> refiner(
+      Factory::Create(desc, Factory::Options(osd::Sdc::SCHEME_CATMARK, sdc)));
+  tCapturedMessages = nullptr;
+  return refiner;
+}
+
 std::unique_ptr<osd::Far::TopologyRefiner> buildRefiner(const mesh::ControlMesh& mesh,
                                                         std::string* messages) {
   std::vector<int> creaseVerts;
@@ -89,25 +103,126 @@ std::unique_ptr<osd::Far::TopologyRefiner> buildRefiner(const mesh::ControlMesh&
   osd::Sdc::Options sdc;
   // The default (VTX_BOUNDARY_NONE) leaves boundary faces without a limit surface.
   sdc.SetVtxBoundaryInterpolation(osd::Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
-  using Factory = osd::Far::TopologyRefinerFactory<osd::Far::TopologyDescriptor>;
-
-  installFarCallbacks();
-  tCapturedMessages = messages;
-  std::unique_ptr<osd::Far::TopologyRefiner> refiner(
-      Factory::Create(desc, Factory::Options(osd::Sdc::SCHEME_CATMARK, sdc)));
-  tCapturedMessages = nullptr;
-  return refiner;
+  return createRefiner(desc, sdc, messages);
 }
 
-// How a ptex face reaches its base face's Bfr parameterization: tile = origin + u axisU + v axisV.
+// OpenSubdiv 3.5.0's Bfr builds a wrong irregular patch for a face that has, among its corners, an
+// interior vertex with two faces, a boundary vertex, and a vertex with a sharp interior edge: it
+// writes the boundary edges over the sharp edges it gathered and leaves as many entries of a stack
+// array uninitialised, so the patch loses its creases and reads garbage vertex indices
+// (Vtr::Level::findEdge then crashes or not, depending on what the stack held). Fixed upstream in
+// 3.5.1 (OpenSubdiv pull request 1301). The test mirrors IrregularPatchBuilder's conditions.
+bool isValence2Interior(const osd::Far::TopologyLevel& level, int v) {
+  return !level.IsVertexBoundary(v) && level.GetVertexFaces(v).size() == 2;
+}
+
+bool hasValence2InteriorCorner(const osd::Far::TopologyLevel& level, int f) {
+  for (int v : level.GetFaceVertices(f))
+    if (isValence2Interior(level, v)) return true;
+  return false;
+}
+
+bool hitsBoundarySharpnessBug(const osd::Far::TopologyLevel& level, int f) {
+  if (level.IsFaceHole(f) || !hasValence2InteriorCorner(level, f)) return false;
+  bool boundary = false, sharpInteriorEdge = false;
+  for (int v : level.GetFaceVertices(f)) {
+    boundary = boundary || level.IsVertexBoundary(v);
+    for (int e : level.GetVertexEdges(v))
+      sharpInteriorEdge =
+          sharpInteriorEdge || (!level.IsEdgeBoundary(e) && level.GetEdgeSharpness(e) > 0.0f);
+  }
+  return boundary && sharpInteriorEdge;
+}
+
+struct RefinedPoint {
+  double p[3];
+  void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0.0; }
+  void AddWithWeight(const RefinedPoint& src, double w) {
+    for (int k = 0; k < 3; ++k) p[k] += w * src.p[k];
+  }
+};
+
+// The mesh after one Catmull-Clark step, as a base mesh of its own: same limit surface, and none
+// of its faces hits the bug above. Its faces at an old vertex v are (v, edge point, face point,
+// edge point), whose edge and face points are interior wherever v is, so no face has both an
+// interior valence-2 corner and a boundary corner.
+struct RefinedMesh {
+  std::unique_ptr<osd::Far::TopologyRefiner> once;  // the mesh refined to level 1
+  std::unique_ptr<osd::Far::TopologyRefiner> base;  // level 1 as a base mesh
+  std::vector<RefinedPoint> positions;              // of level 1's vertices
+};
+
+Expected<RefinedMesh> refineOnce(const mesh::ControlMesh& mesh) {
+  RefinedMesh r;
+  std::string messages;
+  r.once = buildRefiner(mesh, &messages);
+  if (!r.once) return Error{messages};
+  osd::Far::TopologyRefiner::UniformOptions uniform(1);
+  uniform.fullTopologyInLastLevel = true;  // edges and their sharpness, not only faces
+  r.once->RefineUniform(uniform);
+  const osd::Far::TopologyLevel& level = r.once->GetLevel(1);
+
+  std::vector<int> sizes(static_cast<size_t>(level.GetNumFaces()), 4), verts, holes;
+  for (int f = 0; f < level.GetNumFaces(); ++f) {
+    for (int v : level.GetFaceVertices(f)) verts.push_back(v);
+    if (level.IsFaceHole(f)) holes.push_back(f);
+  }
+  std::vector<int> creaseVerts, cornerVerts;
+  std::vector<float> creaseWeights, cornerWeights;
+  for (int e = 0; e < level.GetNumEdges(); ++e) {
+    if (level.GetEdgeSharpness(e) <= 0.0f) continue;
+    creaseVerts.insert(creaseVerts.end(),
+                       {level.GetEdgeVertices(e)[0], level.GetEdgeVertices(e)[1]});
+    creaseWeights.push_back(level.GetEdgeSharpness(e));
+  }
+  for (int v = 0; v < level.GetNumVertices(); ++v) {
+    if (level.GetVertexSharpness(v) <= 0.0f) continue;
+    cornerVerts.push_back(v);
+    cornerWeights.push_back(level.GetVertexSharpness(v));
+  }
+  osd::Far::TopologyDescriptor desc;
+  desc.numVertices = level.GetNumVertices();
+  desc.numFaces = level.GetNumFaces();
+  desc.numVertsPerFace = sizes.data();
+  desc.vertIndicesPerFace = verts.data();
+  desc.numCreases = static_cast<int>(creaseWeights.size());
+  desc.creaseVertexIndexPairs = creaseVerts.data();
+  desc.creaseWeights = creaseWeights.data();
+  desc.numCorners = static_cast<int>(cornerWeights.size());
+  desc.cornerVertexIndices = cornerVerts.data();
+  desc.cornerWeights = cornerWeights.data();
+  desc.numHoles = static_cast<int>(holes.size());
+  desc.holeIndices = holes.data();
+  r.base = createRefiner(desc, r.once->GetSchemeOptions(), &messages);
+  if (!r.base) return Error{messages};
+
+  r.positions.resize(static_cast<size_t>(r.once->GetNumVerticesTotal()));
+  for (int v = 0; v < mesh.vertexCount(); ++v)
+    for (int k = 0; k < 3; ++k) r.positions[static_cast<size_t>(v)].p[k] = mesh.position(v)[k];
+  RefinedPoint* src = r.positions.data();
+  RefinedPoint* dst = src + mesh.vertexCount();
+  osd::Far::PrimvarRefinerReal<double>(*r.once).Interpolate(1, src, dst);
+  r.positions.erase(r.positions.begin(), r.positions.begin() + mesh.vertexCount());
+  return r;
+}
+
+// How a ptex face reaches a Bfr surface's parameterization: tile = origin + u axisU + v axisV.
+// A quad evaluated on the refined mesh has four surfaces, its child faces, one per quadrant of
+// (u, v): child j holds corner j and keeps the quad's orientation (Vtr's quad split), so
+// quadrant (i, j) maps to its child by origin (-i, -j) and axes (2, 0), (0, 2).
 struct PtexMap {
-  int face = -1;
+  int face = -1;     // the base face
+  int surface = -1;  // into Impl::surfaces; with quadrants, the first of four
   bool hasSurface = false;
-  bool subFace = false;  // false: a quad, whose ptex (u, v) is Bfr's own
+  bool affine = false;     // false: the ptex (u, v) is Bfr's own
+  bool quadrants = false;  // implies affine
   double origin[2] = {0, 0};
   double axisU[2] = {1, 0};
   double axisV[2] = {0, 1};
 };
+
+// The child face (the corner of the quad) holding quadrant [j][i] of the quad's (u, v).
+constexpr int kQuadrantChild[2][2] = {{0, 1}, {3, 2}};
 
 double clamp01(double x) {
   return std::clamp(x, 0.0, 1.0);
@@ -117,9 +232,11 @@ double clamp01(double x) {
 
 struct LimitSurface::Impl {
   mesh::ControlMesh mesh;
-  std::vector<Surface<double>> surfaces;  // per base face; invalid for holes
-  std::vector<size_t> firstPoint;         // per base face, index into points (3 doubles each)
-  std::vector<double> points;             // every face's patch points
+  // Per base face (invalid for holes and for faces evaluated on the refined mesh), then the
+  // refined mesh's faces that are evaluated.
+  std::vector<Surface<double>> surfaces;
+  std::vector<size_t> firstPoint;  // per surface, index into points (3 doubles each)
+  std::vector<double> points;      // every surface's patch points
   std::vector<PtexMap> ptex;
 
   explicit Impl(const mesh::ControlMesh& m) : mesh(m) {}
@@ -143,12 +260,20 @@ struct LimitSurface::Impl {
     ASPECT_CHECK_MSG(std::isfinite(at.u) && std::isfinite(at.v), "non-finite (u, v)");
     const double u = clamp01(at.u), v = clamp01(at.v);
     double uv[2] = {u, v};
-    if (m.subFace) {
-      uv[0] = m.origin[0] + u * m.axisU[0] + v * m.axisV[0];
-      uv[1] = m.origin[1] + u * m.axisU[1] + v * m.axisV[1];
+    size_t surface = static_cast<size_t>(m.surface);
+    if (m.affine) {
+      double origin[2] = {m.origin[0], m.origin[1]};
+      if (m.quadrants) {
+        const int i = u >= 0.5 ? 1 : 0, j = v >= 0.5 ? 1 : 0;
+        surface += static_cast<size_t>(kQuadrantChild[j][i]);
+        origin[0] = -i;
+        origin[1] = -j;
+      }
+      uv[0] = origin[0] + u * m.axisU[0] + v * m.axisV[0];
+      uv[1] = origin[1] + u * m.axisU[1] + v * m.axisV[1];
     }
-    const Surface<double>& s = surfaces[static_cast<size_t>(m.face)];
-    const double* pts = points.data() + 3 * firstPoint[static_cast<size_t>(m.face)];
+    const Surface<double>& s = surfaces[surface];
+    const double* pts = points.data() + 3 * firstPoint[surface];
     const PointDesc desc(3);
     if constexpr (Order == 0) {
       s.Evaluate(uv, pts, desc, out.P.data());
@@ -159,9 +284,10 @@ struct LimitSurface::Impl {
                  out.Duv.data(), out.Dvv.data());
     }
     if constexpr (Order > 0) {
-      if (!m.subFace) return;
-      // Chain rule from Bfr's tile coordinates to the sub-face's own (u, v). The tile is half
-      // the size of the sub-face, so Bfr's derivatives are 2x (second ones 4x) the sub-face's.
+      if (!m.affine) return;
+      // Chain rule from Bfr's tile coordinates to the ptex face's own (u, v). A sub-face's tile
+      // is half its size (as a child face is half its quad), so Bfr's derivatives are 2x
+      // (second ones 4x) the sub-face's.
       const double a0 = m.axisU[0], a1 = m.axisU[1], b0 = m.axisV[0], b1 = m.axisV[1];
       const Vec3 tu = out.Du, tv = out.Dv;
       out.Du = a0 * tu + a1 * tv;
@@ -204,60 +330,122 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
   factoryOptions.SetApproxLevelSmooth(options.approxLevelSmooth);
   factoryOptions.SetApproxLevelSharp(options.approxLevelSharp);
   const SurfaceFactory factory(*refiner, factoryOptions);
+  // OpenSubdiv 3.5.0 may share a cached irregular patch between faces at valence-2 interior
+  // vertices whose control hulls differ (fixed upstream in 3.6.1, pull request 1353, by not
+  // caching those faces): build them without the cache.
+  osd::Bfr::SurfaceFactory::Options uncachedOptions = factoryOptions;
+  uncachedOptions.EnableCaching(false);
+  const SurfaceFactory uncachedFactory(*refiner, uncachedOptions);
 
-  auto impl = std::make_unique<Impl>(mesh);
   const int nf = mesh.faceCount();
-  impl->surfaces.resize(static_cast<size_t>(nf));
-  std::vector<int> pointCount(static_cast<size_t>(nf), 0);
-  std::atomic<int> failedFace{nf};  // the smallest face that should have a surface but has none
+  const osd::Far::TopologyLevel& baseLevel = refiner->GetLevel(0);
+  std::vector<int> refinedFaces;  // faces evaluated on the refined mesh, ascending
+  for (int f = 0; f < nf; ++f)
+    if (hitsBoundarySharpnessBug(baseLevel, f)) refinedFaces.push_back(f);
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f < r.end(); ++f) {
-      auto& s = impl->surfaces[static_cast<size_t>(f)];
-      const bool ok = factory.InitVertexSurface<double>(f, &s);
-      if (ok) {
-        pointCount[static_cast<size_t>(f)] = s.GetNumPatchPoints();
-      } else if (!mesh.isHole(f)) {
-        int seen = failedFace.load();
-        while (f < seen && !failedFace.compare_exchange_weak(seen, f)) {
-        }
+  // What each surface is built from: a base face, or a face of the refined mesh (and its parent).
+  struct Source {
+    int face;
+    bool refined;
+    int parent;
+  };
+  std::vector<Source> sources;
+  sources.reserve(static_cast<size_t>(nf));
+  for (int f = 0; f < nf; ++f) sources.push_back({f, false, f});
+  std::vector<int> firstChild(static_cast<size_t>(nf), -1);  // into sources, for refinedFaces
+  std::optional<RefinedMesh> refined;
+  std::optional<SurfaceFactory> refinedFactory;
+  if (!refinedFaces.empty()) {
+    auto r = refineOnce(mesh);
+    if (!r.ok())
+      return Error{name +
+                   ": OpenSubdiv cannot refine the subdivision topology: " + r.error().message};
+    refined.emplace(std::move(r).value());
+    const osd::Far::TopologyLevel& once = refined->once->GetLevel(0);
+    const osd::Far::TopologyLevel& level1 = refined->base->GetLevel(0);
+    for (int f : refinedFaces) {
+      firstChild[static_cast<size_t>(f)] = static_cast<int>(sources.size());
+      const auto children = once.GetFaceChildFaces(f);
+      const auto corners = once.GetFaceVertices(f);
+      ASPECT_CHECK_EQ(children.size(), corners.size());
+      for (int j = 0; j < children.size(); ++j) {
+        // Child j holds corner j: at its vertex j for a quad (Vtr keeps the quad's orientation),
+        // at its vertex 0 for an n-gon (its ptex sub-face j).
+        const int at = corners.size() == 4 ? j : 0;
+        ASPECT_CHECK_EQ(level1.GetFaceVertices(children[j])[at],
+                        once.GetVertexChildVertex(corners[j]));
+        ASPECT_CHECK(!hitsBoundarySharpnessBug(level1, children[j]));
+        sources.push_back({children[j], true, f});
       }
     }
-  });
+    refinedFactory.emplace(*refined->base, uncachedOptions);
+  }
+
+  auto impl = std::make_unique<Impl>(mesh);
+  const size_t ns = sources.size();
+  impl->surfaces.resize(ns);
+  std::vector<int> pointCount(ns, 0);
+  std::atomic<int> failedFace{nf};  // the smallest face that should have a surface but has none
+
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, ns, 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+          const Source& src = sources[i];
+          auto& s = impl->surfaces[i];
+          // The base face's own surface is not built where the refined mesh stands in for it.
+          if (!src.refined && firstChild[static_cast<size_t>(src.face)] >= 0) continue;
+          const bool ok = src.refined ? refinedFactory->InitVertexSurface<double>(src.face, &s)
+                          : hasValence2InteriorCorner(baseLevel, src.face)
+                              ? uncachedFactory.InitVertexSurface<double>(src.face, &s)
+                              : factory.InitVertexSurface<double>(src.face, &s);
+          const int f = src.parent;
+          if (ok) {
+            pointCount[i] = s.GetNumPatchPoints();
+          } else if (!mesh.isHole(f)) {
+            int seen = failedFace.load();
+            while (f < seen && !failedFace.compare_exchange_weak(seen, f)) {
+            }
+          }
+        }
+      });
   if (failedFace.load() < nf)
     return Error{name + ": OpenSubdiv cannot build the limit surface of face " +
                  std::to_string(failedFace.load()) + " (" +
                  std::to_string(mesh.faceSize(failedFace.load())) + " vertices)"};
 
-  impl->firstPoint.resize(static_cast<size_t>(nf) + 1);
+  impl->firstPoint.resize(ns + 1);
   size_t total = 0;
-  for (int f = 0; f < nf; ++f) {
-    impl->firstPoint[static_cast<size_t>(f)] = total;
-    total += static_cast<size_t>(pointCount[static_cast<size_t>(f)]);
+  for (size_t i = 0; i < ns; ++i) {
+    impl->firstPoint[i] = total;
+    total += static_cast<size_t>(pointCount[i]);
   }
-  impl->firstPoint[static_cast<size_t>(nf)] = total;
+  impl->firstPoint[ns] = total;
   impl->points.resize(3 * total);
 
   const auto& positions = impl->mesh.positions();
   const double* meshPoints = positions.empty() ? nullptr : positions[0].data();
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions must be packed xyz");
-  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f < r.end(); ++f) {
-      const auto& s = impl->surfaces[static_cast<size_t>(f)];
-      if (!s.IsValid()) continue;
-      s.PreparePatchPoints(meshPoints, PointDesc(3),
-                           impl->points.data() + 3 * impl->firstPoint[static_cast<size_t>(f)],
-                           PointDesc(3));
-    }
-  });
+  static_assert(sizeof(RefinedPoint) == 3 * sizeof(double), "refined points must be packed xyz");
+  const double* refinedPoints = refined ? refined->positions[0].p : nullptr;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, ns, 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+          const auto& s = impl->surfaces[i];
+          if (!s.IsValid()) continue;
+          s.PreparePatchPoints(sources[i].refined ? refinedPoints : meshPoints, PointDesc(3),
+                               impl->points.data() + 3 * impl->firstPoint[i], PointDesc(3));
+        }
+      });
 
-  // Ptex faces: a quad maps directly; sub-face j of an n-gon maps affinely into Bfr's tiles.
+  // Ptex faces: a quad maps directly; sub-face j of an n-gon maps affinely into Bfr's tiles. On
+  // the refined mesh, sub-face j is child face j itself and a quad picks a child by quadrant.
   impl->ptex.resize(static_cast<size_t>(mesh.ptexFaceCount()));
   for (int f = 0; f < nf; ++f) {
     const auto& s = impl->surfaces[static_cast<size_t>(f)];
     const int n = mesh.faceSize(f);
     const int first = mesh.firstPtexFace(f);
     const int count = n == 4 ? 1 : n;
+    const int child = firstChild[static_cast<size_t>(f)];
     ASPECT_CHECK_LE(first + count, mesh.ptexFaceCount());
     const osd::Bfr::Parameterization param(osd::Sdc::SCHEME_CATMARK, n);
     ASPECT_CHECK(param.IsValid());
@@ -265,9 +453,20 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
     for (int j = 0; j < count; ++j) {
       PtexMap& m = impl->ptex[static_cast<size_t>(first + j)];
       m.face = f;
+      if (child >= 0) {
+        m.surface = child + (n == 4 ? 0 : j);
+        for (int k = 0; k < (n == 4 ? 4 : 1); ++k)
+          ASPECT_CHECK(impl->surfaces[static_cast<size_t>(m.surface + k)].IsValid());
+        m.hasSurface = true;
+        if (n != 4) continue;
+        m.affine = m.quadrants = true;
+        m.axisU[0] = m.axisV[1] = 2.0;
+        continue;
+      }
+      m.surface = f;
       m.hasSurface = s.IsValid();
       if (n == 4) continue;
-      m.subFace = true;
+      m.affine = true;
       const double c00[2] = {0, 0}, c10[2] = {1, 0}, c01[2] = {0, 1}, c11[2] = {1, 1};
       double t00[2], t10[2], t01[2], t11[2];
       param.ConvertNormalizedSubFaceToCoord(j, c00, t00);

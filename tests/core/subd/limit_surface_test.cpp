@@ -709,6 +709,112 @@ TEST(LimitSurfaceDeathTest, EvaluatingAHoleIsACheckedError) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// 4b. Valence-2 interior vertices (OpenSubdiv 3.5.0 mis-builds some of their faces)
+
+// Splits quad `face` (a b c d) along a chain of `count` new vertices from a to c, lifted off the
+// face by `lift`: faces (a b c x_n .. x_1) and (a x_1 .. x_n c d). Every new vertex is interior
+// with two faces that share both its edges. Returns the new vertices.
+std::vector<int> splitWithValence2Chain(MeshData& d, int face, int count, double lift) {
+  const int first = 4 * face;  // all-quad input
+  const int a = d.faceVertices[size_t(first)], b = d.faceVertices[size_t(first + 1)],
+            c = d.faceVertices[size_t(first + 2)], dd = d.faceVertices[size_t(first + 3)];
+  const Vec3 pa = d.positions[size_t(a)], pc = d.positions[size_t(c)];
+  const Vec3 normal =
+      (pc - pa).cross(d.positions[size_t(dd)] - d.positions[size_t(b)]).normalized();
+  std::vector<int> xs;
+  for (int t = 1; t <= count; ++t) {
+    xs.push_back(int(d.positions.size()));
+    d.positions.push_back(pa + (pc - pa) * (double(t) / (count + 1)) + lift * normal);
+  }
+  std::vector<int> upper = {a, b, c}, lower = {a};
+  upper.insert(upper.end(), xs.rbegin(), xs.rend());
+  lower.insert(lower.end(), xs.begin(), xs.end());
+  lower.insert(lower.end(), {c, dd});
+  // Replace the quad by the upper face (moving later faces) and append the lower one.
+  d.faceVertices.erase(d.faceVertices.begin() + first, d.faceVertices.begin() + first + 4);
+  d.faceVertices.insert(d.faceVertices.begin() + first, upper.begin(), upper.end());
+  d.faceSizes[size_t(face)] = int(upper.size());
+  d.faceVertices.insert(d.faceVertices.end(), lower.begin(), lower.end());
+  d.faceSizes.push_back(int(lower.size()));
+  return xs;
+}
+
+// Valence-2 interior vertices in a curved open grid (at a corner face, a boundary face and an
+// interior face) and in a closed cube, alone and with sharp features around them.
+std::vector<NamedMesh> valence2Meshes() {
+  const int k = 4;
+  std::vector<NamedMesh> out;
+  const std::pair<const char*, int> places[] = {
+      {"corner face", 0}, {"boundary face", 1}, {"interior face", 5}};
+  const char* features[] = {"nothing",           "semi-sharp edge at c", "sharp edge at c",
+                            "semi-sharp dart",   "semi-sharp crease",    "sharp crease",
+                            "sharp corner at x", "sharp corner at a",    "hole beside",
+                            "hole in the split"};
+  for (const auto& [place, face] : places)
+    for (int chain : {1, 2})
+      for (const char* feature : features) {
+        MeshData d = bumpyGrid(k, 71);
+        const int a = d.faceVertices[size_t(4 * face)], c = d.faceVertices[size_t(4 * face + 2)];
+        const std::vector<int> xs = splitWithValence2Chain(d, face, chain, 0.05);
+        const std::string f = feature;
+        if (f == "semi-sharp edge at c") d.creases.push_back({c, c + 1, 2.0f});
+        if (f == "sharp edge at c") d.creases.push_back({c, c + 1, 10.0f});
+        if (f == "semi-sharp dart") d.creases.push_back({a, xs[0], 2.0f});
+        if (f == "semi-sharp crease" || f == "sharp crease") {
+          const float s = f == "sharp crease" ? 10.0f : 2.0f;
+          std::vector<int> path = {a};
+          path.insert(path.end(), xs.begin(), xs.end());
+          path.push_back(c);
+          for (size_t i = 0; i + 1 < path.size(); ++i)
+            d.creases.push_back({path[i], path[i + 1], s});
+        }
+        if (f == "sharp corner at x") d.corners.push_back({xs[0], 10.0f});
+        if (f == "sharp corner at a") d.corners.push_back({a, 10.0f});
+        if (f == "hole beside") d.holes.push_back(face + k);
+        if (f == "hole in the split") d.holes.push_back(face);
+        out.push_back({std::string(place) + ", chain of " + std::to_string(chain) + ", " + f,
+                       test::build(d)});
+      }
+  for (const char* feature : {"nothing", "semi-sharp edge at c", "sharp crease"}) {
+    MeshData d = jittered(test::cubeData(), 0.1, 72);
+    const int a = d.faceVertices[0], c = d.faceVertices[2];
+    const std::vector<int> xs = splitWithValence2Chain(d, 0, 1, -0.2);
+    const std::string f = feature;
+    if (f == "semi-sharp edge at c") d.creases.push_back({c, 6, 2.0f});
+    if (f == "sharp crease")
+      d.creases.insert(d.creases.end(), {{a, xs[0], 10.0f}, {xs[0], c, 10.0f}});
+    out.push_back({"cube, " + f, test::build(d)});
+  }
+  return out;
+}
+
+TEST(LimitSurface, Valence2InteriorVerticesAgreeWithFar) {
+  for (const auto& [name, m] : valence2Meshes()) {
+    SCOPED_TRACE(name);
+    // Far's patch tables are an independent construction (no Bfr::IrregularPatchBuilder). Away
+    // from ptex corners both give the exact limit (measured: 2.4e-16 of the size, derivatives
+    // 2.3e-15); near the extraordinary vertices their end patches differ (measured: 2.0e-6).
+    const Difference d = compareWithFar(m, 10, 1000, 73);
+    EXPECT_LT(d.positionAway, 1e-12) << d;
+    EXPECT_LT(d.derivativeAway, 1e-11) << d;
+    EXPECT_LT(d.position, 2e-5) << d;
+  }
+}
+
+// The mesh of the crash report's kind: a valence-2 interior vertex on a face at the boundary,
+// next to a semi-sharp edge. OpenSubdiv 3.5.0's Bfr dropped the edge's sharpness from that face
+// and read uninitialised vertex indices (a crash in Vtr::Level::findEdge, depending on the run).
+TEST(LimitSurface, Valence2NextToBoundaryAndCreaseMatchesFar) {
+  const auto m = mesh::readObj(test::assetPath("meshes/valence2_boundary_crease.obj"));
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  for (int run = 0; run < 20; ++run) {
+    const Difference d = compareWithFar(*m, 10, 300, 74 + unsigned(run));
+    ASSERT_LT(d.positionAway, 1e-12) << d;
+    ASSERT_LT(d.position, 2e-5) << d;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // 5. Thread safety
 
 TEST(LimitSurface, ParallelBatchIsBitIdenticalToSerial) {
