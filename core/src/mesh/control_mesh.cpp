@@ -307,6 +307,7 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   m.corners_ = std::move(data.corners);
   m.holes_ = std::move(data.holes);
   m.positions_ = std::move(data.positions);
+  m.vertexLines_ = std::move(data.vertexLines);
   return m;
 }
 

@@ -7,6 +7,7 @@
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
+#include <opensubdiv/sdc/crease.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -132,6 +133,21 @@ bool hitsBoundarySharpnessBug(const osd::Far::TopologyLevel& level, int f) {
           sharpInteriorEdge || (!level.IsEdgeBoundary(e) && level.GetEdgeSharpness(e) > 0.0f);
   }
   return boundary && sharpInteriorEdge;
+}
+
+// A valence-2 dart (an interior vertex with two faces and exactly one infinitely sharp edge):
+// OpenSubdiv 3.5.0's Far::PatchBuilder, which Bfr builds its irregular patches with, gathers the
+// patch points around it wrongly and writes past its arrays (fixed upstream in 3.6.1, pull
+// request 1336). Refining does not help (the dart stays), so such meshes are refused.
+int firstValence2Dart(const osd::Far::TopologyLevel& level) {
+  for (int v = 0; v < level.GetNumVertices(); ++v) {
+    if (!isValence2Interior(level, v)) continue;
+    int sharp = 0;
+    for (int e : level.GetVertexEdges(v))
+      sharp += osd::Sdc::Crease::IsInfinite(level.GetEdgeSharpness(e)) ? 1 : 0;
+    if (sharp == 1) return v;
+  }
+  return -1;
 }
 
 struct RefinedPoint {
@@ -339,6 +355,13 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
 
   const int nf = mesh.faceCount();
   const osd::Far::TopologyLevel& baseLevel = refiner->GetLevel(0);
+  if (const int dart = firstValence2Dart(baseLevel); dart >= 0) {
+    const int line = mesh.vertexLine(dart);
+    return Error{name + ": vertex " + std::to_string(dart + 1) +
+                 (line > 0 ? " (line " + std::to_string(line) + ")" : std::string()) +
+                 ": valence-2 interior vertex with a single infinitely sharp edge (a dart); "
+                 "OpenSubdiv 3.5.0 cannot evaluate this configuration"};
+  }
   std::vector<int> refinedFaces;  // faces evaluated on the refined mesh, ascending
   for (int f = 0; f < nf; ++f)
     if (hitsBoundarySharpnessBug(baseLevel, f)) refinedFaces.push_back(f);

@@ -67,7 +67,7 @@ TEST_F(Cli, InfoTextOnEveryExample) {
 TEST_F(Cli, BadMeshesAreRefusedWithOneLine) {
   for (const char* bad :
        {"nonmanifold_edge.obj", "inconsistent_orientation.obj", "nan_coordinate.obj",
-        "index_out_of_range.obj", "empty.obj", "garbage.obj"}) {
+        "index_out_of_range.obj", "empty.obj", "garbage.obj", "valence2_dart.obj"}) {
     const std::string path = asset(std::string("meshes/") + bad);
     CliRun r = run("info " + path);
     EXPECT_EQ(r.status, 2) << bad;
@@ -78,6 +78,16 @@ TEST_F(Cli, BadMeshesAreRefusedWithOneLine) {
   CliRun missing = run("info " + (dir / "missing.obj").string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("missing.obj: cannot open"), std::string::npos) << missing.err;
+}
+
+// OpenSubdiv 3.5.0 crashed on this one (a valence-2 interior vertex next to a boundary and a
+// crease), depending on the run.
+TEST_F(Cli, InfoEvaluatesValence2VertexNextToBoundaryAndCrease) {
+  for (int i = 0; i < 10; ++i) {
+    CliRun r = run("info " + asset("meshes/valence2_boundary_crease.obj"));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+  }
 }
 
 TEST_F(Cli, UsageErrorsExitWithTwo) {

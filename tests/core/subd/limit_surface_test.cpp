@@ -814,6 +814,38 @@ TEST(LimitSurface, Valence2NextToBoundaryAndCreaseMatchesFar) {
   }
 }
 
+// A valence-2 dart (one infinitely sharp edge at an interior vertex with two faces) makes
+// OpenSubdiv 3.5.0 write past its arrays (Far::PatchBuilder); it is refused, naming the vertex.
+// Two sharp edges there (a crease) and semi-sharp darts evaluate (Valence2...AgreeWithFar).
+TEST(LimitSurface, RefusesValence2DartsNamingTheVertex) {
+  const std::string path = test::assetPath("meshes/valence2_dart.obj").string();
+  const auto m = mesh::readObj(path);
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  const auto s = LimitSurface::create(*m);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().message,
+            path +
+                ": vertex 26 (line 27): valence-2 interior vertex with a single infinitely sharp "
+                "edge (a dart); OpenSubdiv 3.5.0 cannot evaluate this configuration");
+
+  // The same on a boundary face and in a closed cube; without the sharp edge it evaluates.
+  for (int face : {0, 1}) {
+    MeshData d = bumpyGrid(4, 75);
+    const int a = d.faceVertices[size_t(4 * face)];
+    const int x = splitWithValence2Chain(d, face, 1, 0.05)[0];
+    EXPECT_TRUE(LimitSurface::create(test::build(d)).ok());
+    d.creases.push_back({a, x, 10.0f});
+    const auto refused = LimitSurface::create(test::build(d));
+    ASSERT_FALSE(refused.ok());
+    EXPECT_NE(refused.error().message.find("vertex 26: valence-2"), std::string::npos)
+        << refused.error().message;
+  }
+  MeshData cube = test::cubeData();
+  const int x = splitWithValence2Chain(cube, 0, 1, -0.2)[0];
+  cube.creases.push_back({cube.faceVertices[2], x, 10.0f});
+  EXPECT_FALSE(LimitSurface::create(test::build(cube)).ok());
+}
+
 // ---------------------------------------------------------------------------------------------
 // 5. Thread safety
 

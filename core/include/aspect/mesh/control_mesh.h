@@ -119,6 +119,10 @@ class ControlMesh {
   bool isHole(int f) const { return faceHole_[f] != 0; }
 
   const std::string& sourceName() const { return sourceName_; }
+  // The source line of vertex v, for error messages; 0 when unknown.
+  int vertexLine(int v) const {
+    return static_cast<size_t>(v) < vertexLines_.size() ? vertexLines_[v] : 0;
+  }
 
  private:
   size_t ringSize(int v) const {
@@ -139,6 +143,7 @@ class ControlMesh {
   std::vector<CreaseTag> creases_;
   std::vector<CornerTag> corners_;
   std::vector<int> holes_;
+  std::vector<int> vertexLines_;
 };
 
 // Reads a Wavefront OBJ (positions, polygon faces of any size, `t crease/corner/hole` tags) and
