@@ -70,7 +70,7 @@ TEST_F(Cli, InfoTextOnEveryExample) {
 TEST_F(Cli, BadMeshesAreRefusedWithOneLine) {
   for (const char* bad :
        {"nonmanifold_edge.obj", "inconsistent_orientation.obj", "nan_coordinate.obj",
-        "index_out_of_range.obj", "empty.obj", "garbage.obj"}) {
+        "index_out_of_range.obj", "empty.obj", "garbage.obj", "valence2_dart.obj"}) {
     const std::string path = asset(std::string("meshes/") + bad);
     CliRun r = run("info " + path);
     EXPECT_EQ(r.status, 2) << bad;
@@ -181,6 +181,16 @@ TEST_F(Cli, RepairRefusesWhatItCannotFixAndWritesNothing) {
                              (dir / "no" / "such" / "out.obj").string());
   EXPECT_EQ(missingFolder.status, 2);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);
+}
+
+// OpenSubdiv 3.5.0 crashed on this one (a valence-2 interior vertex next to a boundary and a
+// crease), depending on the run.
+TEST_F(Cli, InfoEvaluatesValence2VertexNextToBoundaryAndCrease) {
+  for (int i = 0; i < 10; ++i) {
+    CliRun r = run("info " + asset("meshes/valence2_boundary_crease.obj"));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+  }
 }
 
 TEST_F(Cli, UsageErrorsExitWithTwo) {
