@@ -1,0 +1,102 @@
+#pragma once
+// The per-eye slice of the image representation (seed section 3's prototype, refilled): for the
+// current eye, every chart's 2D texture of the colour toward the eye, each texel looked up toward
+// its own direction to the eye. A renderer draws the chart triangles (chart_mesh.h) with one
+// texture tap per chart, so a frame costs what a plain textured mesh costs; the 4D lookup is done
+// here, on the CPU, only when the eye has moved enough to change it.
+//
+// Texels. A chart of n cells gets T = texelsPerCell * n texels along each axis, texel i at grid
+// coordinate (i + 1/2) / T. With an odd texelsPerCell every cell centre is a texel centre, so
+// bilinear filtering between texels follows the representation's own bilinear interpolation
+// between cells; the texels in between follow the direction to the eye across the cell.
+// Texels store premultiplied RGBA: alpha is 0 outside the chart's domain, in empty cells and on
+// texels facing away from the eye (never seen), so filtering never bleeds unknown colour in.
+//
+// Refills. update() refills a chart when it faces the eye and the direction from any corner of
+// its bounding box to the eye has turned by more than the given angle since its last fill (or
+// when its data changed, see invalidate). Charts facing away keep their old texels.
+
+#include <cstdint>
+#include <vector>
+
+#include "aspect/camera/camera.h"
+#include "aspect/compress/image_representation.h"
+
+namespace aspect::drawable {
+
+struct EyeSliceOptions {
+  int texelsPerCell = 3;  // odd: see the header comment
+  int atlasWidth = 4096;  // texels; tiles are packed in rows (shelves) of this width
+};
+
+// Where a chart's texels are in the slice atlas; size 0 when the chart has no data.
+struct SliceTile {
+  int x = 0, y = 0, size = 0;
+};
+
+// Where the colour is seen from: a point (perspective) or a direction (orthographic).
+struct Eye {
+  Vec3 position = Vec3::Zero();
+  Vec3 towardEye = Vec3::UnitZ();  // orthographic: unit, from the surface to the eye
+  bool orthographic = false;
+
+  static Eye of(const camera::Camera& camera);
+  // Unit direction from `point` to the eye.
+  Vec3 from(const Vec3& point) const {
+    return orthographic ? towardEye : Vec3((position - point).normalized());
+  }
+};
+
+class EyeSlice {
+ public:
+  // Evaluates every texel's surface point once (parallel); the representation must outlive the
+  // slice. No texel is filled until update().
+  explicit EyeSlice(const compress::ImageRepresentation& representation,
+                    const EyeSliceOptions& options = {});
+
+  // Refills the charts that face `eye` and whose direction to it turned by more than
+  // `angleDegrees` since they were filled (0: every facing chart not filled for exactly this
+  // eye). Returns the refilled charts, ascending. Parallel over charts.
+  std::vector<int> update(const Eye& eye, double angleDegrees = 0.5);
+  // Marks charts (or all) for refilling at the next update, whatever the eye: their data changed.
+  void invalidate(const std::vector<int>& charts);
+  void invalidateAll();
+
+  const compress::ImageRepresentation& representation() const { return *representation_; }
+  const EyeSliceOptions& options() const { return options_; }
+  int atlasWidth() const { return atlasWidth_; }
+  int atlasHeight() const { return atlasHeight_; }
+  // RGBA premultiplied, linear, row-major from the top row: the tiles of every chart.
+  const std::vector<float>& texels() const { return texels_; }
+  const SliceTile& tile(int chart) const { return tiles_[chart]; }
+  int chartCount() const { return int(tiles_.size()); }
+  long texelCount() const;  // in tiles
+  size_t memoryBytes() const;
+
+ private:
+  void fill(int chart, const Eye& eye);
+  bool needsFill(int chart, const Eye& eye, double cosAngle) const;
+
+  struct TexelPoint {
+    Vec3f position = Vec3f::Zero();
+    Vec3f normal = Vec3f::Zero();
+    Vec2 st = Vec2::Zero();
+    bool valid = false;
+  };
+  struct ChartState {
+    Bounds3 box;  // of the chart's texel points
+    Eye filledFor;
+    bool filled = false;
+  };
+
+  const compress::ImageRepresentation* representation_;
+  EyeSliceOptions options_;
+  std::vector<SliceTile> tiles_;
+  std::vector<size_t> pointOffset_;  // per chart, into points_
+  std::vector<TexelPoint> points_;
+  std::vector<ChartState> state_;
+  int atlasWidth_ = 0, atlasHeight_ = 0;
+  std::vector<float> texels_;
+};
+
+}  // namespace aspect::drawable

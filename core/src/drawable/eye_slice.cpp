@@ -1,0 +1,172 @@
+#include "aspect/drawable/eye_slice.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "aspect/util/check.h"
+
+namespace aspect::drawable {
+namespace {
+
+// A chart faces the eye when one of its texels does, with this much slack past the silhouette
+// (its texels there are still filtered into the silhouette's pixels).
+constexpr double kFacingSlack = 0.2;
+
+bool sameEye(const Eye& a, const Eye& b) {
+  return a.orthographic == b.orthographic &&
+         (a.orthographic ? a.towardEye == b.towardEye : a.position == b.position);
+}
+
+}  // namespace
+
+Eye Eye::of(const camera::Camera& camera) {
+  Eye eye;
+  eye.orthographic = camera.orthographic();
+  eye.position = camera.position();
+  eye.towardEye = -camera.forward().normalized();
+  return eye;
+}
+
+EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
+                   const EyeSliceOptions& options)
+    : representation_(&representation), options_(options) {
+  ASPECT_CHECK(options.texelsPerCell >= 1 && options.texelsPerCell % 2 == 1);
+  const int charts = representation.chartCount();
+  tiles_.assign(charts, {});
+  state_.assign(charts, {});
+  pointOffset_.assign(charts + 1, 0);
+
+  // Shelf packing, tallest first: tiles are square, so rows of equal sizes waste little.
+  std::vector<int> order(charts);
+  std::iota(order.begin(), order.end(), 0);
+  for (int c = 0; c < charts; ++c)
+    tiles_[c].size = representation.chart(c).cells * options.texelsPerCell;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return tiles_[a].size > tiles_[b].size; });
+  atlasWidth_ = std::max(options.atlasWidth, 1);
+  int x = 0, y = 0, shelf = 0;
+  for (int c : order) {
+    SliceTile& t = tiles_[c];
+    if (t.size == 0) continue;
+    ASPECT_CHECK(t.size <= atlasWidth_);
+    if (x + t.size > atlasWidth_) {
+      x = 0;
+      y += shelf;
+      shelf = 0;
+    }
+    t.x = x;
+    t.y = y;
+    x += t.size;
+    shelf = std::max(shelf, t.size);
+  }
+  atlasHeight_ = std::max(y + shelf, 1);
+  texels_.assign(size_t(atlasWidth_) * atlasHeight_ * 4, 0.0f);
+
+  for (int c = 0; c < charts; ++c)
+    pointOffset_[c + 1] = pointOffset_[c] + size_t(tiles_[c].size) * tiles_[c].size;
+  points_.resize(pointOffset_[charts]);
+  const manifold::Atlas& atlas = representation.atlas();
+  tbb::parallel_for(0, charts, [&](int c) {
+    const int size = tiles_[c].size;
+    Bounds3 box;
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i) {
+        TexelPoint& p = points_[pointOffset_[c] + size_t(j) * size + i];
+        const Vec2 g((i + 0.5) / size, (j + 0.5) / size);
+        p.st = compress::chartFromGrid(atlas, c, g);
+        if (auto e = atlas.embed(c, p.st)) {
+          p.position = e->position.cast<float>();
+          p.normal = e->normal.cast<float>();
+          p.valid = true;
+          box.add(e->position);
+        }
+      }
+    state_[c].box = box;
+  });
+}
+
+long EyeSlice::texelCount() const {
+  return long(points_.size());
+}
+
+size_t EyeSlice::memoryBytes() const {
+  return texels_.capacity() * sizeof(float) + points_.capacity() * sizeof(TexelPoint) +
+         tiles_.capacity() * sizeof(SliceTile) + state_.capacity() * sizeof(ChartState);
+}
+
+void EyeSlice::invalidate(const std::vector<int>& charts) {
+  for (int c : charts)
+    if (c >= 0 && c < chartCount()) state_[c].filled = false;
+}
+
+void EyeSlice::invalidateAll() {
+  for (ChartState& s : state_) s.filled = false;
+}
+
+bool EyeSlice::needsFill(int chart, const Eye& eye, double cosAngle) const {
+  const ChartState& s = state_[chart];
+  if (tiles_[chart].size == 0 || s.box.empty()) return false;
+  if (s.filled) {
+    if (sameEye(s.filledFor, eye)) return false;
+    if (cosAngle < 1.0) {
+      bool turned = false;
+      for (int k = 0; k < 8 && !turned; ++k) {
+        const Vec3 corner((k & 1) ? s.box.max.x() : s.box.min.x(),
+                          (k & 2) ? s.box.max.y() : s.box.min.y(),
+                          (k & 4) ? s.box.max.z() : s.box.min.z());
+        turned = s.filledFor.from(corner).dot(eye.from(corner)) < cosAngle;
+      }
+      if (!turned) return false;
+    }
+  }
+  // Facing: some texel sees the eye (within the slack).
+  const size_t begin = pointOffset_[chart], end = pointOffset_[chart + 1];
+  for (size_t i = begin; i < end; ++i) {
+    const TexelPoint& p = points_[i];
+    if (p.valid && p.normal.cast<double>().dot(eye.from(p.position.cast<double>())) > -kFacingSlack)
+      return true;
+  }
+  return false;
+}
+
+void EyeSlice::fill(int chart, const Eye& eye) {
+  const SliceTile& t = tiles_[chart];
+  for (int j = 0; j < t.size; ++j) {
+    float* row = texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x) * 4;
+    for (int i = 0; i < t.size; ++i) {
+      const TexelPoint& p = points_[pointOffset_[chart] + size_t(j) * t.size + i];
+      float* texel = row + size_t(i) * 4;
+      std::optional<Vec3> colour;
+      if (p.valid)
+        colour = representation_->radianceInChart(chart, p.st, eye.from(p.position.cast<double>()));
+      if (colour) {
+        for (int c = 0; c < 3; ++c) texel[c] = float((*colour)[c]);
+        texel[3] = 1.0f;
+      } else {
+        std::fill(texel, texel + 4, 0.0f);
+      }
+    }
+  }
+  state_[chart].filledFor = eye;
+  state_[chart].filled = true;
+}
+
+std::vector<int> EyeSlice::update(const Eye& eye, double angleDegrees) {
+  const double cosAngle = angleDegrees > 0 ? std::cos(angleDegrees * kPi / 180.0) : 1.0;
+  std::vector<uint8_t> refill(chartCount(), 0);
+  tbb::parallel_for(0, chartCount(), [&](int c) {
+    if (needsFill(c, eye, cosAngle)) {
+      fill(c, eye);
+      refill[c] = 1;
+    }
+  });
+  std::vector<int> charts;
+  for (int c = 0; c < chartCount(); ++c)
+    if (refill[c]) charts.push_back(c);
+  return charts;
+}
+
+}  // namespace aspect::drawable

@@ -1,0 +1,514 @@
+#include "aspect/gpu/surface_renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+#include "aspect/gpu/shader_sources.h"
+
+namespace aspect::gpu {
+namespace {
+
+// Texture units, fixed for every program.
+enum Unit : int { kChartTable = 0, kCellFrames, kSlice, kPages, kAccumulation, kDepth };
+constexpr int kChartTableWidth = 1024;  // texels per row of the chart table
+constexpr int kCellFramesWidth = 4096;
+
+std::string glslHeader() {
+  return "#version 330 core\n";
+}
+
+Expected<GLuint> compile(GLenum type, const std::string& source, const char* name) {
+  GLuint shader = glCreateShader(type);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok) return shader;
+  GLint length = 0;
+  glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+  std::string log(std::max(length, 1), '\0');
+  glGetShaderInfoLog(shader, length, nullptr, log.data());
+  glDeleteShader(shader);
+  return Error{std::string("OpenGL: shader ") + name + " does not compile: " + log.c_str()};
+}
+
+Expected<GLuint> link(const std::string& vertex, const std::string& fragment, const char* name) {
+  auto vs = compile(GL_VERTEX_SHADER, vertex, name);
+  if (!vs) return vs.error();
+  auto fs = compile(GL_FRAGMENT_SHADER, fragment, name);
+  if (!fs) {
+    glDeleteShader(*vs);
+    return fs.error();
+  }
+  GLuint program = glCreateProgram();
+  glAttachShader(program, *vs);
+  glAttachShader(program, *fs);
+  glBindFragDataLocation(program, 0, "accumulated");
+  glLinkProgram(program);
+  glDeleteShader(*vs);
+  glDeleteShader(*fs);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    GLint length = 0;
+    glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+    std::string log(std::max(length, 1), '\0');
+    glGetProgramInfoLog(program, length, nullptr, log.data());
+    glDeleteProgram(program);
+    return Error{std::string("OpenGL: program ") + name + " does not link: " + log.c_str()};
+  }
+  glUseProgram(program);
+  auto bindUnit = [&](const char* sampler, int unit) {
+    const GLint at = glGetUniformLocation(program, sampler);
+    if (at >= 0) glUniform1i(at, unit);
+  };
+  bindUnit("chartTable", kChartTable);
+  bindUnit("cellFrames", kCellFrames);
+  bindUnit("slice", kSlice);
+  bindUnit("pages", kPages);
+  bindUnit("accumulation", kAccumulation);
+  bindUnit("depth", kDepth);
+  return program;
+}
+
+GLuint makeTexture(GLenum target, GLint filter) {
+  GLuint texture = 0;
+  glGenTextures(1, &texture);
+  glBindTexture(target, texture);
+  glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
+  glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return texture;
+}
+
+}  // namespace
+
+struct SurfaceRenderer::Gl {
+  GLuint depthProgram = 0, sliceProgram = 0, fullProgram = 0, resolveProgram = 0;
+  GLuint surfaceVao = 0, surfaceVbo = 0, surfaceIbo = 0;
+  GLsizei surfaceIndices = 0;
+  GLuint chartVao = 0, chartVbo = 0;
+  GLsizei chartVertices = 0;
+  GLuint emptyVao = 0;
+  GLuint chartTable = 0, cellFrames = 0, slice = 0, pages = 0;
+  std::vector<float> chartTableTexels;  // 3 RGBA texels per chart, see chart_table.glsl
+  int sliceWidth = 0, sliceHeight = 0;
+  // Offscreen targets: the accumulation (colour + depth) at the drawing size, the resolved
+  // picture for render().
+  GLuint accumulationFbo = 0, accumulation = 0, depth = 0;
+  int accumulationWidth = 0, accumulationHeight = 0;
+  GLuint outputFbo = 0, output = 0;
+  int outputWidth = 0, outputHeight = 0;
+
+  ~Gl() {
+    for (GLuint p : {depthProgram, sliceProgram, fullProgram, resolveProgram})
+      if (p) glDeleteProgram(p);
+    const GLuint buffers[] = {surfaceVbo, surfaceIbo, chartVbo};
+    glDeleteBuffers(3, buffers);
+    const GLuint arrays[] = {surfaceVao, chartVao, emptyVao};
+    glDeleteVertexArrays(3, arrays);
+    const GLuint textures[] = {chartTable, cellFrames, slice, pages, accumulation, depth, output};
+    glDeleteTextures(7, textures);
+    const GLuint framebuffers[] = {accumulationFbo, outputFbo};
+    glDeleteFramebuffers(2, framebuffers);
+  }
+
+  void uploadChartTable() {
+    const int texels = int(chartTableTexels.size() / 4);
+    const int rows = std::max(1, (texels + kChartTableWidth - 1) / kChartTableWidth);
+    chartTableTexels.resize(size_t(rows) * kChartTableWidth * 4, 0.0f);
+    glActiveTexture(GL_TEXTURE0 + kChartTable);
+    glBindTexture(GL_TEXTURE_2D, chartTable);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kChartTableWidth, rows, 0, GL_RGBA, GL_FLOAT,
+                 chartTableTexels.data());
+  }
+
+  float* chartTexel(int chart, int k) {
+    const size_t at = (size_t(chart) * 3 + k) * 4;
+    if (chartTableTexels.size() < at + 4) chartTableTexels.resize(at + 4, 0.0f);
+    return chartTableTexels.data() + at;
+  }
+
+  void resizeAccumulation(int width, int height) {
+    if (width == accumulationWidth && height == accumulationHeight) return;
+    glActiveTexture(GL_TEXTURE0 + kAccumulation);
+    glBindTexture(GL_TEXTURE_2D, accumulation);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glActiveTexture(GL_TEXTURE0 + kDepth);
+    glBindTexture(GL_TEXTURE_2D, depth);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, width, height, 0, GL_DEPTH_COMPONENT,
+                 GL_FLOAT, nullptr);
+    glBindFramebuffer(GL_FRAMEBUFFER, accumulationFbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, accumulation, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth, 0);
+    accumulationWidth = width;
+    accumulationHeight = height;
+  }
+
+  void resizeOutput(int width, int height) {
+    if (width == outputWidth && height == outputHeight) return;
+    glBindTexture(GL_TEXTURE_2D, output);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glBindFramebuffer(GL_FRAMEBUFFER, outputFbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, output, 0);
+    outputWidth = width;
+    outputHeight = height;
+  }
+};
+
+Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
+    const drawable::ChartMesh& mesh) {
+  if (epoxy_gl_version() < 33)
+    return Error{"OpenGL: version 3.3 core is needed, the context has " +
+                 std::to_string(epoxy_gl_version() / 10) + "." +
+                 std::to_string(epoxy_gl_version() % 10)};
+  std::unique_ptr<SurfaceRenderer> r(new SurfaceRenderer);
+  r->gl_ = std::make_unique<Gl>();
+  Gl& gl = *r->gl_;
+  r->origin_ = mesh.origin();
+  const std::vector<float>& positions = mesh.positions();
+  for (size_t i = 0; i + 2 < positions.size(); i += 3)
+    r->localBounds_.add(Vec3(positions[i], positions[i + 1], positions[i + 2]));
+
+  auto source = [](const char* name) { return std::string(shaderSource(name)); };
+  const std::string header = glslHeader();
+  const std::string vertex = header + source("surface.vert");
+  const std::string table = source("chart_table.glsl");
+  struct {
+    GLuint* program;
+    std::string vertex, fragment;
+    const char* name;
+  } programs[] = {
+      {&gl.depthProgram, vertex, header + source("depth.frag"), "depth"},
+      {&gl.sliceProgram, vertex, header + table + source("slice.frag"), "slice"},
+      {&gl.fullProgram, vertex, header + table + source("full.frag"), "full"},
+      {&gl.resolveProgram, header + source("resolve.vert"), header + source("resolve.frag"),
+       "resolve"},
+  };
+  for (auto& p : programs) {
+    auto program = link(p.vertex, p.fragment, p.name);
+    if (!program) return program.error();
+    *p.program = *program;
+  }
+
+  glGenVertexArrays(1, &gl.surfaceVao);
+  glBindVertexArray(gl.surfaceVao);
+  glGenBuffers(1, &gl.surfaceVbo);
+  glBindBuffer(GL_ARRAY_BUFFER, gl.surfaceVbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(positions.size() * sizeof(float)), positions.data(),
+               GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glGenBuffers(1, &gl.surfaceIbo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.surfaceIbo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles().size() * sizeof(uint32_t)),
+               mesh.triangles().data(), GL_STATIC_DRAW);
+  gl.surfaceIndices = GLsizei(mesh.triangles().size());
+
+  glGenVertexArrays(1, &gl.chartVao);
+  glBindVertexArray(gl.chartVao);
+  glGenBuffers(1, &gl.chartVbo);
+  glBindBuffer(GL_ARRAY_BUFFER, gl.chartVbo);
+  const auto& cv = mesh.chartVertices();
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(cv.size() * sizeof(drawable::ChartVertex)), cv.data(),
+               GL_STATIC_DRAW);
+  const GLsizei stride = sizeof(drawable::ChartVertex);
+  using V = drawable::ChartVertex;
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(V, position)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(V, grid)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(V, weight)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribIPointer(3, 1, GL_INT, stride, reinterpret_cast<const void*>(offsetof(V, chart)));
+  gl.chartVertices = GLsizei(cv.size());
+  glGenVertexArrays(1, &gl.emptyVao);
+  glBindVertexArray(0);
+
+  gl.chartTable = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
+  gl.cellFrames = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
+  gl.slice = makeTexture(GL_TEXTURE_2D, GL_LINEAR);
+  gl.pages = makeTexture(GL_TEXTURE_2D_ARRAY, GL_LINEAR);
+  gl.accumulation = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
+  gl.depth = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
+  gl.output = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
+  glGenFramebuffers(1, &gl.accumulationFbo);
+  glGenFramebuffers(1, &gl.outputFbo);
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+    return Error{"OpenGL: setting up the surface failed (GL error " + std::to_string(e) + ")"};
+  return r;
+}
+
+SurfaceRenderer::~SurfaceRenderer() = default;
+
+void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts) {
+  Gl& gl = *gl_;
+  glActiveTexture(GL_TEXTURE0 + kSlice);
+  glBindTexture(GL_TEXTURE_2D, gl.slice);
+  const bool whole =
+      !hasSlice_ || gl.sliceWidth != slice.atlasWidth() || gl.sliceHeight != slice.atlasHeight();
+  if (whole) {
+    // Half floats keep 11 bits of mantissa (~66 dB), plenty for a picture, at half the memory.
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, slice.atlasWidth(), slice.atlasHeight(), 0, GL_RGBA,
+                 GL_FLOAT, slice.texels().data());
+    gl.sliceWidth = slice.atlasWidth();
+    gl.sliceHeight = slice.atlasHeight();
+    for (int c = 0; c < slice.chartCount(); ++c) {
+      const drawable::SliceTile& t = slice.tile(c);
+      float* texel = gl.chartTexel(c, 0);
+      texel[0] = float(t.x);
+      texel[1] = float(t.y);
+      texel[2] = float(t.size);
+    }
+    gl.uploadChartTable();
+  } else {
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, slice.atlasWidth());
+    for (int c : charts) {
+      const drawable::SliceTile& t = slice.tile(c);
+      if (t.size == 0) continue;
+      const float* first = slice.texels().data() + (size_t(t.y) * slice.atlasWidth() + t.x) * 4;
+      glTexSubImage2D(GL_TEXTURE_2D, 0, t.x, t.y, t.size, t.size, GL_RGBA, GL_FLOAT, first);
+    }
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  }
+  hasSlice_ = true;
+}
+
+Status SurfaceRenderer::uploadRepresentation(const compress::ImageRepresentation& rep) {
+  Gl& gl = *gl_;
+  int width = 1, height = 1;
+  for (int p = 0; p < rep.pageCount(); ++p) {
+    width = std::max(width, rep.pageWidth(p));
+    height = std::max(height, rep.pageHeight(p));
+  }
+  GLint maxSize = 0, maxLayers = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+  glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &maxLayers);
+  if (width > maxSize || height > maxSize || rep.pageCount() > maxLayers)
+    return Error{"OpenGL: the image representation's pages (" + std::to_string(rep.pageCount()) +
+                 " of " + std::to_string(width) + " x " + std::to_string(height) +
+                 ") exceed this GL's textures (" + std::to_string(maxSize) + " pixels, " +
+                 std::to_string(maxLayers) + " layers)"};
+  glActiveTexture(GL_TEXTURE0 + kPages);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
+  glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGB16F, width, height, std::max(rep.pageCount(), 1), 0,
+               GL_RGB, GL_FLOAT, nullptr);
+  for (int p = 0; p < rep.pageCount(); ++p)
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, p, rep.pageWidth(p), rep.pageHeight(p), 1, GL_RGB,
+                    GL_FLOAT, rep.page(p).data());
+
+  // Cell frames, two texels a cell, charts in order.
+  std::vector<float> frames;
+  std::vector<int> firstCell(rep.chartCount(), 0);
+  for (int c = 0; c < rep.chartCount(); ++c) {
+    firstCell[c] = int(frames.size() / 8);
+    const int n = rep.chart(c).cells;
+    for (int cy = 0; cy < n; ++cy)
+      for (int cx = 0; cx < n; ++cx) {
+        const manifold::Frame& f = rep.cellFrame(c, cx, cy);
+        const float cell[8] = {
+            float(f.T.x()), float(f.T.y()), float(f.T.z()), rep.cellEmpty(c, cx, cy) ? 1.0f : 0.0f,
+            float(f.N.x()), float(f.N.y()), float(f.N.z()), 0.0f};
+        frames.insert(frames.end(), cell, cell + 8);
+      }
+  }
+  const int texels = int(frames.size() / 4);
+  const int rows = std::max(1, (texels + kCellFramesWidth - 1) / kCellFramesWidth);
+  if (rows > maxSize) return Error{"OpenGL: the image representation has too many cells"};
+  frames.resize(size_t(rows) * kCellFramesWidth * 4, 0.0f);
+  glActiveTexture(GL_TEXTURE0 + kCellFrames);
+  glBindTexture(GL_TEXTURE_2D, gl.cellFrames);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kCellFramesWidth, rows, 0, GL_RGBA, GL_FLOAT,
+               frames.data());
+
+  for (int c = 0; c < rep.chartCount(); ++c) {
+    const compress::ChartLayout& L = rep.chart(c);
+    float* tile = gl.chartTexel(c, 1);
+    tile[0] = float(L.x);
+    tile[1] = float(L.y);
+    tile[2] = float(L.page);
+    tile[3] = float(L.cells);
+    float* dims = gl.chartTexel(c, 2);
+    dims[0] = float(L.directions);
+    dims[1] = L.radius;
+    dims[2] = float(firstCell[c]);
+  }
+  gl.uploadChartTable();
+  hasRepresentation_ = true;
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+    return Error{"OpenGL: uploading the image representation failed (GL error " +
+                 std::to_string(e) + ")"};
+  return {};
+}
+
+Eigen::Matrix4f SurfaceRenderer::clipFromLocal(const camera::Camera& camera, const Vec3& origin,
+                                               const Bounds3& localBounds) {
+  const Mat3& R = camera.cameraFromWorldRotation();
+  const Vec3 t = R * origin + camera.cameraFromWorldTranslation();
+  Eigen::Matrix4d cameraFromLocal = Eigen::Matrix4d::Identity();
+  cameraFromLocal.topLeftCorner<3, 3>() = R;
+  cameraFromLocal.topRightCorner<3, 1>() = t;
+  // Depth range: the bounds' corners along the optical axis, with a margin.
+  double zMin = std::numeric_limits<double>::infinity(), zMax = -zMin;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 corner((k & 1) ? localBounds.max.x() : localBounds.min.x(),
+                      (k & 2) ? localBounds.max.y() : localBounds.min.y(),
+                      (k & 4) ? localBounds.max.z() : localBounds.min.z());
+    const double z = (R * corner + t).z();
+    zMin = std::min(zMin, z);
+    zMax = std::max(zMax, z);
+  }
+  if (!std::isfinite(zMin)) zMin = 0.0, zMax = 1.0;
+  const Mat3& K = camera.K();
+  const double W = camera.width(), H = camera.height();
+  Eigen::Matrix4d clipFromCamera = Eigen::Matrix4d::Zero();
+  if (camera.orthographic()) {
+    const double margin = 0.01 * (zMax - zMin) + 1e-9 * std::max(1.0, std::abs(zMax));
+    const double n = zMin - margin, f = zMax + margin;
+    clipFromCamera.row(0) << 2 * K(0, 0) / W, 2 * K(0, 1) / W, 0, 2 * K(0, 2) / W - 1;
+    clipFromCamera.row(1) << 0, -2 * K(1, 1) / H, 0, 1 - 2 * K(1, 2) / H;
+    clipFromCamera.row(2) << 0, 0, 2 / (f - n), -(f + n) / (f - n);
+    clipFromCamera.row(3) << 0, 0, 0, 1;
+  } else {
+    double f = zMax > 0 ? zMax * 1.01 : 1.0;
+    double n = std::max(zMin * 0.99, f * 1e-5);
+    if (!(n < f)) n = f * 1e-5;
+    clipFromCamera.row(0) << 2 * K(0, 0) / W, 2 * K(0, 1) / W, 2 * K(0, 2) / W - 1, 0;
+    clipFromCamera.row(1) << 0, -2 * K(1, 1) / H, 1 - 2 * K(1, 2) / H, 0;
+    clipFromCamera.row(2) << 0, 0, (f + n) / (f - n), -2 * f * n / (f - n);
+    clipFromCamera.row(3) << 0, 0, 1, 0;
+  }
+  return (clipFromCamera * cameraFromLocal).cast<float>();
+}
+
+void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsigned target,
+                           int width, int height, const DrawSettings& settings) {
+  Gl& gl = *gl_;
+  gl.resizeAccumulation(width, height);
+  const Eigen::Matrix4f clip = clipFromLocal(camera, origin_, localBounds_);
+
+  glBindFramebuffer(GL_FRAMEBUFFER, gl.accumulationFbo);
+  glViewport(0, 0, width, height);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
+  glClearColor(0, 0, 0, 0);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+  // Depth of the nearest surface, pushed back a little so the chart pass's equal depths pass.
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.0f, 1.0f);
+  glUseProgram(gl.depthProgram);
+  glUniformMatrix4fv(glGetUniformLocation(gl.depthProgram, "clipFromLocal"), 1, GL_FALSE,
+                     clip.data());
+  glBindVertexArray(gl.surfaceVao);
+  glDrawElements(GL_TRIANGLES, gl.surfaceIndices, GL_UNSIGNED_INT, nullptr);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+
+  // Every chart's weighted colour where it is the visible surface.
+  const bool full = shading == Shading::Full;
+  const bool ready = full ? hasRepresentation_ : hasSlice_;
+  if (ready) {
+    const GLuint program = full ? gl.fullProgram : gl.sliceProgram;
+    glUseProgram(program);
+    glUniformMatrix4fv(glGetUniformLocation(program, "clipFromLocal"), 1, GL_FALSE, clip.data());
+    if (full) {
+      const Vec3f eyeLocal = (camera.position() - origin_).cast<float>();
+      const Vec3f towardEye = (-camera.forward()).normalized().cast<float>();
+      glUniform3fv(glGetUniformLocation(program, "eyeLocal"), 1, eyeLocal.data());
+      glUniform3fv(glGetUniformLocation(program, "towardEye"), 1, towardEye.data());
+      glUniform1i(glGetUniformLocation(program, "orthographic"), camera.orthographic() ? 1 : 0);
+    }
+    glActiveTexture(GL_TEXTURE0 + kChartTable);
+    glBindTexture(GL_TEXTURE_2D, gl.chartTable);
+    glActiveTexture(GL_TEXTURE0 + kCellFrames);
+    glBindTexture(GL_TEXTURE_2D, gl.cellFrames);
+    glActiveTexture(GL_TEXTURE0 + kSlice);
+    glBindTexture(GL_TEXTURE_2D, gl.slice);
+    glActiveTexture(GL_TEXTURE0 + kPages);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthMask(GL_FALSE);
+    glDepthFunc(GL_LEQUAL);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
+    glBindVertexArray(gl.chartVao);
+    glDrawArrays(GL_TRIANGLES, 0, gl.chartVertices);
+    glDisable(GL_BLEND);
+  }
+
+  glBindFramebuffer(GL_FRAMEBUFFER, target);
+  glViewport(0, 0, width, height);
+  glDisable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glUseProgram(gl.resolveProgram);
+  const Vec3f hole = settings.holeColour.cast<float>();
+  glUniform3fv(glGetUniformLocation(gl.resolveProgram, "holeColour"), 1, hole.data());
+  const Eigen::Vector4f background(float(settings.background.x()), float(settings.background.y()),
+                                   float(settings.background.z()), settings.backgroundAlpha);
+  glUniform4fv(glGetUniformLocation(gl.resolveProgram, "background"), 1, background.data());
+  glUniform1i(glGetUniformLocation(gl.resolveProgram, "encodeSrgb"), settings.encodeSrgb ? 1 : 0);
+  glActiveTexture(GL_TEXTURE0 + kAccumulation);
+  glBindTexture(GL_TEXTURE_2D, gl.accumulation);
+  glActiveTexture(GL_TEXTURE0 + kDepth);
+  glBindTexture(GL_TEXTURE_2D, gl.depth);
+  glBindVertexArray(gl.emptyVao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+}
+
+Expected<io::ImageRGBA> SurfaceRenderer::render(const camera::Camera& camera, Shading shading,
+                                                int supersampling, const DrawSettings& settings) {
+  Gl& gl = *gl_;
+  GLint maxSize = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+  const int ss = std::clamp(supersampling, 1,
+                            std::max(1, int(maxSize) / std::max(camera.width(), camera.height())));
+  const camera::Camera fine =
+      ss == 1 ? camera : camera.resized(camera.width() * ss, camera.height() * ss);
+  const int W = fine.width(), H = fine.height();
+  gl.resizeOutput(W, H);
+  DrawSettings linear = settings;
+  linear.encodeSrgb = false;
+  draw(fine, shading, gl.outputFbo, W, H, linear);
+  std::vector<float> pixels(size_t(W) * H * 4);
+  glBindFramebuffer(GL_FRAMEBUFFER, gl.outputFbo);
+  glReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, pixels.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+    return Error{"OpenGL: drawing failed (GL error " + std::to_string(e) + ")"};
+  // GL's rows start at the bottom; each output pixel averages its ss x ss subpixels
+  // (premultiplied, then divided by the coverage, as render::castSupersampled does).
+  io::ImageRGBA image(camera.width(), camera.height());
+  const float share = 1.0f / float(ss * ss);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float* p = pixels.data() + (size_t(H - 1 - y) * W + x) * 4;
+      float* o = image.at(x / ss, y / ss);
+      for (int c = 0; c < 3; ++c) o[c] += p[c] * p[3] * share;
+      o[3] += p[3] * share;
+    }
+  for (size_t i = 0; i < image.pixels.size(); i += 4) {
+    const float a = image.pixels[i + 3];
+    for (int c = 0; c < 3; ++c) image.pixels[i + c] = a > 0 ? image.pixels[i + c] / a : 0.0f;
+    image.pixels[i + 3] = std::min(a, 1.0f);
+  }
+  return image;
+}
+
+}  // namespace aspect::gpu

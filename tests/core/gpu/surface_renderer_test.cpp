@@ -1,0 +1,157 @@
+#include "aspect/gpu/surface_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include "aspect/capture/snapshot.h"
+#include "aspect/gpu/headless_context.h"
+#include "aspect/gpu/shader_sources.h"
+#include "aspect/io/image_metrics.h"
+#include "aspect/render/reconstruction_render.h"
+#include "test_scene.h"
+
+namespace aspect::gpu {
+namespace {
+
+// One GL context for the whole program (EGL contexts are costly to make on llvmpipe); tests
+// skip themselves where none can be made.
+HeadlessContext* context() {
+  static auto made = HeadlessContext::create();
+  return made ? made->get() : nullptr;
+}
+
+#define REQUIRE_GL()                        \
+  do {                                      \
+    if (!context())                         \
+      GTEST_SKIP() << "no OpenGL context: " \
+                   << "EGL surfaceless";    \
+    ASSERT_TRUE(context()->makeCurrent());  \
+  } while (0)
+
+io::ImageRGBA patternImage(int w, int h, int seed) {
+  io::ImageRGBA image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = image.at(x, y);
+      const double u = double(x) / w, v = double(y) / h;
+      p[0] = float(0.5 + 0.4 * std::sin(11.0 * u + seed + 5.0 * v));
+      p[1] = float(0.5 + 0.4 * std::sin(9.0 * v * (1 + 0.1 * seed)));
+      p[2] = float(0.5 + 0.3 * std::sin(0.2 * (x + 2 * y) + seed));
+      p[3] = 1.0f;
+    }
+  return image;
+}
+
+camera::Camera orbitCamera(const test::SurfaceScene& s, double azimuth, double elevation, int w,
+                           int h) {
+  const Bounds3 b = s.scene->tessellation().bounds();
+  const double a = azimuth * kPi / 180, e = elevation * kPi / 180;
+  const Vec3 dir(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
+  return camera::Camera::lookAt(b.center() + 1.2 * b.diagonal() * dir, b.center(), Vec3::UnitY(),
+                                35.0, w, h)
+      .value();
+}
+
+// The fish seen from three sides, baked at a fixed small layout.
+struct BakedFish {
+  test::SurfaceScene s{"fish.obj"};
+  samples::SampleStore store{*s.atlas};
+  std::optional<compress::ImageRepresentation> rep;
+  BakedFish() {
+    for (int i = 0; i < 3; ++i) {
+      const camera::Camera cam = orbitCamera(s, -60 + 60 * i, 15, 160, 120);
+      auto captured = capture::captureSnapshot(*s.atlas, *s.scene, cam, patternImage(160, 120, i),
+                                               samples::SourceId(i + 1), "view");
+      EXPECT_TRUE(captured.ok());
+      EXPECT_TRUE(store.setSource(samples::SourceId(i + 1), *captured));
+    }
+    const reconstruct::Reconstructor lwr(store);
+    compress::BakeOptions options;
+    options.layout.fixedCells = 8;
+    options.layout.fixedDirections = 6;
+    rep = compress::ImageRepresentation::bake(lwr, options);
+  }
+};
+
+BakedFish& fish() {
+  static BakedFish baked;
+  return baked;
+}
+
+io::ImageRGBA cpuImage(const BakedFish& f, const camera::Camera& cam) {
+  auto image = render::renderRadiance(
+      [&](const subd::PtexCoord& p, const Vec3& d) { return f.rep->radiance(p, d); }, *f.s.scene,
+      cam);
+  EXPECT_TRUE(image);
+  return image ? *image : io::ImageRGBA();
+}
+
+TEST(SurfaceRenderer, EveryShaderIsEmbedded) {
+  for (const char* name : {"surface.vert", "depth.frag", "chart_table.glsl", "slice.frag",
+                           "full.frag", "resolve.vert", "resolve.frag"})
+    EXPECT_FALSE(shaderSource(name).empty()) << name;
+  EXPECT_TRUE(shaderSource("missing.frag").empty());
+}
+
+TEST(SurfaceRenderer, ProjectionPutsPointsWhereTheCameraDoes) {
+  const Bounds3 bounds{Vec3(-1, -1, -1), Vec3(1, 1, 1)};
+  const Vec3 origin(1e6, -3, 2);
+  for (bool ortho : {false, true}) {
+    const auto cam = ortho ? camera::Camera::orthographicLookAt(origin + Vec3(3, 2, 5), origin,
+                                                                Vec3::UnitY(), 4.0, 320, 200)
+                           : camera::Camera::lookAt(origin + Vec3(3, 2, 5), origin, Vec3::UnitY(),
+                                                    40.0, 320, 200);
+    ASSERT_TRUE(cam.ok());
+    const Eigen::Matrix4f clip = SurfaceRenderer::clipFromLocal(*cam, origin, bounds);
+    for (const Vec3& local : {Vec3(0, 0, 0), Vec3(0.9, -0.5, 0.3), Vec3(-1, 1, -1)}) {
+      const auto pixel = cam->project(origin + local);
+      ASSERT_TRUE(pixel);
+      const Eigen::Vector4f c =
+          clip * Eigen::Vector4f(float(local.x()), float(local.y()), float(local.z()), 1.0f);
+      const Vec2 ndc(c.x() / c.w(), c.y() / c.w());
+      EXPECT_NEAR((ndc.x() + 1) / 2 * 320, pixel->x(), 1e-3);
+      EXPECT_NEAR((1 - ndc.y()) / 2 * 200, pixel->y(), 1e-3);
+      EXPECT_GT(c.z() / c.w(), -1.0f);  // between the near and far planes
+      EXPECT_LT(c.z() / c.w(), 1.0f);
+    }
+  }
+}
+
+// The GPU drawings agree with the CPU lookup of the same representation (issue threshold 40 dB),
+// and cover the same pixels.
+TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
+  REQUIRE_GL();
+  BakedFish& f = fish();
+  ASSERT_TRUE(f.rep);
+  const drawable::ChartMesh mesh = drawable::ChartMesh::build(
+      *f.s.atlas, f.s.scene->tessellation(), [&](int c) { return f.rep->chart(c).cells > 0; });
+  auto renderer = SurfaceRenderer::create(mesh);
+  ASSERT_TRUE(renderer.ok()) << renderer.error().message;
+  ASSERT_TRUE((*renderer)->uploadRepresentation(*f.rep));
+  drawable::EyeSlice slice(*f.rep);
+  for (double azimuth : {-30.0, 25.0}) {
+    const camera::Camera cam = orbitCamera(f.s, azimuth, 10, 240, 180);
+    (*renderer)->uploadSlice(slice, slice.update(drawable::Eye::of(cam), 0.0));
+    const io::ImageRGBA cpu = cpuImage(f, cam);
+    for (Shading shading : {Shading::Slice, Shading::Full}) {
+      auto gpu = (*renderer)->render(cam, shading);
+      ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+      io::CompareOptions options;
+      options.silhouetteMargin = 1;
+      auto cmp = io::compareImages(*gpu, cpu, options);
+      ASSERT_TRUE(cmp.ok()) << cmp.error().message;
+      EXPECT_GT(cmp->psnr, 40.0) << (shading == Shading::Full ? "full" : "slice") << " at "
+                                 << azimuth;
+      EXPECT_GT(cmp->pixels, 5000);
+      long differentCoverage = 0, covered = 0;
+      for (int y = 0; y < cpu.height; ++y)
+        for (int x = 0; x < cpu.width; ++x) {
+          covered += cpu.at(x, y)[3] > 0.5f;
+          differentCoverage += (cpu.at(x, y)[3] > 0.5f) != (gpu->at(x, y)[3] > 0.5f);
+        }
+      EXPECT_LT(differentCoverage, covered / 200) << "silhouettes differ by more than a pixel";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aspect::gpu
