@@ -74,6 +74,7 @@ aspect_module(render
 
 aspect_module(compress
   SOURCES src/compress/image_representation.cpp src/compress/image_representation_file.cpp
+          src/compress/representation_cache.cpp
   DEPS aspect::reconstruct aspect::manifold aspect::io aspect::project
   PRIVATE_DEPS TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json)
 
@@ -84,8 +85,7 @@ aspect_module(drawable
 
 # The shaders in resources/shaders become string constants of the gpu module (shader_sources.h).
 # Read at configure time; editing a shader re-runs CMake.
-set(ASPECT_SHADERS surface.vert depth.frag chart_table.glsl slice.frag full.frag resolve.vert
-                   resolve.frag)
+set(ASPECT_SHADERS surface.vert chart_table.glsl slice.frag full.frag)
 set(shader_table "")
 foreach(shader ${ASPECT_SHADERS})
   set(shader_path ${PROJECT_SOURCE_DIR}/resources/shaders/${shader})

@@ -6,13 +6,15 @@ add_executable(aspect
   cmd_charts.cpp
   cmd_bench.cpp
   cmd_project.cpp
+  image_args.cpp
   project_session.cpp
   cmd_eval.cpp
   cmd_synth.cpp
   cmd_repair.cpp
   bench_geometry.cpp
   bench_reconstruct.cpp
-  bench_synthetic.cpp)
+  bench_synthetic.cpp
+  bench_image.cpp)
 target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree
                                      aspect_warnings)
 target_compile_definitions(aspect PRIVATE ASPECT_VERSION="${PROJECT_VERSION}"

@@ -42,6 +42,14 @@ nlohmann::json benchGeometry(const BenchOptions& options);
 // `views`: a folder with NAME.camera.json and NAME.png for the fish's nine views, and between/.
 nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesystem::path& views);
 
+struct ImageBenchOptions {
+  std::filesystem::path mesh;     // the fish
+  std::filesystem::path views;    // its nine views, with between/
+  int cells = 0, directions = 0;  // the layout (0: from the samples, as `aspect bake`)
+  bool quick = false;
+};
+nlohmann::json benchImage(const ImageBenchOptions& options);
+
 struct SyntheticBenchOptions {
   std::filesystem::path mesh;        // the bumpy sphere
   std::filesystem::path experiment;  // snapshots/, novel/, torus-*.camera.json

@@ -131,6 +131,35 @@ void addBenchCommand(CLI::App& app) {
     std::fputs(text.c_str(), stdout);
     if (!soutput->empty()) orBadInput(writeFileAtomically(*soutput, text));
   });
+
+  auto* image = cmd->add_subcommand(
+      "image",
+      "The image representation on the fish: LWR vs. image lookups, bake, sizes (vs. the "
+      "report's Table 2), quality at the imported views, slice refills, OpenGL frame times");
+  auto iargs = std::make_shared<ImageBenchOptions>();
+  iargs->mesh = std::string(ASPECT_EXAMPLES_DIR) + "/fish.obj";
+  iargs->views = std::string(ASPECT_EXAMPLES_DIR) + "/fish-views";
+  auto ioutput = std::make_shared<std::string>();
+  image->add_option("--mesh", iargs->mesh, "Input control mesh")->capture_default_str();
+  image
+      ->add_option("--views", iargs->views,
+                   "Folder of NAME.camera.json + NAME.png for the nine views, with between/")
+      ->capture_default_str();
+  image->add_option("--cells", iargs->cells, "Cells per chart axis (default: from the samples)")
+      ->check(CLI::Range(1, 256));
+  image
+      ->add_option("--directions", iargs->directions,
+                   "Direction pixels per cell axis (default: from the samples)")
+      ->check(CLI::Range(1, 64));
+  image->add_option("-o,--output", *ioutput, "Also write the JSON to this file");
+  image->add_flag("--quick", iargs->quick, "Fewer repetitions and queries (smoke test)");
+  image->callback([iargs, ioutput] {
+    if (!ioutput->empty()) refuseProjectOutput(*ioutput);
+    nlohmann::json result = benchImage(*iargs);
+    const std::string text = result.dump(2) + "\n";
+    std::fputs(text.c_str(), stdout);
+    if (!ioutput->empty()) orBadInput(writeFileAtomically(*ioutput, text));
+  });
 }
 
 }  // namespace aspect::cli

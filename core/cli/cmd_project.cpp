@@ -1,4 +1,5 @@
-// aspect new / add-view / render: projects and the reference renderer (DESIGN.md section 5).
+// aspect new / add-view / render / bake: projects, the renderers and the baked image
+// representation (DESIGN.md section 5).
 
 #include <algorithm>
 #include <chrono>
@@ -6,10 +7,16 @@
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/compress/image_representation.h"
+#include "aspect/compress/representation_cache.h"
+#include "aspect/drawable/chart_mesh.h"
+#include "aspect/drawable/eye_slice.h"
+#include "aspect/gpu/headless_context.h"
+#include "aspect/gpu/surface_renderer.h"
 #include "aspect/io/image_io.h"
 #include "aspect/reconstruct/reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
 #include "cli_support.h"
+#include "image_args.h"
 #include "project_session.h"
 
 namespace aspect::cli {
@@ -113,13 +120,33 @@ void addAddView(CLI::App& app) {
   });
 }
 
+// The image representation drawn by OpenGL through a headless EGL context: the per-eye slice
+// or the full 4D shader.
+io::ImageRGBA renderOnGpu(const ProjectSession& s, const compress::ImageRepresentation& rep,
+                          const camera::Camera& cam, gpu::Shading shading, int supersampling) {
+  auto context = orBadInput(gpu::HeadlessContext::create());
+  const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(
+      *s.surface.atlas, [&](int c) { return rep.chart(c).cells > 0; });
+  auto renderer = orBadInput(gpu::SurfaceRenderer::create(mesh));
+  if (shading == gpu::Shading::Full) {
+    orBadInput(renderer->uploadRepresentation(rep));
+  } else {
+    drawable::EyeSlice slice(rep);
+    renderer->uploadSlice(slice, slice.update(drawable::Eye::of(cam), 0.0));
+  }
+  std::printf("OpenGL: %s\n", context->description().c_str());
+  return orBadInput(renderer->render(cam, shading, supersampling));
+}
+
 void addRender(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "Render the project from a camera: every pixel ray cast and reconstructed");
   struct Args {
-    std::string project, camera, output, method = "lwr", fit = "constant";
-    int k = 0, width = 0, height = 0, supersampling = 1, bins = 3, cells = 0, directions = 0;
-    bool yiq = false;
+    std::string project, camera, output, method = "lwr", shader = "slice";
+    ReconstructArgs reconstruct;
+    LayoutArgs layout;
+    int width = 0, height = 0, supersampling = 1;
+    bool gpu = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
@@ -127,40 +154,37 @@ void addRender(CLI::App& app) {
   cmd->add_option("-o,--output", args->output,
                   "Output image (.png, .jpg, .exr); RGBA, alpha = surface coverage")
       ->required();
-  cmd->add_option("-k,--samples-per-direction", args->k,
-                  "Samples per direction: 1 switches crisply between views, 4 to 6 blend them "
-                  "(default: the project's setting)")
-      ->check(CLI::Range(1, 64));
-  auto* bins = cmd->add_option("--direction-bins", args->bins,
-                               "Direction bins gathered per query (at least k; the report uses 3 "
-                               "to 5; default 3, or k if larger)")
-                   ->check(CLI::Range(1, 16));
-  cmd->add_flag("--yiq", args->yiq,
-                "Intensity from samples pointing the right way, colour from the samples closest "
-                "on the surface");
-  cmd->add_option("--fit", args->fit, "Local model: constant (weighted mean) or linear")
-      ->check(CLI::IsMember({"constant", "linear"}))
+  addReconstructOptions(*cmd, args->reconstruct);
+  auto* method =
+      cmd->add_option("--method", args->method,
+                      "Reconstruction: lwr (the regression at every pixel) or image (the seed's "
+                      "image representation, baked from LWR, or the project's bake when it is "
+                      "fresh, and interpolated from sixteen pixels)")
+          ->check(CLI::IsMember({"lwr", "image"}))
+          ->capture_default_str();
+  addLayoutOptions(*cmd, args->layout);
+  cmd->add_flag("--gpu", args->gpu,
+                "Draw the image representation with OpenGL (headless EGL) instead of ray casting "
+                "on the CPU; implies --method image");
+  cmd->add_option("--shader", args->shader,
+                  "--gpu: slice (each chart's texture of the colour toward the eye, one tap a "
+                  "pixel: the editor's preview) or full (the 4D lookup per pixel, the reference "
+                  "shader of GPUs and the export)")
+      ->check(CLI::IsMember({"slice", "full"}))
       ->capture_default_str();
-  cmd->add_option("--method", args->method,
-                  "Reconstruction: lwr (the regression at every pixel) or image (the seed's image "
-                  "representation, baked from LWR and interpolated from sixteen pixels)")
-      ->check(CLI::IsMember({"lwr", "image"}))
-      ->capture_default_str();
-  cmd->add_option("--cells", args->cells,
-                  "image: cells along each axis of every chart (default: from the samples)")
-      ->check(CLI::Range(1, 256));
-  cmd->add_option("--directions", args->directions,
-                  "image: direction pixels along each axis of a cell (default: from the samples)")
-      ->check(CLI::Range(1, 64));
   cmd->add_option("--width", args->width, "Image width (overrides the camera's, scaling it)")
       ->check(CLI::Range(1, camera::kMaxImageSize));
   cmd->add_option("--height", args->height, "Image height")
       ->check(CLI::Range(1, camera::kMaxImageSize));
   cmd->add_option("--supersampling", args->supersampling,
-                  "Rays per pixel along each axis (1 reproduces imported views pixel for pixel)")
+                  "Rays (or GPU samples) per pixel along each axis (1 reproduces imported views "
+                  "pixel for pixel)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
-  cmd->callback([args, bins] {
+  cmd->callback([args, method] {
+    if (args->gpu && method->count() > 0 && args->method == "lwr")
+      throw BadInput{"--gpu draws the image representation; it cannot be used with --method lwr"};
+    const bool image = args->gpu || args->method == "image";
     refuseProjectOutput(args->output);
     ProjectSession s = ProjectSession::open(args->project);
     const camera::Camera cam =
@@ -169,48 +193,115 @@ void addRender(CLI::App& app) {
       throw BadInput{args->project +
                      ": the project has no samples yet (add a view with an image first)"};
     render::ReconstructionRenderOptions options;
-    const int k = args->k > 0 ? args->k : s.project.settings().samplesPerDirection;
-    if (bins->count() > 0 && args->bins < k)
-      throw BadInput{"--direction-bins " + std::to_string(args->bins) +
-                     " is less than the samples per direction, " + std::to_string(k) +
-                     "; it must be at least k"};
-    options.reconstruct.samplesPerDirection = k;
-    options.reconstruct.directionBins = bins->count() > 0 ? args->bins : std::max(3, k);
-    options.reconstruct.yiq = args->yiq || s.project.settings().yiq;
-    options.reconstruct.fit =
-        args->fit == "linear" ? reconstruct::FitModel::Linear : reconstruct::FitModel::Constant;
+    options.reconstruct = reconstructOptions(args->reconstruct, s.project.settings());
     options.supersampling = args->supersampling;
     const reconstruct::Reconstructor reconstructor(*s.store);
-    render::ReconstructionRenderStats stats;
     std::optional<compress::ImageRepresentation> representation;
-    if (args->method == "image") {
-      compress::BakeOptions bake;
-      bake.reconstruct = options.reconstruct;
-      bake.layout.fixedCells = args->cells;
-      bake.layout.fixedDirections = args->directions;
-      compress::BakeStats bakeStats;
-      representation = compress::ImageRepresentation::bake(reconstructor, bake, {}, &bakeStats);
-      std::printf(
-          "baked %ld pixels (%ld from samples, %ld reconstructed, %ld empty cells) in %.2f s\n",
-          bakeStats.pixels, bakeStats.projectedPixels, bakeStats.reconstructedPixels,
-          bakeStats.emptyCells, bakeStats.seconds);
-    }
+    if (image)
+      representation =
+          representationFor(s, reconstructor, bakeOptions(options.reconstruct, args->layout));
     const auto start = std::chrono::steady_clock::now();
-    auto image =
-        representation
-            ? render::renderRadiance([&](const subd::PtexCoord& p,
-                                         const Vec3& d) { return representation->radiance(p, d); },
-                                     *s.scene, cam, options, {}, &stats)
-            : render::renderReconstruction(reconstructor, *s.scene, cam, options, {}, &stats);
-    if (!image) throw BadInput{"cancelled"};
+    io::ImageRGBA picture;
+    long hits = 0, rays = 0, holes = -1;
+    if (args->gpu) {
+      picture = renderOnGpu(s, *representation, cam,
+                            args->shader == "full" ? gpu::Shading::Full : gpu::Shading::Slice,
+                            args->supersampling);
+      rays = long(picture.width) * picture.height;
+      for (int i = 0; i < rays; ++i) hits += picture.pixels[size_t(i) * 4 + 3] > 0.0f;
+    } else {
+      render::ReconstructionRenderStats stats;
+      auto rendered = representation ? render::renderRadiance(
+                                           [&](const subd::PtexCoord& p, const Vec3& d) {
+                                             return representation->radiance(p, d);
+                                           },
+                                           *s.scene, cam, options, {}, &stats)
+                                     : render::renderReconstruction(reconstructor, *s.scene, cam,
+                                                                    options, {}, &stats);
+      if (!rendered) throw BadInput{"cancelled"};
+      picture = std::move(*rendered);
+      hits = stats.hits;
+      rays = stats.rays;
+      holes = stats.holes;
+    }
     const double seconds = secondsSince(start);
-    if (stats.hits == 0) throw BadInput{args->camera + ": the camera does not see the surface"};
-    orBadInput(io::writeImage(*image, args->output));
+    if (hits == 0) throw BadInput{args->camera + ": the camera does not see the surface"};
+    orBadInput(io::writeImage(picture, args->output));
+    const std::string holesText =
+        holes >= 0 ? ", " + std::to_string(holes) + " without samples" : std::string();
     std::printf(
-        "%s: %dx%d, samples per direction %d%s, %ld of %ld rays hit, %ld without samples, "
-        "%.2f s\n",
+        "%s: %dx%d, samples per direction %d%s, %s%ld of %ld %s hit%s, %.2f s\n",
         args->output.c_str(), cam.width(), cam.height(), options.reconstruct.samplesPerDirection,
-        options.reconstruct.yiq ? ", YIQ" : "", stats.hits, stats.rays, stats.holes, seconds);
+        options.reconstruct.yiq ? ", YIQ" : "",
+        args->gpu ? (args->shader == "full" ? "OpenGL full shader, " : "OpenGL slice, ") : "", hits,
+        rays, args->gpu ? "pixels" : "rays", holesText.c_str(), seconds);
+  });
+}
+
+void addBake(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "bake",
+      "Bake the image representation (seed section 7.2) and keep it in the project, so render "
+      "--method image, the editor and export use it until the samples or settings change");
+  struct Args {
+    std::string project, format = "exr";
+    ReconstructArgs reconstruct;
+    LayoutArgs layout;
+    int quality = 90;
+    bool force = false;
+    double wait = kDefaultLockWaitSeconds;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
+  addReconstructOptions(*cmd, args->reconstruct);
+  addLayoutOptions(*cmd, args->layout);
+  cmd->add_option("--format", args->format,
+                  "Pages as exr (half float, lossless for viewing), png (8-bit sRGB) or jpeg")
+      ->check(CLI::IsMember({"exr", "png", "jpeg", "jpg"}))
+      ->capture_default_str();
+  cmd->add_option("--quality", args->quality, "JPEG quality, 1 to 100")->capture_default_str();
+  cmd->add_flag("--force", args->force, "Bake again even when the project's bake is fresh");
+  addLockWaitOption(*cmd, args->wait);
+  cmd->callback([args] {
+    if (args->quality < 1 || args->quality > 100)
+      throw BadInput{"--quality " + std::to_string(args->quality) + ": must be 1 to 100"};
+    compress::StoreOptions store;
+    store.format = orBadInput(compress::parsePixelFormat(args->format));
+    store.jpegQuality = args->quality;
+    ProjectSession s = ProjectSession::openForWriting(args->project, "bake", args->wait);
+    if (s.store->sampleCount() == 0)
+      throw BadInput{args->project +
+                     ": the project has no samples yet (add a view with an image first)"};
+    const compress::BakeOptions options =
+        bakeOptions(reconstructOptions(args->reconstruct, s.project.settings()), args->layout);
+    store.key = compress::bakeKey(s.project, options);
+    const std::filesystem::path layout = compress::cachedLayoutPath(s.manifestPath);
+    if (!args->force) {
+      const compress::CacheLookup cached =
+          compress::lookUpCachedRepresentation(s.manifestPath, store.key, *s.surface.atlas);
+      if (cached.representation && cached.info.format == store.format &&
+          (store.format != compress::PixelFormat::Jpeg ||
+           cached.info.quality == store.jpegQuality)) {
+        std::printf("%s: up to date (%.1f MB; --force bakes again)\n", layout.string().c_str(),
+                    double(cached.info.bytes) / 1e6);
+        return;
+      }
+      if (cached.reason != "none" && !cached.representation)
+        std::printf("%s: baking again: %s\n", layout.string().c_str(), cached.reason.c_str());
+    }
+    const reconstruct::Reconstructor reconstructor(*s.store);
+    compress::BakeStats stats;
+    auto rep = compress::ImageRepresentation::bake(reconstructor, options, printProgress("baking"),
+                                                   &stats);
+    if (!rep) throw BadInput{"cancelled"};
+    orBadInput(compress::storeCachedRepresentation(*rep, s.manifestPath, store));
+    const auto info = orBadInput(compress::readImageRepresentationInfo(layout));
+    std::printf(
+        "%s: %ld pixels (%ld from samples, %ld reconstructed, %ld empty cells), %d pages, "
+        "%.1f MB as %s (%.1f MB as floats), baked in %.2f s\n",
+        layout.string().c_str(), stats.pixels, stats.projectedPixels, stats.reconstructedPixels,
+        stats.emptyCells, rep->pageCount(), double(info.bytes) / 1e6,
+        compress::extensionOf(store.format), double(rep->floatBytes()) / 1e6, stats.seconds);
   });
 }
 
@@ -220,6 +311,7 @@ void addProjectCommands(CLI::App& app) {
   addNew(app);
   addAddView(app);
   addRender(app);
+  addBake(app);
 }
 
 }  // namespace aspect::cli

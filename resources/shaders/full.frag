@@ -1,28 +1,21 @@
 // The reference shader: the image representation's full 4D lookup per pixel (seed section 7.2;
-// compress::ImageRepresentation::stencil is the same computation). The chart's four cells around
-// the point, each with its own local frame, give four stereographic direction coordinates; each
-// is one bilinear tap of the cell's m x m direction square. Drawn into the same accumulation as
-// the slice: the chart's weight times its colour, and the weight, when the chart has data here.
+// compress::ImageRepresentation::stencil is the same computation). In each chart, the four cells
+// around the point, each with its own local frame, give four stereographic direction
+// coordinates; each is one bilinear tap of the cell's m x m direction square.
 uniform sampler2DArray pages;
-uniform vec3 eyeLocal;     // the eye, relative to the mesh centre (perspective)
-uniform vec3 towardEye;    // unit, surface to eye (orthographic)
+uniform vec3 eyeLocal;   // the eye, relative to the mesh centre (perspective)
+uniform vec3 towardEye;  // unit, surface to eye (orthographic)
 uniform bool orthographic;
 
-in vec3 localPosition;
-in vec2 chartGrid;
-in float chartWeight;
-flat in int chartId;
-
-out vec4 accumulated;
-
-void main() {
-  vec3 d = orthographic ? towardEye : normalize(eyeLocal - localPosition);
-  vec4 tile = tableTexel(chartTable, 3 * chartId + 1);
-  vec4 dims = tableTexel(chartTable, 3 * chartId + 2);
+// The chart's colour toward d, premultiplied by whether it has data (alpha 0 or 1).
+vec4 lookUp(int chart, vec2 grid, vec3 d) {
+  vec4 tile = tableTexel(chartTable, 3 * chart + 1);
+  vec4 dims = tableTexel(chartTable, 3 * chart + 2);
   int n = int(tile.w), m = int(dims.x);
+  if (n == 0) return vec4(0.0);
   float radius = dims.y;
   int firstCell = int(dims.z);
-  vec2 g = chartGrid * float(n) - 0.5;
+  vec2 g = grid * float(n) - 0.5;
   ivec2 g0 = ivec2(floor(g));
   vec2 f = g - vec2(g0);
   float scale = float(m) / (2.0 * radius);
@@ -46,5 +39,13 @@ void main() {
     sum += w * texture(pages, vec3(texel / pageSize, tile.z)).rgb;
     total += w;
   }
-  accumulated = total > 0.0 ? vec4(chartWeight * sum / total, chartWeight) : vec4(0.0);
+  return total > 0.0 ? vec4(sum / total, 1.0) : vec4(0.0);
+}
+
+void main() {
+  vec3 d = orthographic ? towardEye : normalize(eyeLocal - localPosition);
+  vec4 sum = vec4(0.0);
+  for (int k = 0; k < 4; ++k)
+    if (chartIds[k] >= 0) sum += chartWeights[k] * lookUp(chartIds[k], chartGrid(k), d);
+  writeColour(sum);
 }

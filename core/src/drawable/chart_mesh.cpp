@@ -1,12 +1,11 @@
 #include "aspect/drawable/chart_mesh.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <unordered_map>
 
 #include "aspect/compress/image_representation.h"
 #include "aspect/subd/corner_coordinates.h"
@@ -19,55 +18,66 @@ namespace {
 // coordinates of one triangle must come from one quadrant to be interpolable.
 constexpr float kInset = 1e-5f;
 
-struct CornerCharts {
-  subd::CornerPoint corner;
+struct Corner {
+  subd::CornerPoint point;
   manifold::ChartPoints charts;
 };
 
-void appendChartTriangles(const manifold::Atlas& atlas, const std::array<CornerCharts, 3>& corners,
-                          const float* positions, const uint32_t* indices,
-                          const std::function<bool(int)>& drawsChart,
-                          std::vector<ChartVertex>& out) {
-  std::array<int, 9> seen{};
-  int seenCount = 0;
-  for (const CornerCharts& cc : corners)
-    for (const manifold::ChartPoint& cp : cc.charts) {
-      if (std::find(seen.begin(), seen.begin() + seenCount, cp.chart) != seen.begin() + seenCount)
-        continue;
-      seen[seenCount++] = cp.chart;
-    }
-  for (int k = 0; k < seenCount; ++k) {
-    const int chart = seen[k];
+// The triangle's corners with the charts that cover all three (at most kChartsPerVertex).
+void fillTriangle(const manifold::Atlas& atlas, const std::array<Corner, 3>& corners,
+                  const std::function<bool(int)>& drawsChart, ChartVertex* out) {
+  std::array<int, 12> candidates{};
+  int count = 0;
+  for (const Corner& c : corners)
+    for (const manifold::ChartPoint& cp : c.charts)
+      if (std::find(candidates.begin(), candidates.begin() + count, cp.chart) ==
+          candidates.begin() + count)
+        candidates[count++] = cp.chart;
+  int slot = 0;
+  for (int k = 0; k < count && slot < kChartsPerVertex; ++k) {
+    const int chart = candidates[k];
     if (drawsChart && !drawsChart(chart)) continue;
-    std::array<ChartVertex, 3> tri;
+    Vec2 st[3];
+    double weight[3];
     bool inside = true;
     for (int i = 0; i < 3 && inside; ++i) {
       const manifold::ChartPoints& cps = corners[i].charts;
       const auto it = std::find_if(cps.begin(), cps.end(),
                                    [&](const manifold::ChartPoint& p) { return p.chart == chart; });
-      Vec2 st;
-      double weight = 0.0;
       if (it != cps.end()) {
-        st = it->st;
-        weight = it->weight;
-      } else if (auto s = atlas.chartFromCorner(chart, corners[i].corner)) {
-        st = *s;  // in the chart's domain but not among the point's charts: weight 0 there
+        st[i] = it->st;
+        weight[i] = it->weight;
+      } else if (auto s = atlas.chartFromCorner(chart, corners[i].point)) {
+        st[i] = *s;  // in the chart's domain but not among the point's charts: weight 0 there
+        weight[i] = 0.0;
       } else {
-        inside = false;  // the triangle leaves the chart's domain: leave it to the others
-        break;
+        inside = false;  // the triangle leaves the chart's domain: the others cover it
       }
-      const Vec2 g = compress::gridFromChart(atlas, chart, st);
-      ChartVertex& v = tri[i];
-      const float* p = positions + size_t(indices[i]) * 3;
-      std::copy(p, p + 3, v.position);
-      v.grid[0] = float(g.x());
-      v.grid[1] = float(g.y());
-      v.weight = float(weight) + kDomainWeight;
-      v.chart = chart;
     }
-    if (inside) out.insert(out.end(), tri.begin(), tri.end());
+    if (!inside) continue;
+    for (int i = 0; i < 3; ++i) {
+      const Vec2 g = compress::gridFromChart(atlas, chart, st[i]);
+      out[i].grid[slot][0] = float(g.x());
+      out[i].grid[slot][1] = float(g.y());
+      out[i].weight[slot] = float(weight[i]) + kDomainWeight;
+      out[i].chart[slot] = chart;
+    }
+    ++slot;
   }
 }
+
+struct Key {
+  uint32_t vertex;
+  std::array<int32_t, kChartsPerVertex> charts;
+  bool operator==(const Key&) const = default;
+};
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    size_t h = k.vertex;
+    for (int32_t c : k.charts) h = h * 1000003u + size_t(uint32_t(c));
+    return h;
+  }
+};
 
 }  // namespace
 
@@ -77,51 +87,55 @@ ChartMesh ChartMesh::build(const manifold::Atlas& atlas, const raycast::Tessella
   const Bounds3& b = tessellation.bounds();
   mesh.origin_ = b.empty() ? Vec3::Zero() : Vec3(b.center());
   const std::vector<float>& v = tessellation.vertices();
-  const int nv = tessellation.vertexCount();
-  mesh.positions_.resize(size_t(nv) * 3);
-  for (int i = 0; i < nv; ++i)
-    for (int c = 0; c < 3; ++c)
-      mesh.positions_[size_t(i) * 3 + c] = float(double(v[size_t(i) * 3 + c]) - mesh.origin_[c]);
-  mesh.triangles_ = tessellation.triangles();
-
+  const std::vector<uint32_t>& triangles = tessellation.triangles();
   const mesh::ControlMesh& control = atlas.mesh();
   const int nt = tessellation.triangleCount();
-  tbb::combinable<std::vector<std::pair<int, std::vector<ChartVertex>>>> parts;
-  tbb::parallel_for(tbb::blocked_range<int>(0, nt, 2048), [&](const tbb::blocked_range<int>& r) {
-    std::vector<ChartVertex> out;
-    out.reserve(size_t(r.size()) * 9);
+  std::vector<ChartVertex> corners3(size_t(nt) * 3);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nt, 1024), [&](const tbb::blocked_range<int>& r) {
     for (int t = r.begin(); t < r.end(); ++t) {
-      std::array<CornerCharts, 3> corners;
+      ChartVertex* out = &corners3[size_t(t) * 3];
+      std::array<Corner, 3> corners;
       const float third = 1.0f / 3.0f;
       const float bary[3][2] = {{0, 0}, {1, 0}, {0, 1}};
       for (int i = 0; i < 3; ++i) {
         const float b1 = bary[i][0] + kInset * (third - bary[i][0]);
         const float b2 = bary[i][1] + kInset * (third - bary[i][1]);
-        corners[i].corner = subd::cornerFromPtex(control, tessellation.ptexAt(t, b1, b2));
-        corners[i].charts = atlas.chartsAt(corners[i].corner);
+        corners[i].point = subd::cornerFromPtex(control, tessellation.ptexAt(t, b1, b2));
+        corners[i].charts = atlas.chartsAt(corners[i].point);
+        const float* p = v.data() + size_t(triangles[size_t(t) * 3 + i]) * 3;
+        for (int c = 0; c < 3; ++c) out[i].position[c] = float(double(p[c]) - mesh.origin_[c]);
+        for (int k = 0; k < kChartsPerVertex; ++k) {
+          out[i].grid[k][0] = out[i].grid[k][1] = 0.0f;
+          out[i].weight[k] = 0.0f;
+          out[i].chart[k] = -1;
+        }
       }
-      appendChartTriangles(atlas, corners, mesh.positions_.data(), mesh.triangles_.data() + 3 * t,
-                           drawsChart, out);
+      fillTriangle(atlas, corners, drawsChart, out);
     }
-    parts.local().emplace_back(r.begin(), std::move(out));
   });
-  // Deterministic order (by first triangle), whatever the scheduling.
-  std::vector<std::pair<int, std::vector<ChartVertex>>> all;
-  parts.combine_each([&](auto& list) {
-    for (auto& p : list) all.push_back(std::move(p));
-  });
-  std::sort(all.begin(), all.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
-  size_t total = 0;
-  for (const auto& p : all) total += p.second.size();
-  mesh.chartVertices_.reserve(total);
-  for (const auto& p : all)
-    mesh.chartVertices_.insert(mesh.chartVertices_.end(), p.second.begin(), p.second.end());
+  // Share corners that are the same tessellation vertex with the same charts (the triangles of
+  // one quadrant): about six triangles a vertex instead of three vertices a triangle.
+  std::unordered_map<Key, uint32_t, KeyHash> shared;
+  shared.reserve(size_t(tessellation.vertexCount()) * 2);
+  mesh.indices_.resize(corners3.size());
+  for (size_t i = 0; i < corners3.size(); ++i) {
+    const ChartVertex& cv = corners3[i];
+    const Key key{triangles[i], {cv.chart[0], cv.chart[1], cv.chart[2], cv.chart[3]}};
+    auto [it, added] = shared.try_emplace(key, uint32_t(mesh.vertices_.size()));
+    if (added) {
+      mesh.vertices_.push_back(cv);
+      mesh.localBounds_.add(Vec3(cv.position[0], cv.position[1], cv.position[2]));
+    }
+    mesh.indices_[i] = it->second;
+  }
   return mesh;
 }
 
-size_t ChartMesh::memoryBytes() const {
-  return positions_.capacity() * sizeof(float) + triangles_.capacity() * sizeof(uint32_t) +
-         chartVertices_.capacity() * sizeof(ChartVertex);
+ChartMesh ChartMesh::buildForDisplay(const manifold::Atlas& atlas,
+                                     const std::function<bool(int chart)>& drawsChart) {
+  raycast::TessellationOptions options;
+  options.relativeTolerance = kDisplayRelativeTolerance;
+  return build(atlas, raycast::Tessellation::build(atlas.surface(), options), drawsChart);
 }
 
 }  // namespace aspect::drawable

@@ -33,17 +33,23 @@ Eye Eye::of(const camera::Camera& camera) {
 EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
                    const EyeSliceOptions& options)
     : representation_(&representation), options_(options) {
-  ASPECT_CHECK(options.texelsPerCell >= 1 && options.texelsPerCell % 2 == 1);
   const int charts = representation.chartCount();
   tiles_.assign(charts, {});
   state_.assign(charts, {});
   pointOffset_.assign(charts + 1, 0);
 
-  // Shelf packing, tallest first: tiles are square, so rows of equal sizes waste little.
+  // Shelf packing, tallest first: tiles are square, so rows of equal sizes waste little. Each
+  // tile has a one-texel gutter copying its edge, so bilinear taps at its outermost texel
+  // centres and beyond read the edge (as the representation holds its outermost cells).
   std::vector<int> order(charts);
   std::iota(order.begin(), order.end(), 0);
-  for (int c = 0; c < charts; ++c)
-    tiles_[c].size = representation.chart(c).cells * options.texelsPerCell;
+  for (int c = 0; c < charts; ++c) {
+    const int n = representation.chart(c).cells;
+    if (n == 0) continue;
+    int perCell = 1;
+    while (perCell * n < options.minTexelsPerChart) perCell += 2;
+    tiles_[c].size = perCell * n;
+  }
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return tiles_[a].size > tiles_[b].size; });
   atlasWidth_ = std::max(options.atlasWidth, 1);
@@ -51,16 +57,17 @@ EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
   for (int c : order) {
     SliceTile& t = tiles_[c];
     if (t.size == 0) continue;
-    ASPECT_CHECK(t.size <= atlasWidth_);
-    if (x + t.size > atlasWidth_) {
+    const int outer = t.size + 2;
+    ASPECT_CHECK(outer <= atlasWidth_);
+    if (x + outer > atlasWidth_) {
       x = 0;
       y += shelf;
       shelf = 0;
     }
-    t.x = x;
-    t.y = y;
-    x += t.size;
-    shelf = std::max(shelf, t.size);
+    t.x = x + 1;
+    t.y = y + 1;
+    x += outer;
+    shelf = std::max(shelf, outer);
   }
   atlasHeight_ = std::max(y + shelf, 1);
   texels_.assign(size_t(atlasWidth_) * atlasHeight_ * 4, 0.0f);
@@ -150,6 +157,16 @@ void EyeSlice::fill(int chart, const Eye& eye) {
       }
     }
   }
+  // The gutter: columns, then rows (corners included).
+  auto texelAt = [&](int i, int j) {
+    return texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x + i) * 4;
+  };
+  for (int j = 0; j < t.size; ++j) {
+    std::copy_n(texelAt(0, j), 4, texelAt(-1, j));
+    std::copy_n(texelAt(t.size - 1, j), 4, texelAt(t.size, j));
+  }
+  std::copy_n(texelAt(-1, 0), size_t(t.size + 2) * 4, texelAt(-1, -1));
+  std::copy_n(texelAt(-1, t.size - 1), size_t(t.size + 2) * 4, texelAt(-1, t.size));
   state_[chart].filledFor = eye;
   state_[chart].filled = true;
 }

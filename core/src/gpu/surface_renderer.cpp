@@ -12,7 +12,7 @@ namespace aspect::gpu {
 namespace {
 
 // Texture units, fixed for every program.
-enum Unit : int { kChartTable = 0, kCellFrames, kSlice, kPages, kAccumulation, kDepth };
+enum Unit : int { kChartTable = 0, kCellFrames, kSlice, kPages };
 constexpr int kChartTableWidth = 1024;  // texels per row of the chart table
 constexpr int kCellFramesWidth = 4096;
 
@@ -47,7 +47,7 @@ Expected<GLuint> link(const std::string& vertex, const std::string& fragment, co
   GLuint program = glCreateProgram();
   glAttachShader(program, *vs);
   glAttachShader(program, *fs);
-  glBindFragDataLocation(program, 0, "accumulated");
+  glBindFragDataLocation(program, 0, "colour");
   glLinkProgram(program);
   glDeleteShader(*vs);
   glDeleteShader(*fs);
@@ -70,8 +70,6 @@ Expected<GLuint> link(const std::string& vertex, const std::string& fragment, co
   bindUnit("cellFrames", kCellFrames);
   bindUnit("slice", kSlice);
   bindUnit("pages", kPages);
-  bindUnit("accumulation", kAccumulation);
-  bindUnit("depth", kDepth);
   return program;
 }
 
@@ -89,33 +87,27 @@ GLuint makeTexture(GLenum target, GLint filter) {
 }  // namespace
 
 struct SurfaceRenderer::Gl {
-  GLuint depthProgram = 0, sliceProgram = 0, fullProgram = 0, resolveProgram = 0;
-  GLuint surfaceVao = 0, surfaceVbo = 0, surfaceIbo = 0;
-  GLsizei surfaceIndices = 0;
-  GLuint chartVao = 0, chartVbo = 0;
-  GLsizei chartVertices = 0;
-  GLuint emptyVao = 0;
+  GLuint sliceProgram = 0, fullProgram = 0;
+  GLuint vao = 0, vbo = 0, ibo = 0, sliceVbo = 0;
+  GLsizei indices = 0;
+  std::vector<drawable::ChartVertex> vertices;  // for the slice's texture coordinates
   GLuint chartTable = 0, cellFrames = 0, slice = 0, pages = 0;
   std::vector<float> chartTableTexels;  // 3 RGBA texels per chart, see chart_table.glsl
   int sliceWidth = 0, sliceHeight = 0;
-  // Offscreen targets: the accumulation (colour + depth) at the drawing size, the resolved
-  // picture for render().
-  GLuint accumulationFbo = 0, accumulation = 0, depth = 0;
-  int accumulationWidth = 0, accumulationHeight = 0;
-  GLuint outputFbo = 0, output = 0;
+  // The offscreen target of render() and drawOffscreen().
+  GLuint outputFbo = 0, output = 0, outputDepth = 0;
   int outputWidth = 0, outputHeight = 0;
 
   ~Gl() {
-    for (GLuint p : {depthProgram, sliceProgram, fullProgram, resolveProgram})
+    for (GLuint p : {sliceProgram, fullProgram})
       if (p) glDeleteProgram(p);
-    const GLuint buffers[] = {surfaceVbo, surfaceIbo, chartVbo};
+    const GLuint buffers[] = {vbo, ibo, sliceVbo};
     glDeleteBuffers(3, buffers);
-    const GLuint arrays[] = {surfaceVao, chartVao, emptyVao};
-    glDeleteVertexArrays(3, arrays);
-    const GLuint textures[] = {chartTable, cellFrames, slice, pages, accumulation, depth, output};
-    glDeleteTextures(7, textures);
-    const GLuint framebuffers[] = {accumulationFbo, outputFbo};
-    glDeleteFramebuffers(2, framebuffers);
+    glDeleteVertexArrays(1, &vao);
+    const GLuint textures[] = {chartTable, cellFrames, slice, pages, output};
+    glDeleteTextures(5, textures);
+    glDeleteRenderbuffers(1, &outputDepth);
+    glDeleteFramebuffers(1, &outputFbo);
   }
 
   void uploadChartTable() {
@@ -134,28 +126,15 @@ struct SurfaceRenderer::Gl {
     return chartTableTexels.data() + at;
   }
 
-  void resizeAccumulation(int width, int height) {
-    if (width == accumulationWidth && height == accumulationHeight) return;
-    glActiveTexture(GL_TEXTURE0 + kAccumulation);
-    glBindTexture(GL_TEXTURE_2D, accumulation);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
-    glActiveTexture(GL_TEXTURE0 + kDepth);
-    glBindTexture(GL_TEXTURE_2D, depth);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, width, height, 0, GL_DEPTH_COMPONENT,
-                 GL_FLOAT, nullptr);
-    glBindFramebuffer(GL_FRAMEBUFFER, accumulationFbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, accumulation, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth, 0);
-    accumulationWidth = width;
-    accumulationHeight = height;
-  }
-
   void resizeOutput(int width, int height) {
     if (width == outputWidth && height == outputHeight) return;
     glBindTexture(GL_TEXTURE_2D, output);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glBindRenderbuffer(GL_RENDERBUFFER, outputDepth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
     glBindFramebuffer(GL_FRAMEBUFFER, outputFbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, output, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, outputDepth);
     outputWidth = width;
     outputHeight = height;
   }
@@ -171,78 +150,60 @@ Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
   r->gl_ = std::make_unique<Gl>();
   Gl& gl = *r->gl_;
   r->origin_ = mesh.origin();
-  const std::vector<float>& positions = mesh.positions();
-  for (size_t i = 0; i + 2 < positions.size(); i += 3)
-    r->localBounds_.add(Vec3(positions[i], positions[i + 1], positions[i + 2]));
+  r->localBounds_ = mesh.localBounds();
 
   auto source = [](const char* name) { return std::string(shaderSource(name)); };
   const std::string header = glslHeader();
   const std::string vertex = header + source("surface.vert");
-  const std::string table = source("chart_table.glsl");
-  struct {
-    GLuint* program;
-    std::string vertex, fragment;
-    const char* name;
-  } programs[] = {
-      {&gl.depthProgram, vertex, header + source("depth.frag"), "depth"},
-      {&gl.sliceProgram, vertex, header + table + source("slice.frag"), "slice"},
-      {&gl.fullProgram, vertex, header + table + source("full.frag"), "full"},
-      {&gl.resolveProgram, header + source("resolve.vert"), header + source("resolve.frag"),
-       "resolve"},
-  };
-  for (auto& p : programs) {
-    auto program = link(p.vertex, p.fragment, p.name);
-    if (!program) return program.error();
-    *p.program = *program;
-  }
+  const std::string common = header + source("chart_table.glsl");
+  auto slice = link(vertex, common + source("slice.frag"), "slice");
+  if (!slice) return slice.error();
+  gl.sliceProgram = *slice;
+  auto full = link(vertex, common + source("full.frag"), "full");
+  if (!full) return full.error();
+  gl.fullProgram = *full;
 
-  glGenVertexArrays(1, &gl.surfaceVao);
-  glBindVertexArray(gl.surfaceVao);
-  glGenBuffers(1, &gl.surfaceVbo);
-  glBindBuffer(GL_ARRAY_BUFFER, gl.surfaceVbo);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(positions.size() * sizeof(float)), positions.data(),
+  glGenVertexArrays(1, &gl.vao);
+  glBindVertexArray(gl.vao);
+  glGenBuffers(1, &gl.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, gl.vbo);
+  const auto& v = mesh.vertices();
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(drawable::ChartVertex)), v.data(),
                GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
-  glGenBuffers(1, &gl.surfaceIbo);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.surfaceIbo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles().size() * sizeof(uint32_t)),
-               mesh.triangles().data(), GL_STATIC_DRAW);
-  gl.surfaceIndices = GLsizei(mesh.triangles().size());
-
-  glGenVertexArrays(1, &gl.chartVao);
-  glBindVertexArray(gl.chartVao);
-  glGenBuffers(1, &gl.chartVbo);
-  glBindBuffer(GL_ARRAY_BUFFER, gl.chartVbo);
-  const auto& cv = mesh.chartVertices();
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(cv.size() * sizeof(drawable::ChartVertex)), cv.data(),
-               GL_STATIC_DRAW);
-  const GLsizei stride = sizeof(drawable::ChartVertex);
   using V = drawable::ChartVertex;
+  const GLsizei stride = sizeof(V);
+  auto at = [](size_t offset) { return reinterpret_cast<const void*>(offset); };
   glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<const void*>(offsetof(V, position)));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, position)));
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<const void*>(offsetof(V, grid)));
+  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, grid)));
   glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<const void*>(offsetof(V, weight)));
+  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
+                        at(offsetof(V, grid) + 4 * sizeof(float)));
   glEnableVertexAttribArray(3);
-  glVertexAttribIPointer(3, 1, GL_INT, stride, reinterpret_cast<const void*>(offsetof(V, chart)));
-  gl.chartVertices = GLsizei(cv.size());
-  glGenVertexArrays(1, &gl.emptyVao);
+  glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, weight)));
+  glEnableVertexAttribArray(4);
+  glVertexAttribIPointer(4, 4, GL_INT, stride, at(offsetof(V, chart)));
+  glGenBuffers(1, &gl.ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.indices().size() * sizeof(uint32_t)),
+               mesh.indices().data(), GL_STATIC_DRAW);
+  gl.indices = GLsizei(mesh.indices().size());
+  // The slice's texture coordinates come with the slice (uploadSlice); until then, none.
+  glGenBuffers(1, &gl.sliceVbo);
+  glVertexAttrib4f(5, -1.0f, -1.0f, -1.0f, -1.0f);
+  glVertexAttrib4f(6, -1.0f, -1.0f, -1.0f, -1.0f);
   glBindVertexArray(0);
+  gl.vertices = v;
 
   gl.chartTable = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
   gl.cellFrames = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
   gl.slice = makeTexture(GL_TEXTURE_2D, GL_LINEAR);
   gl.pages = makeTexture(GL_TEXTURE_2D_ARRAY, GL_LINEAR);
-  gl.accumulation = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
-  gl.depth = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
   gl.output = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
-  glGenFramebuffers(1, &gl.accumulationFbo);
+  glGenRenderbuffers(1, &gl.outputDepth);
   glGenFramebuffers(1, &gl.outputFbo);
+  gl.uploadChartTable();
   if (const GLenum e = glGetError(); e != GL_NO_ERROR)
     return Error{"OpenGL: setting up the surface failed (GL error " + std::to_string(e) + ")"};
   return r;
@@ -262,21 +223,39 @@ void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::ve
                  GL_FLOAT, slice.texels().data());
     gl.sliceWidth = slice.atlasWidth();
     gl.sliceHeight = slice.atlasHeight();
-    for (int c = 0; c < slice.chartCount(); ++c) {
-      const drawable::SliceTile& t = slice.tile(c);
-      float* texel = gl.chartTexel(c, 0);
-      texel[0] = float(t.x);
-      texel[1] = float(t.y);
-      texel[2] = float(t.size);
+    // Every corner's texture coordinate in each of its charts' tiles: texel i of a tile of size T
+    // lies at grid (i + 1/2) / T.
+    const float sx = 1.0f / float(slice.atlasWidth()), sy = 1.0f / float(slice.atlasHeight());
+    std::vector<float> uv(gl.vertices.size() * 8, -1.0f);
+    for (size_t i = 0; i < gl.vertices.size(); ++i) {
+      const drawable::ChartVertex& v = gl.vertices[i];
+      for (int k = 0; k < drawable::kChartsPerVertex; ++k) {
+        if (v.chart[k] < 0 || v.chart[k] >= slice.chartCount()) continue;
+        const drawable::SliceTile& t = slice.tile(v.chart[k]);
+        if (t.size == 0) continue;
+        uv[i * 8 + 2 * k] = (float(t.x) + v.grid[k][0] * float(t.size)) * sx;
+        uv[i * 8 + 2 * k + 1] = (float(t.y) + v.grid[k][1] * float(t.size)) * sy;
+      }
     }
-    gl.uploadChartTable();
+    glBindVertexArray(gl.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, gl.sliceVbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uv.size() * sizeof(float)), uv.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(5);
+    glVertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), nullptr);
+    glEnableVertexAttribArray(6);
+    glVertexAttribPointer(6, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float),
+                          reinterpret_cast<const void*>(4 * sizeof(float)));
+    glBindVertexArray(0);
   } else {
     glPixelStorei(GL_UNPACK_ROW_LENGTH, slice.atlasWidth());
     for (int c : charts) {
       const drawable::SliceTile& t = slice.tile(c);
       if (t.size == 0) continue;
-      const float* first = slice.texels().data() + (size_t(t.y) * slice.atlasWidth() + t.x) * 4;
-      glTexSubImage2D(GL_TEXTURE_2D, 0, t.x, t.y, t.size, t.size, GL_RGBA, GL_FLOAT, first);
+      // The tile with its gutter.
+      const float* first =
+          slice.texels().data() + (size_t(t.y - 1) * slice.atlasWidth() + t.x - 1) * 4;
+      glTexSubImage2D(GL_TEXTURE_2D, 0, t.x - 1, t.y - 1, t.size + 2, t.size + 2, GL_RGBA, GL_FLOAT,
+                      first);
     }
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
   }
@@ -393,83 +372,58 @@ Eigen::Matrix4f SurfaceRenderer::clipFromLocal(const camera::Camera& camera, con
 void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsigned target,
                            int width, int height, const DrawSettings& settings) {
   Gl& gl = *gl_;
-  gl.resizeAccumulation(width, height);
   const Eigen::Matrix4f clip = clipFromLocal(camera, origin_, localBounds_);
-
-  glBindFramebuffer(GL_FRAMEBUFFER, gl.accumulationFbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, target);
   glViewport(0, 0, width, height);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
-  glClearColor(0, 0, 0, 0);
+  Vec3 background = settings.background;
+  if (settings.encodeSrgb)
+    for (int c = 0; c < 3; ++c) background[c] = io::linearToSrgb(float(background[c]));
+  glClearColor(float(background.x()), float(background.y()), float(background.z()),
+               settings.backgroundAlpha);
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-  // Depth of the nearest surface, pushed back a little so the chart pass's equal depths pass.
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-  glEnable(GL_POLYGON_OFFSET_FILL);
-  glPolygonOffset(1.0f, 1.0f);
-  glUseProgram(gl.depthProgram);
-  glUniformMatrix4fv(glGetUniformLocation(gl.depthProgram, "clipFromLocal"), 1, GL_FALSE,
-                     clip.data());
-  glBindVertexArray(gl.surfaceVao);
-  glDrawElements(GL_TRIANGLES, gl.surfaceIndices, GL_UNSIGNED_INT, nullptr);
-  glDisable(GL_POLYGON_OFFSET_FILL);
 
-  // Every chart's weighted colour where it is the visible surface.
   const bool full = shading == Shading::Full;
-  const bool ready = full ? hasRepresentation_ : hasSlice_;
-  if (ready) {
-    const GLuint program = full ? gl.fullProgram : gl.sliceProgram;
-    glUseProgram(program);
-    glUniformMatrix4fv(glGetUniformLocation(program, "clipFromLocal"), 1, GL_FALSE, clip.data());
-    if (full) {
-      const Vec3f eyeLocal = (camera.position() - origin_).cast<float>();
-      const Vec3f towardEye = (-camera.forward()).normalized().cast<float>();
-      glUniform3fv(glGetUniformLocation(program, "eyeLocal"), 1, eyeLocal.data());
-      glUniform3fv(glGetUniformLocation(program, "towardEye"), 1, towardEye.data());
-      glUniform1i(glGetUniformLocation(program, "orthographic"), camera.orthographic() ? 1 : 0);
-    }
-    glActiveTexture(GL_TEXTURE0 + kChartTable);
-    glBindTexture(GL_TEXTURE_2D, gl.chartTable);
-    glActiveTexture(GL_TEXTURE0 + kCellFrames);
-    glBindTexture(GL_TEXTURE_2D, gl.cellFrames);
-    glActiveTexture(GL_TEXTURE0 + kSlice);
-    glBindTexture(GL_TEXTURE_2D, gl.slice);
-    glActiveTexture(GL_TEXTURE0 + kPages);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glDepthMask(GL_FALSE);
-    glDepthFunc(GL_LEQUAL);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ONE, GL_ONE);
-    glBindVertexArray(gl.chartVao);
-    glDrawArrays(GL_TRIANGLES, 0, gl.chartVertices);
-    glDisable(GL_BLEND);
-  }
-
-  glBindFramebuffer(GL_FRAMEBUFFER, target);
-  glViewport(0, 0, width, height);
-  glDisable(GL_DEPTH_TEST);
-  glDepthMask(GL_TRUE);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glUseProgram(gl.resolveProgram);
+  const GLuint program = full ? gl.fullProgram : gl.sliceProgram;
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "clipFromLocal"), 1, GL_FALSE, clip.data());
   const Vec3f hole = settings.holeColour.cast<float>();
-  glUniform3fv(glGetUniformLocation(gl.resolveProgram, "holeColour"), 1, hole.data());
-  const Eigen::Vector4f background(float(settings.background.x()), float(settings.background.y()),
-                                   float(settings.background.z()), settings.backgroundAlpha);
-  glUniform4fv(glGetUniformLocation(gl.resolveProgram, "background"), 1, background.data());
-  glUniform1i(glGetUniformLocation(gl.resolveProgram, "encodeSrgb"), settings.encodeSrgb ? 1 : 0);
-  glActiveTexture(GL_TEXTURE0 + kAccumulation);
-  glBindTexture(GL_TEXTURE_2D, gl.accumulation);
-  glActiveTexture(GL_TEXTURE0 + kDepth);
-  glBindTexture(GL_TEXTURE_2D, gl.depth);
-  glBindVertexArray(gl.emptyVao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glUniform3fv(glGetUniformLocation(program, "holeColour"), 1, hole.data());
+  glUniform1i(glGetUniformLocation(program, "encodeSrgb"), settings.encodeSrgb ? 1 : 0);
+  if (full) {
+    const Vec3f eyeLocal = (camera.position() - origin_).cast<float>();
+    const Vec3f towardEye = (-camera.forward()).normalized().cast<float>();
+    glUniform3fv(glGetUniformLocation(program, "eyeLocal"), 1, eyeLocal.data());
+    glUniform3fv(glGetUniformLocation(program, "towardEye"), 1, towardEye.data());
+    glUniform1i(glGetUniformLocation(program, "orthographic"), camera.orthographic() ? 1 : 0);
+  }
+  glActiveTexture(GL_TEXTURE0 + kChartTable);
+  glBindTexture(GL_TEXTURE_2D, gl.chartTable);
+  glActiveTexture(GL_TEXTURE0 + kCellFrames);
+  glBindTexture(GL_TEXTURE_2D, gl.cellFrames);
+  glActiveTexture(GL_TEXTURE0 + kSlice);
+  glBindTexture(GL_TEXTURE_2D, gl.slice);
+  glActiveTexture(GL_TEXTURE0 + kPages);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
+  glBindVertexArray(gl.vao);
+  glDrawElements(GL_TRIANGLES, gl.indices, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);
+}
+
+void SurfaceRenderer::drawOffscreen(const camera::Camera& camera, Shading shading,
+                                    const DrawSettings& settings) {
+  gl_->resizeOutput(camera.width(), camera.height());
+  draw(camera, shading, gl_->outputFbo, camera.width(), camera.height(), settings);
+}
+
+void SurfaceRenderer::finish() {
+  glFinish();
 }
 
 Expected<io::ImageRGBA> SurfaceRenderer::render(const camera::Camera& camera, Shading shading,

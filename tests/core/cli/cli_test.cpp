@@ -320,7 +320,7 @@ TEST_F(Cli, AnUnknownCommandIsNamed) {
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err,
             "aspect: unknown command \"frobnicate\" (the commands are info, charts, new, "
-            "add-view, render, bench, eval, synth, repair; see aspect --help)\n");
+            "add-view, render, bake, bench, eval, synth, repair; see aspect --help)\n");
 }
 
 TEST_F(Cli, PictureSizesOutOfRangeAreRefused) {

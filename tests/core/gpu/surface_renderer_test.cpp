@@ -86,8 +86,7 @@ io::ImageRGBA cpuImage(const BakedFish& f, const camera::Camera& cam) {
 }
 
 TEST(SurfaceRenderer, EveryShaderIsEmbedded) {
-  for (const char* name : {"surface.vert", "depth.frag", "chart_table.glsl", "slice.frag",
-                           "full.frag", "resolve.vert", "resolve.frag"})
+  for (const char* name : {"surface.vert", "chart_table.glsl", "slice.frag", "full.frag"})
     EXPECT_FALSE(shaderSource(name).empty()) << name;
   EXPECT_TRUE(shaderSource("missing.frag").empty());
 }
@@ -122,8 +121,8 @@ TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
   REQUIRE_GL();
   BakedFish& f = fish();
   ASSERT_TRUE(f.rep);
-  const drawable::ChartMesh mesh = drawable::ChartMesh::build(
-      *f.s.atlas, f.s.scene->tessellation(), [&](int c) { return f.rep->chart(c).cells > 0; });
+  const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(
+      *f.s.atlas, [&](int c) { return f.rep->chart(c).cells > 0; });
   auto renderer = SurfaceRenderer::create(mesh);
   ASSERT_TRUE(renderer.ok()) << renderer.error().message;
   ASSERT_TRUE((*renderer)->uploadRepresentation(*f.rep));

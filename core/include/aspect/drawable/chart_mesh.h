@@ -1,10 +1,14 @@
 #pragma once
-// The limit surface as a renderer draws it with the atlas: the tessellation's triangles once as
-// plain geometry (for depth), and once per chart that covers them, each corner carrying that
-// chart's grid coordinates and blend weight. Drawing the chart triangles with additive blending
-// and dividing by the summed weights is the partition of unity of seed section 4, evaluated per
-// vertex and interpolated per pixel; a GPU (or the export's viewer) needs nothing else of the
-// manifold.
+// The limit surface as a renderer draws it with the atlas: triangles whose corners carry, for
+// each of the (at most four) charts covering the triangle, the chart's grid coordinates and
+// blend weight. A fragment looks each chart up and divides the weighted sum by the summed
+// weights of the charts that have data there: the partition of unity of seed section 4,
+// evaluated per vertex and interpolated per pixel. A GPU (or an exported asset's viewer) needs
+// nothing else of the manifold.
+//
+// Why four: the triangles of the tessellation each lie in one corner quadrant of one ptex face
+// (the grid's lines include the quadrant boundaries), and a quadrant is covered by exactly one
+// vertex chart, two edge charts and one face chart.
 //
 // Positions are stored relative to `origin()` (the surface's bounding-box centre) in float, so
 // geometry far from the world origin keeps its precision; cameras are turned into matrices
@@ -19,11 +23,15 @@
 
 namespace aspect::drawable {
 
+inline constexpr int kChartsPerVertex = 4;
+
 struct ChartVertex {
-  float position[3];  // relative to ChartMesh::origin()
-  float grid[2];      // the chart's grid coordinates, [0, 1]^2 (compress::gridFromChart)
-  float weight;       // the chart's normalised blend weight, plus kDomainWeight inside its domain
-  int32_t chart;
+  float position[3];                // relative to ChartMesh::origin()
+  float grid[kChartsPerVertex][2];  // each chart's grid coordinates, [0, 1]^2
+  // Each chart's normalised blend weight, plus kDomainWeight inside its domain; 0 for a slot
+  // without a chart.
+  float weight[kChartsPerVertex];
+  int32_t chart[kChartsPerVertex];  // the same for the triangle's three corners; -1: none
 };
 
 // Every chart whose domain holds a point gets at least this weight there, so where the charts
@@ -31,27 +39,41 @@ struct ChartVertex {
 // compress::ImageRepresentation::radiance falls back to it.
 inline constexpr float kDomainWeight = 1e-6f;
 
+// Drawing needs far fewer triangles than ray casting (whose hits must land on the exact surface
+// parameter): a tolerance of 1e-3 of the bounding-box diagonal is under two pixels for a model
+// filling a 1280 x 800 view, and on the fish it is 85,000 triangles instead of 338,000.
+inline constexpr double kDisplayRelativeTolerance = 1e-3;
+
 class ChartMesh {
  public:
   // `drawsChart` picks the charts worth drawing (for example, those with data); others are left
   // out, which the division by the summed weights absorbs. Runs in parallel.
   static ChartMesh build(const manifold::Atlas& atlas, const raycast::Tessellation& tessellation,
                          const std::function<bool(int chart)>& drawsChart = {});
+  // build() on the atlas's surface tessellated at kDisplayRelativeTolerance.
+  static ChartMesh buildForDisplay(const manifold::Atlas& atlas,
+                                   const std::function<bool(int chart)>& drawsChart = {});
 
   const Vec3& origin() const { return origin_; }
-  // xyz per vertex of the tessellation, relative to origin(), and 3 indices per triangle.
-  const std::vector<float>& positions() const { return positions_; }
-  const std::vector<uint32_t>& triangles() const { return triangles_; }
-  // Three per chart triangle, not indexed (a vertex's grid coordinates differ per chart).
-  const std::vector<ChartVertex>& chartVertices() const { return chartVertices_; }
-  int chartTriangleCount() const { return int(chartVertices_.size() / 3); }
-  size_t memoryBytes() const;
+  // The corners, shared by the triangles of one quadrant (which have the same charts), and
+  // three indices per triangle; a GPU shades each shared corner once.
+  const std::vector<ChartVertex>& vertices() const { return vertices_; }
+  const std::vector<uint32_t>& indices() const { return indices_; }
+  int triangleCount() const { return int(indices_.size() / 3); }
+  const ChartVertex& corner(int triangle, int i) const {
+    return vertices_[indices_[size_t(triangle) * 3 + i]];
+  }
+  // The bounding box of the positions (relative to origin()).
+  const Bounds3& localBounds() const { return localBounds_; }
+  size_t memoryBytes() const {
+    return vertices_.capacity() * sizeof(ChartVertex) + indices_.capacity() * sizeof(uint32_t);
+  }
 
  private:
   Vec3 origin_ = Vec3::Zero();
-  std::vector<float> positions_;
-  std::vector<uint32_t> triangles_;
-  std::vector<ChartVertex> chartVertices_;
+  Bounds3 localBounds_;
+  std::vector<ChartVertex> vertices_;
+  std::vector<uint32_t> indices_;
 };
 
 }  // namespace aspect::drawable

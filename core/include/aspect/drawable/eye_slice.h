@@ -5,10 +5,11 @@
 // texture tap per chart, so a frame costs what a plain textured mesh costs; the 4D lookup is done
 // here, on the CPU, only when the eye has moved enough to change it.
 //
-// Texels. A chart of n cells gets T = texelsPerCell * n texels along each axis, texel i at grid
-// coordinate (i + 1/2) / T. With an odd texelsPerCell every cell centre is a texel centre, so
-// bilinear filtering between texels follows the representation's own bilinear interpolation
-// between cells; the texels in between follow the direction to the eye across the cell.
+// Texels. A chart of n cells gets T = t n texels along each axis, texel i at grid coordinate
+// (i + 1/2) / T, with t the smallest odd number that gives at least minTexelsPerChart. With an
+// odd t every cell centre is a texel centre, so bilinear filtering between texels follows the
+// representation's own bilinear interpolation between cells; the texels in between follow the
+// direction to the eye across a coarse cell (fine cells, about a view's pixel each, need none).
 // Texels store premultiplied RGBA: alpha is 0 outside the chart's domain, in empty cells and on
 // texels facing away from the eye (never seen), so filtering never bleeds unknown colour in.
 //
@@ -25,11 +26,12 @@
 namespace aspect::drawable {
 
 struct EyeSliceOptions {
-  int texelsPerCell = 3;  // odd: see the header comment
-  int atlasWidth = 4096;  // texels; tiles are packed in rows (shelves) of this width
+  int minTexelsPerChart = 24;  // see the header comment
+  int atlasWidth = 4096;       // texels; tiles are packed in rows (shelves) of this width
 };
 
-// Where a chart's texels are in the slice atlas; size 0 when the chart has no data.
+// Where a chart's texels are in the slice atlas: size x size texels from (x, y), inside a one-texel
+// gutter that repeats the edge; size 0 when the chart has no data.
 struct SliceTile {
   int x = 0, y = 0, size = 0;
 };

@@ -6,8 +6,8 @@
 //     Fast enough for an orbiting camera on a CPU rasteriser.
 //   * Shading::Full: the reference shader, the image representation's 4D lookup per pixel
 //     (sixteen pixels per chart, as four bilinear taps), for real GPUs and for the export.
-// Both draw the plain triangles for depth, then every chart's triangles with additive blending
-// into a float accumulation buffer (weight x colour, weight), then divide (the resolve pass).
+// Both are one pass over drawable::ChartMesh's triangles: each fragment looks up the (up to four)
+// charts of its triangle and divides their weighted sum by their weights.
 //
 // Every call needs the GL context current that was current at create(); so does destruction.
 
@@ -55,6 +55,12 @@ class SurfaceRenderer {
   // render:: does: linear RGBA, alpha the coverage, each pixel the mean of its subpixels.
   Expected<io::ImageRGBA> render(const camera::Camera& camera, Shading shading,
                                  int supersampling = 1, const DrawSettings& settings = {});
+
+  // Draws at the camera's size into the renderer's own offscreen target, for timing frames
+  // without reading them back; finish() waits until the GL has drawn everything.
+  void drawOffscreen(const camera::Camera& camera, Shading shading,
+                     const DrawSettings& settings = {});
+  void finish();
 
   // clip = clipFromLocal (x_local, 1) with x_local relative to the mesh origin: the camera's
   // projection (pixel (0, 0) at the top left of the viewport) with near and far planes around

@@ -1,0 +1,268 @@
+// aspect bench image: the image representation and the fast path on the fish and its nine
+// drawings, each figure beside its baseline in the same run: LWR queries against image lookups,
+// the bake, the stored sizes against the report's Table 2, quality at the imported views, the
+// per-eye slice's refill and the OpenGL frame times (slice and full shader).
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <random>
+
+#include "aspect/capture/snapshot.h"
+#include "aspect/compress/image_representation.h"
+#include "aspect/compress/image_representation_file.h"
+#include "aspect/drawable/chart_mesh.h"
+#include "aspect/drawable/eye_slice.h"
+#include "aspect/gpu/headless_context.h"
+#include "aspect/gpu/surface_renderer.h"
+#include "aspect/io/image_metrics.h"
+#include "aspect/reconstruct/reconstructor.h"
+#include "aspect/render/reconstruction_render.h"
+#include "bench.h"
+#include "cli_support.h"
+
+namespace aspect::cli {
+namespace {
+
+const char* kViews[] = {"top",     "front",     "back",     "left",      "right",
+                        "left-up", "left-down", "right-up", "right-down"};
+const char* kBetween[] = {"right_right-up", "right_front",  "top_right-down",
+                          "back_left",      "left-up_left", "front_top"};
+// The report's Table 2: the fish's image representation, in floats.
+constexpr double kPaperFishFloats = 8670000;
+
+struct Query {
+  subd::PtexCoord ptex;
+  Vec3 outgoing;
+};
+
+// The hits of the in-between views, shuffled so threads do not share coherence.
+std::vector<Query> betweenQueries(const raycast::RayScene& scene,
+                                  const std::filesystem::path& views, size_t count) {
+  std::vector<Query> queries;
+  for (const char* name : kBetween) {
+    const camera::Camera cam =
+        orBadInput(camera::Camera::load((views / "between" / name).string() + ".camera.json"));
+    std::mutex mutex;
+    scene.castImage(cam, [&](const raycast::TileHits& tile) {
+      std::vector<Query> local;
+      for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
+        for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
+          const auto& hit =
+              tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
+          if (hit) local.push_back({hit->ptex, -cam.ray(x + 0.5, y + 0.5).direction});
+        }
+      std::lock_guard lock(mutex);
+      queries.insert(queries.end(), local.begin(), local.end());
+      return true;
+    });
+  }
+  std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
+    return std::tie(a.ptex.face, a.ptex.u, a.ptex.v) < std::tie(b.ptex.face, b.ptex.u, b.ptex.v);
+  });
+  std::shuffle(queries.begin(), queries.end(), std::mt19937(7));
+  queries.resize(std::min(queries.size(), count));
+  return queries;
+}
+
+// Queries answered per second on `threads` threads by `answer`.
+template <class Answer>
+double queryRate(const std::vector<Query>& queries, int threads, double minSeconds,
+                 const Answer& answer) {
+  const double seconds = inArena(threads, [&] {
+    return secondsPerRun(
+        [&] {
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 256),
+                            [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t i = r.begin(); i < r.end(); ++i)
+                                answer(queries[i].ptex, queries[i].outgoing);
+                            });
+        },
+        minSeconds);
+  });
+  return double(queries.size()) / seconds;
+}
+
+camera::Camera orbitCamera(const Bounds3& b, double azimuthDegrees, int width, int height) {
+  const double a = azimuthDegrees * kPi / 180, e = 20 * kPi / 180;
+  const Vec3 dir(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
+  return orBadInput(camera::Camera::lookAt(b.center() + 1.1 * b.diagonal() * dir, b.center(),
+                                           Vec3::UnitY(), 40.0, width, height));
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+nlohmann::json benchImage(const ImageBenchOptions& options) {
+  const double minSeconds = options.quick ? 0.05 : 0.5;
+  LoadedSurface s = loadSurface(options.mesh);
+  raycast::RayScene scene =
+      orBadInput(raycast::RayScene::create(raycast::Tessellation::build(*s.limit)));
+  nlohmann::json figures;
+
+  std::vector<camera::Camera> cams;
+  std::vector<io::ImageRGBA> drawings;
+  samples::SampleStore store(*s.atlas);
+  for (const char* name : kViews) {
+    const auto base = options.views / name;
+    cams.push_back(orBadInput(camera::Camera::load(base.string() + ".camera.json")));
+    drawings.push_back(orBadInput(io::readImage(base.string() + ".png")));
+    const samples::SourceId source = samples::SourceId(cams.size());
+    store.setSource(source, orBadInput(capture::captureSnapshot(*s.atlas, scene, cams.back(),
+                                                                drawings.back(), source, name)));
+  }
+  figures["samples"] = store.sampleCount();
+  const reconstruct::Reconstructor lwr(store);
+
+  // The bake (what `aspect bake` does), at one sample per direction.
+  compress::BakeOptions bake;
+  bake.layout.fixedCells = options.cells;
+  bake.layout.fixedDirections = options.directions;
+  compress::BakeStats bakeStats;
+  auto start = std::chrono::steady_clock::now();
+  const auto rep = compress::ImageRepresentation::bake(lwr, bake, {}, &bakeStats);
+  if (!rep) throw BadInput{"bake cancelled"};
+  figures["bake_seconds"] = secondsSince(start);
+  figures["image_pixels"] = rep->pixelCount();
+  figures["fish_image_float_bytes"] = rep->floatBytes();
+  figures["paper_table2_fish_float_bytes"] = kPaperFishFloats * sizeof(float);
+  {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("aspect-bench-image-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    for (auto [format, name] : {std::pair{compress::PixelFormat::Jpeg, "fish_image_jpeg90_bytes"},
+                                std::pair{compress::PixelFormat::Exr, "fish_image_exr_bytes"}}) {
+      compress::StoreOptions stored;
+      stored.format = format;
+      stored.jpegQuality = 90;
+      orBadInput(compress::writeImageRepresentation(*rep, dir / "fish.json", stored));
+      figures[name] = orBadInput(compress::readImageRepresentationInfo(dir / "fish.json")).bytes;
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+
+  // Query rates: LWR (k = 1, the bake's, and k = 4) against the image lookup, same queries.
+  const std::vector<Query> queries =
+      betweenQueries(scene, options.views, options.quick ? 5000 : 100000);
+  reconstruct::ReconstructOptions k1, k4;
+  k4.samplesPerDirection = 4;
+  k4.directionBins = 4;
+  for (int threads : {1, 2}) {
+    const std::string suffix = threads == 1 ? "_1_thread" : "_2_threads";
+    const double image = queryRate(queries, threads, minSeconds,
+                                   [&](auto& p, auto& d) { return rep->radiance(p, d); });
+    const double lwr1 = queryRate(queries, threads, minSeconds,
+                                  [&](auto& p, auto& d) { return lwr.radiance(p, d, k1); });
+    const double lwr4 = queryRate(queries, threads, minSeconds,
+                                  [&](auto& p, auto& d) { return lwr.radiance(p, d, k4); });
+    figures["image_lookups_per_second" + suffix] = image;
+    figures["lwr_queries_per_second_k1" + suffix] = lwr1;
+    figures["lwr_queries_per_second_k4" + suffix] = lwr4;
+    if (threads == 2) {
+      // The report's Table 1 puts LWR at 83 to 870 times the image lookup.
+      figures["lwr_vs_image_time_per_query"] = image / lwr1;
+      figures["lwr_k4_vs_image_time_per_query"] = image / lwr4;
+    }
+  }
+
+  // Quality at the imported views, one sample per direction, against the drawings.
+  std::vector<double> imagePsnr, lwrPsnr;
+  for (size_t v = 0; v < cams.size(); ++v) {
+    render::ReconstructionRenderOptions ro;
+    auto byImage = render::renderRadiance(
+        [&](const subd::PtexCoord& p, const Vec3& d) { return rep->radiance(p, d); }, scene,
+        cams[v], ro);
+    auto byLwr = render::renderReconstruction(lwr, scene, cams[v], ro);
+    io::CompareOptions compare;
+    compare.silhouetteMargin = 2;
+    imagePsnr.push_back(orBadInput(io::compareImages(*byImage, drawings[v], compare)).psnr);
+    lwrPsnr.push_back(orBadInput(io::compareImages(*byLwr, drawings[v], compare)).psnr);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / double(v.size());
+  };
+  // Identical pictures have an infinite PSNR, which JSON cannot hold: 100 dB stands for it.
+  for (std::vector<double>* v : {&imagePsnr, &lwrPsnr})
+    for (double& x : *v) x = std::min(x, 100.0);
+  figures["fish_image_psnr_db"] = mean(imagePsnr);
+  figures["fish_image_psnr_db_worst_view"] = *std::min_element(imagePsnr.begin(), imagePsnr.end());
+  figures["fish_lwr_psnr_db"] = mean(lwrPsnr);
+  figures["fish_lwr_psnr_db_worst_view"] = *std::min_element(lwrPsnr.begin(), lwrPsnr.end());
+
+  // The per-eye slice: built once, refilled as the eye orbits in 10-degree steps.
+  const Bounds3 bounds = scene.tessellation().bounds();
+  start = std::chrono::steady_clock::now();
+  drawable::EyeSlice slice(*rep);
+  figures["slice_build_seconds"] = secondsSince(start);
+  figures["slice_texels"] = slice.texelCount();
+  std::vector<double> refill, refilledCharts;
+  start = std::chrono::steady_clock::now();
+  slice.update(drawable::Eye::of(orbitCamera(bounds, 0, 1280, 800)), 0.5);
+  figures["slice_first_fill_ms"] = 1e3 * secondsSince(start);
+  for (int step = 1; step <= (options.quick ? 4 : 36); ++step) {
+    start = std::chrono::steady_clock::now();
+    const auto charts =
+        slice.update(drawable::Eye::of(orbitCamera(bounds, 10.0 * step, 1280, 800)), 0.5);
+    refill.push_back(1e3 * secondsSince(start));
+    refilledCharts.push_back(double(charts.size()));
+  }
+  figures["slice_refill_ms"] = median(refill);
+  figures["slice_refill_ms_worst"] = *std::max_element(refill.begin(), refill.end());
+  figures["slice_refill_charts"] = median(refilledCharts);
+
+  // OpenGL frames (llvmpipe here): the slice against the full shader, at several sizes.
+  auto context = gpu::HeadlessContext::create();
+  if (!context) {
+    figures["gpu_error"] = context.error().message;
+  } else {
+    figures["gpu_renderer"] = (*context)->description();
+    const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(
+        *s.atlas, [&](int c) { return rep->chart(c).cells > 0; });
+    figures["gpu_triangles"] = mesh.triangleCount();
+    auto renderer = orBadInput(gpu::SurfaceRenderer::create(mesh));
+    orBadInput(renderer->uploadRepresentation(*rep));
+    renderer->uploadSlice(slice, {});
+    const std::pair<int, int> sizes[] = {{640, 400}, {960, 600}, {1280, 800}, {1920, 1200}};
+    for (auto [shading, name] :
+         {std::pair{gpu::Shading::Slice, "slice"}, std::pair{gpu::Shading::Full, "full"}}) {
+      std::string largest = "none";
+      for (auto [w, h] : sizes) {
+        const camera::Camera cam = orbitCamera(bounds, 0, w, h);
+        const double seconds = secondsPerRun(
+            [&] {
+              renderer->drawOffscreen(cam, shading);
+              renderer->finish();
+            },
+            minSeconds);
+        const std::string size = std::to_string(w) + "x" + std::to_string(h);
+        figures["gpu_frame_ms_" + size + "_" + name] = 1e3 * seconds;
+        if (w == 1280)
+          figures[std::string("gpu_frame_ms_1280x800") +
+                  (shading == gpu::Shading::Full ? "_full" : "")] = 1e3 * seconds;
+        if (seconds <= 1.0 / 30) largest = size;
+      }
+      figures[std::string("gpu_largest_size_at_30_fps_") + name] = largest;
+    }
+  }
+
+  return {{"benchmark", "image"},
+          {"machine", machineDescription()},
+          {"inputs",
+           {{"mesh", options.mesh.string()},
+            {"views", options.views.string()},
+            {"cells", options.cells},
+            {"directions", options.directions},
+            {"quick", options.quick}}},
+          {"figures", figures}};
+}
+
+}  // namespace aspect::cli

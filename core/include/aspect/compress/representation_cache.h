@@ -1,0 +1,48 @@
+#pragma once
+// A project's baked image representation, kept in its sidecar folder (NAME.aspect.d/cache/)
+// so commands after `aspect bake` (render, the editor, export) look it up instead of baking it
+// again. The cache is keyed by everything the bake read: the mesh, every view's samples and
+// weight, the reconstruction and layout settings, and the baking code's version. A cache whose
+// key differs is stale: it is rebuilt, never used. A damaged one (a page whose hash is wrong, a
+// layout for another mesh) is refused by the reader and rebuilt likewise.
+//
+// The cache is not part of the project: a save never removes it (it is not a sidecar the
+// manifest names) and deleting the folder costs only a bake.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "aspect/compress/image_representation_file.h"
+#include "aspect/project/project.h"
+
+namespace aspect::compress {
+
+// Raised whenever the bake or the reconstruction it calls gives different pixels for the same
+// input, so that older caches read as stale.
+inline constexpr int kBakeVersion = 1;
+
+// The key of a bake of `project` with `options` (storage format aside: any stored form of the
+// same bake answers).
+std::string bakeKey(const project::Project& project, const BakeOptions& options);
+
+// NAME.aspect.d/cache/image.json
+std::filesystem::path cachedLayoutPath(const std::filesystem::path& manifestPath);
+
+struct CacheLookup {
+  std::optional<ImageRepresentation> representation;  // when fresh and sound
+  std::string reason;  // otherwise why not: "none", "stale (...)", or the reader's refusal
+  StoredInfo info;     // of the stored one, when it was read
+};
+
+// The cached representation when its key is `key` and it reads back whole.
+CacheLookup lookUpCachedRepresentation(const std::filesystem::path& manifestPath,
+                                       const std::string& key, const manifold::Atlas& atlas);
+
+// Stores `representation` as the project's cache (pages, then layout, each atomic), replacing
+// what was there; the caller holds the project's lock for writing.
+Status storeCachedRepresentation(const ImageRepresentation& representation,
+                                 const std::filesystem::path& manifestPath,
+                                 const StoreOptions& options);
+
+}  // namespace aspect::compress
