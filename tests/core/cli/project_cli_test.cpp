@@ -833,4 +833,73 @@ TEST_F(ProjectCli, HelpForEachCommand) {
   }
 }
 
+// aspect bake keeps the image representation in the project; render --method image and --gpu
+// use it while it is fresh, and a stale or damaged one is rebuilt, never drawn.
+TEST_F(ProjectCli, ABakeIsUsedUntilItsSamplesChangeAndNeverWhenDamaged) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront), side = write("side.json", kSide);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + front + " --image " +
+                image("front.png", noise(kWidth, kHeight, 1)))
+                .status,
+            0);
+  const fs::path layout = fs::path(sidecars) / "cache" / "image.json";
+  CliRun baked = run("bake " + project + " --cells 6 --directions 5");
+  ASSERT_EQ(baked.status, 0) << baked.err;
+  EXPECT_TRUE(fs::is_regular_file(layout)) << baked.out;
+  EXPECT_TRUE(contains(baked.out, "pixels")) << baked.out;
+  CliRun again = run("bake " + project + " --cells 6 --directions 5");
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_TRUE(contains(again.out, "up to date")) << again.out;
+
+  const std::string cpu = (dir / "cpu.png").string(), gpu = (dir / "gpu.png").string();
+  CliRun image = run("render " + project + " --camera " + front +
+                     " --method image --cells 6 --directions 5 -o " + cpu);
+  ASSERT_EQ(image.status, 0) << image.err;
+  EXPECT_TRUE(contains(image.out, "the project's bake")) << image.out;
+  // Other settings are another bake: baked on the spot, the cache left alone.
+  CliRun other = run("render " + project + " --camera " + front +
+                     " --method image --cells 4 --directions 5 -o " + cpu + ".other.png");
+  ASSERT_EQ(other.status, 0) << other.err;
+  EXPECT_TRUE(contains(other.out, "stale")) << other.out;
+
+  CliRun drawn = run("render " + project + " --camera " + front +
+                     " --gpu --cells 6 --directions 5 -o " + gpu);
+  if (drawn.status == 0) {
+    EXPECT_TRUE(contains(drawn.out, "OpenGL")) << drawn.out;
+    CliRun eval = run("eval " + gpu + " " + cpu + " --margin 1 --json");
+    ASSERT_EQ(eval.status, 0) << eval.err;
+    EXPECT_GE(psnrOf(eval), 40.0) << eval.out;
+  } else {
+    EXPECT_TRUE(contains(drawn.err, "EGL")) << drawn.err;  // no OpenGL here: said so
+  }
+  expectRefused("render " + project + " --camera " + front + " --gpu --method lwr -o " + gpu,
+                "--gpu", {"--method lwr"});
+  expectRefused("bake " + project + " --format jpeg --quality 0", "--quality", {"1 to 100"});
+
+  // A page that no longer matches its hash is not drawn; bake rebuilds it.
+  fs::path page;
+  for (const auto& entry : fs::directory_iterator(layout.parent_path()))
+    if (entry.path().filename().string().rfind("image-", 0) == 0) page = entry.path();
+  ASSERT_FALSE(page.empty());
+  std::ofstream(page, std::ios::binary | std::ios::trunc) << "not an image";
+  CliRun damaged = run("render " + project + " --camera " + front +
+                       " --method image --cells 6 --directions 5 -o " + cpu);
+  ASSERT_EQ(damaged.status, 0) << damaged.err;
+  EXPECT_TRUE(contains(damaged.out, "not used")) << damaged.out;
+  CliRun rebuilt = run("bake " + project + " --cells 6 --directions 5");
+  ASSERT_EQ(rebuilt.status, 0) << rebuilt.err;
+  EXPECT_TRUE(contains(rebuilt.out, "baking again")) << rebuilt.out;
+
+  // New samples make the bake stale.
+  ASSERT_EQ(run("add-view " + project + " --name side --camera " + side + " --image " +
+                this->image("side.png", noise(kWidth, kHeight, 2)))
+                .status,
+            0);
+  CliRun stale = run("render " + project + " --camera " + side +
+                     " --method image --cells 6 --directions 5 -o " + cpu);
+  ASSERT_EQ(stale.status, 0) << stale.err;
+  EXPECT_TRUE(contains(stale.out, "stale")) << stale.out;
+  EXPECT_TRUE(fs::is_regular_file(layout));  // a reader leaves the cache alone
+}
+
 }  // namespace
