@@ -8,7 +8,7 @@ packages=(
   libosd-dev libembree-dev libopenimageio-dev libpng-dev libeigen3-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev libtinygltf-dev
   libgtest-dev libgmock-dev
-  libepoxy-dev libegl-dev libgl1-mesa-dri
+  libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
 )
 
 missing=()

@@ -83,6 +83,8 @@ aspect_add_test(project_tests
 aspect_add_test(drawable_tests
   SOURCES core/drawable/chart_mesh_test.cpp core/drawable/eye_slice_test.cpp
   DEPS aspect::drawable aspect::capture)
+# Labelled apart: OpenGL (Mesa) is not built for the sanitizers' run (.ci/run runs -L core).
 aspect_add_test(gpu_tests
+  LABEL gpu
   SOURCES core/gpu/surface_renderer_test.cpp
   DEPS aspect::gpu aspect::capture aspect::render)
