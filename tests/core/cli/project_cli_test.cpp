@@ -776,7 +776,12 @@ KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs:
   return outcome;
 }
 
-constexpr int kKillTrials = 100;
+// 100 kills each; ASPECT_KILL_TRIALS sets another count (.ci/run halves it to fit its budget).
+int killTrials() {
+  const char* text = std::getenv("ASPECT_KILL_TRIALS");
+  const int n = text ? std::atoi(text) : 0;
+  return n > 0 ? n : 100;
+}
 
 TEST_F(ProjectCli, KillNineDuringAddViewLosesNothing) {
   ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
@@ -797,7 +802,7 @@ TEST_F(ProjectCli, KillNineDuringAddViewLosesNothing) {
   const std::string render =
       "render " + project + " --camera " + camA + " -o " + (dir / "o.png").string();
   const KillOutcome outcome =
-      killAtRandom(*this, args, project, before, after, render, kKillTrials);
+      killAtRandom(*this, args, project, before, after, render, killTrials());
   EXPECT_GT(outcome.before, 0)
       << "no kill came early enough: the kill moments do not cover the run";
   EXPECT_GT(outcome.after, 0) << "no kill came late enough";
@@ -818,7 +823,7 @@ TEST_F(ProjectCli, KillNineDuringNewForceLosesNothing) {
   const std::string render =
       "render " + project + " --camera " + cam + " -o " + (dir / "o.png").string();
   const KillOutcome outcome =
-      killAtRandom(*this, args, project, before, after, render, kKillTrials);
+      killAtRandom(*this, args, project, before, after, render, killTrials());
   EXPECT_GT(outcome.before, 0) << "no kill came early enough";
   EXPECT_GT(outcome.after, 0) << "no kill came late enough";
 }
@@ -862,8 +867,8 @@ TEST_F(ProjectCli, ABakeIsUsedUntilItsSamplesChangeAndNeverWhenDamaged) {
   ASSERT_EQ(other.status, 0) << other.err;
   EXPECT_TRUE(contains(other.out, "stale")) << other.out;
 
-  CliRun drawn = run("render " + project + " --camera " + front +
-                     " --gpu --cells 6 --directions 5 -o " + gpu);
+  CliRun drawn =
+      run("render " + project + " --camera " + front + " --gpu --cells 6 --directions 5 -o " + gpu);
   if (drawn.status == 0) {
     EXPECT_TRUE(contains(drawn.out, "OpenGL")) << drawn.out;
     CliRun eval = run("eval " + gpu + " " + cpu + " --margin 1 --json");
