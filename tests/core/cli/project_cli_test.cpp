@@ -447,8 +447,13 @@ TEST_F(ProjectCli, DamagedProjectsAreRefusedByName) {
   for (size_t i = 0; i < cases.size(); ++i)
     cases[i].result = std::async(
         std::launch::async, [this, &cases, i] { return run(cases[i].args, std::to_string(i)); });
-  for (Case& c : cases) {
-    checkRefusal(c.result.get(), c.args, c.named, {c.problem});
+  // Both commands on a copy must have ended before its folder is compared: a running add-view
+  // holds the project's lock file, which is not a change it leaves behind.
+  std::vector<CliRun> results;
+  for (Case& c : cases) results.push_back(c.result.get());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    checkRefusal(results[i], c.args, c.named, {c.problem});
     EXPECT_TRUE(snapshotTree(c.folder) == c.before) << c.args << ": files written or changed";
   }
   EXPECT_EQ(readBytes(project), manifestText);  // the original is untouched
