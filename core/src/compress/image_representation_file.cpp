@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <limits>
+
 #include "aspect/io/image_io.h"
 #include "aspect/project/project.h"
 #include "aspect/util/atomic_file.h"
@@ -60,16 +63,21 @@ Status writeImageRepresentation(const ImageRepresentation& rep, const fs::path& 
       for (int c = 0; c < 3; ++c) image.pixels[i * 4 + c] = rgb[i * 3 + c];
       image.pixels[i * 4 + 3] = 1.0f;
     }
-    const std::string name = stem + "-" + std::to_string(p) + "." + extensionOf(options.format);
-    const fs::path path = layoutPath.parent_path() / name;
+    // Written under a working name, then named by its content: a new bake's pages never replace
+    // the pages the old layout names, so until the new layout lands the old bake stays whole.
+    const std::string ext = extensionOf(options.format);
+    const fs::path written =
+        layoutPath.parent_path() / (stem + "-new-" + std::to_string(p) + "." + ext);
     // Full chroma: a tile's neighbouring cells are unrelated, and 4:2:0 would bleed their colours.
-    if (Status s = io::writeImage(image, path, {options.jpegQuality, false}); !s.ok()) return s;
-    auto bytes = readInputFile(path, kPageFileLimit);
+    if (Status s = io::writeImage(image, written, {options.jpegQuality, false}); !s.ok()) return s;
+    auto bytes = readInputFile(written, kPageFileLimit);
     if (!bytes.ok()) return bytes.error();
-    pages.push_back({{"file", name},
-                     {"width", w},
-                     {"height", h},
-                     {"hash", project::hashHex(project::contentHash(*bytes))}});
+    const std::string hash = project::hashHex(project::contentHash(*bytes));
+    const std::string name = stem + "-" + hash + "." + ext;
+    std::error_code ec;
+    fs::rename(written, layoutPath.parent_path() / name, ec);
+    if (ec) return Error{written.string() + ": cannot rename: " + ec.message()};
+    pages.push_back({{"file", name}, {"width", w}, {"height", h}, {"hash", hash}});
   }
   json tiles = json::array(), empty = json::array();
   for (int c = 0; c < rep.chartCount(); ++c) {
@@ -106,6 +114,31 @@ struct ParsedLayout {
   std::vector<std::vector<uint32_t>> emptyCells;
 };
 
+// nlohmann's get<int>() converts a fraction or an out-of-range number with undefined behaviour
+// (the layout fuzzer found 1e56 as a tile's number), so every number is checked first.
+struct BadNumber {
+  std::string message;
+};
+
+template <class T>
+T integer(const json& v, const char* what) {
+  static_assert(sizeof(T) <= 4, "the range check below works in 64-bit integers");
+  const bool inRange = v.is_number_unsigned()
+                           ? v.get<uint64_t>() <= uint64_t(std::numeric_limits<T>::max())
+                           : v.is_number_integer() &&
+                                 v.get<int64_t>() >= int64_t(std::numeric_limits<T>::min()) &&
+                                 v.get<int64_t>() <= int64_t(std::numeric_limits<T>::max());
+  if (!inRange) throw BadNumber{std::string(what) + " must be an integer in range"};
+  return T(v.get<int64_t>());
+}
+
+float finiteFloat(const json& v, const char* what) {
+  const double d = v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  if (!(std::abs(d) <= double(std::numeric_limits<float>::max())))
+    throw BadNumber{std::string(what) + " must be a finite number"};
+  return float(d);
+}
+
 Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
   const std::string name = layoutPath.string();
   auto bytes = readInputFile(layoutPath, kLayoutFileLimit);
@@ -120,7 +153,7 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
           key != "pixel_format" && key != "quality" && key != "pages" && key != "tiles" &&
           key != "empty_cells")
         return Error{name + ": unknown field \"" + key + "\""};
-    const int version = j.at("version").get<int>();
+    const int version = integer<int>(j.at("version"), "\"version\"");
     if (version > kVersion)
       return Error{name + ": format version " + std::to_string(version) +
                    " is newer than this Aspect supports (" + std::to_string(kVersion) + ")"};
@@ -129,10 +162,10 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
     auto format = parsePixelFormat(j.at("pixel_format").get<std::string>());
     if (!format.ok()) return Error{name + ": " + format.error().message};
     out.info.format = *format;
-    out.info.quality = j.at("quality").get<int>();
+    out.info.quality = integer<int>(j.at("quality"), "\"quality\"");
     if (out.info.quality < 1 || out.info.quality > 100)
       return Error{name + ": quality out of range"};
-    out.charts = j.at("charts").get<int>();
+    out.charts = integer<int>(j.at("charts"), "\"charts\"");
     if (out.charts < 0) return Error{name + ": bad chart count"};
     std::error_code ec;
     out.info.bytes = bytes->size();
@@ -140,7 +173,8 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
       const std::string file = page.at("file").get<std::string>();
       if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..")
         return Error{name + ": page file \"" + file + "\" is not a plain name"};
-      const int w = page.at("width").get<int>(), h = page.at("height").get<int>();
+      const int w = integer<int>(page.at("width"), "a page's width"),
+                h = integer<int>(page.at("height"), "a page's height");
       if (w < 1 || h < 1 || w > 65536 || h > 65536) return Error{name + ": bad page size"};
       const fs::path path = fs::absolute(layoutPath.parent_path() / file);
       out.info.pages.push_back(path);
@@ -155,25 +189,27 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
     for (const json& t : tiles) {
       if (!t.is_array() || t.size() != 6) return Error{name + ": a tile must have six numbers"};
       ChartLayout L;
-      L.cells = t[0].get<int>();
-      L.directions = t[1].get<int>();
-      L.radius = t[2].get<float>();
-      L.page = t[3].get<int>();
-      L.x = t[4].get<int>();
-      L.y = t[5].get<int>();
+      L.cells = integer<int>(t[0], "a tile's cells");
+      L.directions = integer<int>(t[1], "a tile's directions");
+      L.radius = finiteFloat(t[2], "a tile's radius");
+      L.page = integer<int>(t[3], "a tile's page");
+      L.x = integer<int>(t[4], "a tile's x");
+      L.y = integer<int>(t[5], "a tile's y");
       out.tiles.push_back(L);
     }
     out.emptyCells.assign(size_t(out.charts), {});
     for (const json& row : j.at("empty_cells")) {
       if (!row.is_array() || row.empty()) return Error{name + ": bad \"empty_cells\" row"};
-      const int chart = row[0].get<int>();
+      const int chart = integer<int>(row[0], "an \"empty_cells\" chart");
       if (chart < 0 || chart >= out.charts || !out.emptyCells[chart].empty())
         return Error{name + ": bad chart in \"empty_cells\""};
       for (size_t i = 1; i < row.size(); ++i)
-        out.emptyCells[chart].push_back(row[i].get<uint32_t>());
+        out.emptyCells[chart].push_back(integer<uint32_t>(row[i], "an empty cell"));
     }
   } catch (const json::exception& e) {
     return Error{name + ": malformed layout (" + e.what() + ")"};
+  } catch (const BadNumber& e) {
+    return Error{name + ": " + e.message};
   }
   return out;
 }

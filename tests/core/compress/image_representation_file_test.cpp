@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fstream>
 #include <random>
 
@@ -134,6 +136,9 @@ TEST(ImageRepresentationFile, RefusesWhatItCannotTrust) {
     std::ifstream in(layout);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
+  // Pages are named by their content's hash.
+  const std::string pageName = nlohmann::json::parse(good)["pages"][0]["file"];
+  EXPECT_TRUE(pageName.starts_with("rep-") && pageName.ends_with(".exr")) << pageName;
   auto writeLayout = [&](const std::string& text) {
     std::ofstream(layout, std::ios::trunc) << text;
   };
@@ -159,8 +164,19 @@ TEST(ImageRepresentationFile, RefusesWhatItCannotTrust) {
   EXPECT_NE(refusal().find("unknown field"), std::string::npos);
   writeLayout(replaced(R"("charts":26)", R"("charts":25)"));
   EXPECT_NE(refusal().find("charts"), std::string::npos);
-  writeLayout(replaced(R"("file":"rep-0.exr")", R"("file":"../rep-0.exr")"));
+  writeLayout(replaced("\"file\":\"" + pageName, "\"file\":\"../" + pageName));
   EXPECT_NE(refusal().find("plain name"), std::string::npos);
+  // Numbers of the wrong kind or out of range (the fuzzer's 1e56), which a plain conversion
+  // would turn into undefined behaviour.
+  writeLayout(replaced(R"("quality":100)", R"("quality":1e56)"));
+  EXPECT_NE(refusal().find("\"quality\" must be an integer"), std::string::npos);
+  writeLayout(replaced(R"("charts":26)", R"("charts":26.5)"));
+  EXPECT_NE(refusal().find("\"charts\" must be an integer"), std::string::npos);
+  const size_t firstTile = good.find(R"("tiles":[[)") + 10;
+  writeLayout(std::string(good).replace(firstTile, good.find(',', firstTile) - firstTile, "1e56"));
+  EXPECT_NE(refusal().find("a tile's cells must be an integer"), std::string::npos);
+  writeLayout(replaced(R"("empty_cells":[])", R"("empty_cells":[[-1e300]])"));
+  EXPECT_NE(refusal().find("\"empty_cells\" chart must be an integer"), std::string::npos);
   writeLayout(good);
   ASSERT_TRUE(readImageRepresentation(layout, *b.scene.atlas).ok());
 
@@ -171,7 +187,7 @@ TEST(ImageRepresentationFile, RefusesWhatItCannotTrust) {
   EXPECT_NE(foreign.error().message.find("charts"), std::string::npos);
 
   // A damaged page, then a truncated one, then a missing one.
-  const fs::path page = dir / "rep-0.exr";
+  const fs::path page = dir / pageName;
   std::string bytes;
   {
     std::ifstream in(page, std::ios::binary);
@@ -194,7 +210,8 @@ TEST(ImageRepresentationFile, RefusesWhatItCannotTrust) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("quality"), std::string::npos);
   EXPECT_FALSE(fs::exists(other));
-  EXPECT_FALSE(fs::exists(dir / "other-0.jpg"));
+  for (const auto& e : fs::directory_iterator(dir))  // no page either
+    EXPECT_FALSE(e.path().filename().string().starts_with("other")) << e.path();
 }
 
 }  // namespace
