@@ -276,6 +276,7 @@ void addBake(CLI::App& app) {
         bakeOptions(reconstructOptions(args->reconstruct, s.project.settings()), args->layout);
     store.key = compress::bakeKey(s.project, options);
     const std::filesystem::path layout = compress::cachedLayoutPath(s.manifestPath);
+    compress::tidyCache(s.manifestPath);  // what a killed bake left
     if (!args->force) {
       const compress::CacheLookup cached =
           compress::lookUpCachedRepresentation(s.manifestPath, store.key, *s.surface.atlas);

@@ -86,20 +86,32 @@ Status storeCachedRepresentation(const ImageRepresentation& representation,
     return Error{layout.parent_path().string() +
                  ": cannot create the cache folder: " + ec.message()};
   if (Status s = writeImageRepresentation(representation, layout, options); !s) return s;
-  // Pages of an earlier bake in another format (or with more pages) are no longer named.
-  auto info = readImageRepresentationInfo(layout);
-  if (!info) return info.error();
-  std::set<fs::path> keep(info->pages.begin(), info->pages.end());
-  keep.insert(fs::absolute(layout));
-  std::vector<fs::path> doomed;
+  tidyCache(manifestPath);
+  return {};
+}
+
+void tidyCache(const fs::path& manifestPath) {
+  const fs::path layout = cachedLayoutPath(manifestPath);
+  std::set<fs::path> keep{fs::absolute(layout)};
+  if (auto info = readImageRepresentationInfo(layout))
+    for (const fs::path& page : info->pages) keep.insert(fs::absolute(page));
+  // Ours: the layout's and the pages' names ("image.json", "image-<hash>.<ext>") and their
+  // temporaries (".<name>.tmp-<pid>-<random><ext>", see aspect/util/atomic_file.cpp).
+  auto ours = [](std::string_view name) {
+    if (name.starts_with("."))
+      return name.starts_with(".image") && name.find(".tmp-") != std::string_view::npos;
+    return name.starts_with("image-");
+  };
+  std::error_code ec;
+  std::vector<fs::path> doomed;  // collected first: removing while iterating is unspecified
   for (fs::directory_iterator it(layout.parent_path(), ec), end; !ec && it != end;
        it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.starts_with("image-") && !keep.count(fs::absolute(it->path())))
+    std::error_code typeError;
+    if (ours(it->path().filename().string()) && !keep.count(fs::absolute(it->path())) &&
+        it->is_regular_file(typeError))
       doomed.push_back(it->path());
   }
-  for (const fs::path& p : doomed) fs::remove(p, ec);
-  return {};
+  for (const fs::path& p : doomed) fs::remove(p, ec);  // a failure costs only disk space
 }
 
 }  // namespace aspect::compress

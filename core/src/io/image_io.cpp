@@ -136,6 +136,9 @@ Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp
     spec = OIIO::ImageSpec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
     spec.attribute("compression", "zip");
     spec.attribute("oiio:ColorSpace", "Linear");
+    // OpenImageIO stamps an EXR with the time it was written unless told a date; the same pixels
+    // must make the same bytes (a bake's pages are named and checked by their content's hash).
+    spec.attribute("DateTime", "");
     halves.resize(count * 4);
     for (size_t i = 0; i < count; ++i) {
       const float* p = image.pixels.data() + i * 4;

@@ -602,16 +602,19 @@ pid_t spawnCli(const std::string& args) {
   return pid;
 }
 
-// The project as a test compares it: the manifest and every file of its folder, byte for byte;
-// the lock file only by name (a killed holder leaves its line in it).
+// The project as a test compares it: the manifest and every file of its folder and subfolders
+// (the bake's cache/), byte for byte, by path relative to the folder; folders as "<folder>"; the
+// lock file only by name (a killed holder leaves its line in it).
 Tree projectFiles(const fs::path& manifestPath) {
   Tree tree;
   if (fs::exists(manifestPath)) tree["manifest"] = readBytes(manifestPath);
   const fs::path folder = aspect::project::sidecarFolder(manifestPath);
   if (fs::exists(folder))
-    for (const auto& e : fs::directory_iterator(folder)) {
-      const std::string name = e.path().filename().string();
-      tree[name] = name == ".lock" ? std::string("<lock>") : readBytes(e.path());
+    for (const auto& e : fs::recursive_directory_iterator(folder)) {
+      const std::string name = fs::relative(e.path(), folder).string();
+      tree[name] = e.is_directory()  ? std::string("<folder>")
+                   : name == ".lock" ? std::string("<lock>")
+                                     : readBytes(e.path());
     }
   return tree;
 }
@@ -625,15 +628,18 @@ void restoreProject(const fs::path& manifestPath, const Tree& tree) {
         0)
       fs::remove(e.path());
   fs::create_directory(folder);
-  for (const auto& [name, bytes] : tree) {
+  for (const auto& [name, bytes] : tree) {  // in path order: a folder before what it holds
     if (name == "manifest")
       std::ofstream(manifestPath, std::ios::binary) << bytes;
+    else if (bytes == "<folder>")
+      fs::create_directories(folder / name);
     else
       std::ofstream(folder / name, std::ios::binary) << (name == ".lock" ? "" : bytes);
   }
 }
 
-bool isTemporaryName(const std::string& name) {
+bool isTemporaryName(const std::string& path) {
+  const std::string name = fs::path(path).filename().string();
   return name.rfind(".", 0) == 0 && name.find(".tmp-") != std::string::npos;
 }
 
@@ -680,7 +686,8 @@ Timeline follow(pid_t pid, const fs::path& lockFile, std::chrono::steady_clock::
 
 // Runs `args`, which takes the project at `manifestPath` from `before` to `after`, `trials`
 // times from `before`, killing it with SIGKILL at a random moment of its run. After each kill
-// the project must be exactly `before` or exactly `after` (the manifest, and every file it names)
+// the project must be exactly `before` or exactly `after`, as the file `decidedBy` says (the
+// manifest, or for a bake the cache's layout), in that file and every other of that state
 // but for litter: temporaries and the other state's files, which the command, run again to the
 // end, must clear away, leaving exactly `after`. Every tenth killed project is also rendered
 // with `renderArgs` (a project without samples, as `new` makes, is refused for that alone).
@@ -690,7 +697,7 @@ Timeline follow(pid_t pid, const fs::path& lockFile, std::chrono::steady_clock::
 // the others anywhere from taking it to the end, measured here first.
 KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs::path& manifestPath,
                          const Tree& before, const Tree& after, const std::string& renderArgs,
-                         int trials) {
+                         int trials, const std::string& decidedBy = "manifest") {
   auto hasSamples = [](const Tree& tree) {
     return !json::parse(tree.at("manifest"))["views"].empty();
   };
@@ -738,9 +745,9 @@ KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs:
     }
 
     const Tree now = projectFiles(manifestPath);
-    const bool isAfter = now.count("manifest") && now.at("manifest") == after.at("manifest");
-    const bool isBefore = now.count("manifest") && now.at("manifest") == before.at("manifest");
-    EXPECT_TRUE(isBefore || isAfter) << "the manifest is neither the old nor the new one";
+    const bool isAfter = now.count(decidedBy) && now.at(decidedBy) == after.at(decidedBy);
+    const bool isBefore = now.count(decidedBy) && now.at(decidedBy) == before.at(decidedBy);
+    EXPECT_TRUE(isBefore || isAfter) << decidedBy << " is neither the old nor the new one";
     if (!isBefore && !isAfter) break;
     const Tree& state = isAfter ? after : before;
     const Tree& other = isAfter ? before : after;
@@ -829,6 +836,31 @@ TEST_F(ProjectCli, KillNineDuringNewForceLosesNothing) {
       "render " + project + " --camera " + cam + " -o " + (dir / "o.png").string();
   const KillOutcome outcome =
       killAtRandom(*this, args, project, before, after, render, killTrials());
+  EXPECT_GT(outcome.before, 0) << "no kill came early enough";
+  EXPECT_GT(outcome.after, 0) << "no kill came late enough";
+}
+
+// A bake replaces the project's cache: killed at any moment, the cache holds the old bake or the
+// new one, whole (its pages are written before the layout that names them); the next bake
+// removes the pages and temporaries a kill left.
+TEST_F(ProjectCli, KillNineDuringBakeLosesNothing) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("a.json", tinyCamera(2, 1.5, 3));
+  const std::string png = image("a.png", noise(16, 12, 1));
+  ASSERT_EQ(run("add-view " + project + " --name a --camera " + cam + " --image " + png).status, 0);
+  ASSERT_EQ(run("bake " + project + " --cells 4 --directions 3").status, 0);
+  const Tree before = projectFiles(project);
+  const std::string args = "bake " + project + " --cells 6 --directions 5";
+  CliRun baked = run(args);
+  ASSERT_EQ(baked.status, 0) << baked.err;
+  const Tree after = projectFiles(project);
+  ASSERT_NE(before.at("cache/image.json"), after.at("cache/image.json"));
+  ASSERT_EQ(before.at("manifest"), after.at("manifest"));
+  const std::string render = "render " + project + " --camera " + cam +
+                             " --method image --cells 6 --directions 5 -o " +
+                             (dir / "o.png").string();
+  const KillOutcome outcome =
+      killAtRandom(*this, args, project, before, after, render, killTrials(), "cache/image.json");
   EXPECT_GT(outcome.before, 0) << "no kill came early enough";
   EXPECT_GT(outcome.after, 0) << "no kill came late enough";
 }

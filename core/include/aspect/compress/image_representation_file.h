@@ -5,17 +5,19 @@
 //   NAME.json    {"format": "aspect-image-representation", "version": 1,
 //                 "key": "<the caller's: what the representation was baked from>",
 //                 "charts": 1694, "pixel_format": "exr" | "png" | "jpeg", "quality": 90,
-//                 "pages": [{"file": "NAME-0.exr", "width": 4096, "height": 3011,
+//                 "pages": [{"file": "NAME-<hash>.exr", "width": 4096, "height": 3011,
 //                            "hash": "<contentHash, 16 hex digits>"}],
 //                 "tiles": [[cells, directions, radius, page, x, y] per chart ([0, 0, 1, 0, 0, 0]
 //                           for a chart without samples)],
 //                 "empty_cells": [[chart, cell, cell, ...], ...]}
-//   NAME-<i>.ext the pages: linear half-float EXR (keeps high dynamic range), or 8-bit sRGB PNG or
-//                JPEG (values above 1 are clipped; JPEG at the given quality).
+//   NAME-<hash>.ext  the pages, named by their content's hash: linear half-float EXR (keeps high
+//                dynamic range), or 8-bit sRGB PNG or JPEG (values above 1 are clipped; JPEG at
+//                the given quality). The same pixels make the same bytes.
 //
 // Pages are written first and the layout last, each atomically, so a layout never names a page
-// that is not there; every page's hash is checked on reading, so a damaged, truncated or foreign
-// page is refused, never drawn.
+// that is not there, and a new bake never overwrites the pages of the layout it replaces; every
+// page's hash is checked on reading, so a damaged, truncated or foreign page is refused, never
+// drawn. Pages no layout names are the writer's to remove (compress::tidyCache).
 
 #include <filesystem>
 #include <string>

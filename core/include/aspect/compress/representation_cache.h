@@ -40,9 +40,14 @@ CacheLookup lookUpCachedRepresentation(const std::filesystem::path& manifestPath
                                        const std::string& key, const manifold::Atlas& atlas);
 
 // Stores `representation` as the project's cache (pages, then layout, each atomic), replacing
-// what was there; the caller holds the project's lock for writing.
+// what was there, then tidies the cache; the caller holds the project's lock for writing.
 Status storeCachedRepresentation(const ImageRepresentation& representation,
                                  const std::filesystem::path& manifestPath,
                                  const StoreOptions& options);
+
+// Removes what a killed bake can leave in the cache folder: temporaries, and pages the layout
+// does not name (all pages when there is no readable layout). The caller holds the project's
+// lock for writing, so no other bake is under way.
+void tidyCache(const std::filesystem::path& manifestPath);
 
 }  // namespace aspect::compress
