@@ -49,7 +49,9 @@ constexpr char kSamplesMagic[8] = {'A', 'S', 'P', 'S', 'M', 'P', 'L', '\0'};
 constexpr uint64_t kSamplesHeaderSize = 8 + 4 + 4 + 8;  // magic, version, record size, count
 constexpr uint64_t kSamplesTrailerSize = 8;             // checksum
 constexpr uint64_t kRecordSize = sizeof(Sample);
-constexpr size_t kCopyBufferSize = size_t(1) << 20;
+// Enough that system calls cost nothing beside hashing; small enough that hashing a small mesh
+// does not clear a megabyte of fresh pages (a fifth of each load of a small project).
+constexpr size_t kCopyBufferSize = size_t(64) << 10;
 
 uint64_t fnv1a(uint64_t hash, const void* data, size_t size) {
   const auto* bytes = static_cast<const unsigned char*>(data);
