@@ -3,18 +3,72 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
+#include <mutex>
 
+#include "aspect/reconstruct/reference_reconstructor.h"
 #include "aspect/reconstruct/yiq.h"
+
+namespace aspect::reconstruct::detail {
+
+// The fast gather (Reconstructor): the same choices as gatherReference, from per-chart tables.
+//
+// Per cell, the table lists the bins of its nine-cell window once, merged at build time: the
+// ranges of direct samples, the filled references that point outside the window (deduplicated),
+// and a cone around their directions. The cone's axis bounds a bin's representative chord from
+// below, so bins are looked at in the order of that bound, and the search stops as soon as no
+// bin left can change the chosen directions (the argument is at the stopping test below).
+struct WindowBin {
+  Vec3 axis;                      // unit; every sample's direction lies within coneChord of it
+  double coneChord;               // as a chord, with a margin for rounding
+  uint32_t rangeBegin, rangeEnd;  // into ChartTable::ranges
+  uint32_t fillBegin, fillEnd;    // into ChartTable::fill
+  uint16_t bin;
+};
+
+struct ChartTable {
+  // What the table was built from; a re-binned chart has new arrays (see chartTable).
+  const samples::BinnedSample* samplesData = nullptr;
+  size_t sampleCount = 0, entryCount = 0, fillCount = 0;
+  std::vector<uint32_t> cellStart;  // N * N + 1 offsets into windowBins
+  std::vector<WindowBin> windowBins;
+  std::vector<std::pair<uint32_t, uint32_t>> ranges;  // [first, end) in ChartBins::samples
+  std::vector<uint32_t> fill;                         // indices into ChartBins::samples
+  std::vector<samples::SourceId> sources;             // the distinct sources of the chart
+
+  bool builtFrom(const samples::ChartBins& cb) const {
+    return samplesData == cb.samples.data() && sampleCount == cb.samples.size() &&
+           entryCount == cb.entries.size() && fillCount == cb.fillRefs.size();
+  }
+};
+
+struct ChartTables {
+  explicit ChartTables(int charts) : slots(size_t(charts)) {}
+  std::vector<std::atomic<const ChartTable*>> slots;
+  std::mutex mutex;
+  std::vector<std::unique_ptr<ChartTable>> owned;  // replaced tables stay until the end
+};
+
+}  // namespace aspect::reconstruct::detail
 
 namespace aspect::reconstruct {
 namespace {
+
+using detail::ChartTable;
+using detail::WindowBin;
 
 // Below this many stereographic units (about 0.01 degrees) two directions are the same: the
 // kernel radius never shrinks under it, so a query that lands on a sample is not singular.
 constexpr double kMinKernelRadius = 1e-4;
 // A fit whose normal matrix is this badly conditioned falls back to the weighted mean.
 constexpr double kMinPivotRatio = 1e-3;
+// A direction fades out at 1 + kFarRatioPerK (k - 1) times the nearest direction's angle.
+// One source's samples within this many degrees of each other are one direction (one view's
+// perspective across the nine cells); distinct uniform directions are 17 degrees apart or more.
+constexpr double kSameViewDegrees = 12.0;
+constexpr double kFarRatioPerK = 0.5;
 
 double tricube(double x) {
   if (x >= 1.0) return 0.0;
@@ -25,7 +79,7 @@ double tricube(double x) {
 struct Candidate {
   uint32_t index;
   int binRank;
-  double binCost;  // its bin's rank cost (see gatherInto)
+  double binCost;  // the angle of its direction from the query's (see gatherInto)
   double domainDistance2;
   Vec2 projected;
   double weight;
@@ -39,10 +93,28 @@ struct BinRef {
 
 struct BinGroup {
   uint16_t bin;
-  uint32_t begin, end;      // into the BinRef list
+  uint32_t begin, end;      // into the BinRef list (the fast gather: into Scratch::nearest)
   uint32_t representative;  // its sample closest to the point
-  double cost;              // how well the representative matches (see gatherInto)
-  double bound;             // a lower bound of the cost, from the bin's centre
+  double domainDistance2;   // the representative's
+  double chord;             // between the representative's direction and the query's
+  Vec3 direction;           // the representative's
+};
+
+// Bins whose representatives point the same way: one direction the point was seen from.
+struct Cluster {
+  Vec3 seed;                     // the direction of its first (best-pointing) bin
+  uint32_t representative;       // its members' sample closest to the point
+  double domainDistance2;        // the representative's
+  double chord;                  // between the representative's direction and the query's
+  double angle;                  // the same as an angle
+  samples::SourceId seedSource;  // its representative's
+  uint16_t seedBin;
+  std::vector<uint32_t> members;  // into Scratch::groups
+};
+
+struct Near {
+  double d2;
+  uint32_t index;
 };
 
 // Per-thread scratch, so concurrent queries never share buffers and none allocates once warm.
@@ -50,10 +122,18 @@ struct Scratch {
   std::vector<BinRef> refs, sortedRefs;
   std::vector<BinGroup> groups;
   std::vector<int> groupOf;  // per bin: its group, or -1
-  std::vector<double> bestCosts;
+  std::vector<Cluster> clusters;
+  size_t clusterCount = 0;  // the used part of `clusters` (kept, so members keep their memory)
+  std::vector<uint32_t> order;
   std::vector<Candidate> binCandidates;
   std::vector<uint32_t> fillIndices;
   std::vector<Candidate> candidates;
+  std::vector<double> angles;  // of the gathered directions, nearest first
+  // The fast gather's.
+  std::vector<char> hidden;  // per source
+  std::vector<double> bounds;
+  std::vector<uint32_t> sortedGroups;
+  std::vector<Near> nearest, merged;
 };
 
 Scratch& scratch() {
@@ -61,11 +141,83 @@ Scratch& scratch() {
   return s;
 }
 
-// Steps 1 and 2 of the header: fills `out` with the gathered samples, projected into `frame`.
-// Returns the number of bins that contributed.
-int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, const Vec3& outgoing,
-               const manifold::Frame& frame, int k, int binsWanted, double domainPenalty,
-               Scratch& s) {
+bool closerOnSurface(double d2a, uint32_t ia, double d2b, uint32_t ib) {
+  return d2a < d2b || (d2a == d2b && ia < ib);
+}
+
+// When a bin's representative counts as the direction of a cluster (see clusterBins).
+struct SameDirection {
+  double anyCosine;   // any two samples within half a bin spacing
+  double viewCosine;  // two samples of one source within kSameViewDegrees
+  explicit SameDirection(const directions::IcosahedralBins& bins)
+      : anyCosine(std::cos(0.5 * std::acos(bins.neighbourCosine()))),
+        viewCosine(std::min(anyCosine, std::cos(kSameViewDegrees * kPi / 180.0))) {}
+  bool operator()(const Cluster& c, samples::SourceId source, const Vec3& direction) const {
+    const double cosine = c.seed.dot(direction);
+    return cosine > anyCosine || (source == c.seedSource && cosine > viewCosine);
+  }
+  // The widest join, as a chord.
+  double chord() const { return std::sqrt(std::max(0.0, 2.0 - 2.0 * viewCosine)); }
+};
+
+// Directions, not bins: a view's samples around a point share a direction, but where it crosses
+// a bin boundary (or its perspective spreads it over the nine cells) they fall into several bins.
+// Taken best-pointing first, a bin joins the first direction whose seed its representative points
+// within half a bin spacing of (within kSameViewDegrees when both come from one source: a view's
+// perspective spreads its samples over several bins across the nine cells), else it starts a new
+// one. A direction is as near as its sample
+// closest to the point: the sample seen at (or next to) the point itself, not one of the same
+// view's samples elsewhere in the nine cells, whose directions differ only by the camera's
+// perspective. Sorts s.clusters[0, clusterCount) nearest first (by chord: the angle's order
+// without its rounding). `groups` lists the bins to cluster, into s.groups.
+void clusterBins(const samples::ChartBins& cb, const Vec3& outgoing,
+                 const SameDirection& sameDirection, std::vector<uint32_t>& groups, Scratch& s) {
+  std::sort(groups.begin(), groups.end(), [&](uint32_t a, uint32_t b) {
+    const BinGroup &ga = s.groups[a], &gb = s.groups[b];
+    return ga.chord < gb.chord || (ga.chord == gb.chord && ga.bin < gb.bin);
+  });
+  s.clusterCount = 0;
+  for (uint32_t gi : groups) {
+    const BinGroup& g = s.groups[gi];
+    Cluster* home = nullptr;
+    for (size_t c = 0; c < s.clusterCount && !home; ++c)
+      if (sameDirection(s.clusters[c], cb.samples[g.representative].source, g.direction))
+        home = &s.clusters[c];
+    if (!home) {
+      if (s.clusterCount == s.clusters.size()) s.clusters.emplace_back();
+      home = &s.clusters[s.clusterCount++];
+      home->seed = g.direction;
+      home->seedSource = cb.samples[g.representative].source;
+      home->seedBin = g.bin;
+      home->representative = g.representative;
+      home->domainDistance2 = std::numeric_limits<double>::infinity();
+      home->members.clear();
+    }
+    home->members.push_back(gi);
+    if (closerOnSurface(g.domainDistance2, g.representative, home->domainDistance2,
+                        home->representative)) {
+      home->domainDistance2 = g.domainDistance2;
+      home->representative = g.representative;
+    }
+  }
+  for (size_t c = 0; c < s.clusterCount; ++c) {
+    Cluster& cl = s.clusters[c];
+    const Vec3 d = directions::decodeOctahedral(cb.samples[cl.representative].direction);
+    cl.chord = (d - outgoing).norm();
+    cl.angle = 2.0 * std::asin(std::min(1.0, 0.5 * cl.chord));
+  }
+  std::sort(s.clusters.begin(), s.clusters.begin() + s.clusterCount,
+            [](const Cluster& a, const Cluster& b) {
+              return a.chord < b.chord || (a.chord == b.chord && a.seedBin < b.seedBin);
+            });
+}
+
+// Steps 1 and 2 of the header, as plainly as possible (ReferenceReconstructor): fills
+// s.candidates with the gathered samples, projected into `frame`, and s.angles with their
+// directions' angles. Returns the number of directions gathered.
+int gatherReference(const samples::SampleStore& store, int chart, const Vec2& st,
+                    const Vec3& outgoing, const manifold::Frame& frame, int k, int directionsWanted,
+                    Scratch& s) {
   s.candidates.clear();
   const samples::ChartBins& cb = store.chart(chart);
   if (cb.gridSize == 0) return 0;
@@ -85,7 +237,7 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
     int& g = groupOf[r.bin];
     if (g < 0) {
       g = int(s.groups.size());
-      s.groups.push_back({r.bin, 0, 0, 0, 0.0, 0.0});
+      s.groups.push_back({r.bin, 0, 0, 0, 0.0, 0.0, Vec3::Zero()});
     }
     ++s.groups[g].end;  // the count, for now
   }
@@ -99,120 +251,85 @@ int gatherInto(const samples::SampleStore& store, int chart, const Vec2& st, con
   for (const BinRef& r : s.refs) s.sortedRefs[s.groups[groupOf[r.bin]].end++] = r;
   for (const BinGroup& g : s.groups) groupOf[g.bin] = -1;
 
-  // Rank the bins by how well their closest sample matches: the chord of its angle from the
-  // query direction (monotone in the angle, and cheaper) plus the domain penalty times its
-  // squared distance. Only the closest sample is looked at here; the k are collected below for
-  // the few bins that are used. Every sample of a bin lies within one neighbour spacing of its
-  // centre, so the bin's centre bounds its cost from below: bins are visited nearest centre
-  // first, and once that bound passes the cost of enough visited bins (twice those wanted, as
-  // some are passed over as repeats below) the rest cannot be among the chosen.
-  const double binRadius = std::acos(std::clamp(bins.neighbourCosine(), -1.0, 1.0));
-  for (BinGroup& g : s.groups) {
-    const double angle = std::acos(std::clamp(bins.centre(g.bin).dot(outgoing), -1.0, 1.0));
-    g.bound = 2.0 * std::sin(0.5 * std::max(0.0, angle - binRadius));
-  }
-  std::sort(s.groups.begin(), s.groups.end(), [](const BinGroup& a, const BinGroup& b) {
-    return a.bound < b.bound || (a.bound == b.bound && a.bin < b.bin);
-  });
-  const size_t enough = size_t(2 * binsWanted + 2);
-  auto& bestCosts = s.bestCosts;  // a max-heap of the `enough` smallest costs so far
-  bestCosts.clear();
-  for (BinGroup& g : s.groups) {
-    g.cost = std::numeric_limits<double>::infinity();
-    if (bestCosts.size() >= enough && g.bound > bestCosts.front()) continue;  // cannot win
+  // Every bin's representative: its visible sample closest to the point.
+  s.order.clear();
+  for (uint32_t gi = 0; gi < s.groups.size(); ++gi) {
+    BinGroup& g = s.groups[gi];
     double best = std::numeric_limits<double>::infinity();
     uint32_t bestIndex = 0;
     for (uint32_t r = g.begin; r < g.end; ++r)
       cb.forEachSample(*s.sortedRefs[r].entry, [&](uint32_t index) {
         const samples::BinnedSample& bs = cb.samples[index];
         const double d2 = (cb.st(bs) - st).squaredNorm();
-        if (d2 < best || (d2 == best && index < bestIndex)) {
-          if (store.sourceWeight(bs.source) <= 0.0f) return;
+        if (closerOnSurface(d2, index, best, bestIndex) && store.sourceWeight(bs.source) > 0.0f) {
           best = d2;
           bestIndex = index;
         }
       });
-    g.representative = bestIndex;
     if (!std::isfinite(best)) continue;  // only hidden sources here
-    const Vec3 d = directions::decodeOctahedral(cb.samples[bestIndex].direction);
-    g.cost = (d - outgoing).norm() + domainPenalty * best;
-    if (bestCosts.size() < enough) {
-      bestCosts.push_back(g.cost);
-      std::push_heap(bestCosts.begin(), bestCosts.end());
-    } else if (g.cost < bestCosts.front()) {
-      std::pop_heap(bestCosts.begin(), bestCosts.end());
-      bestCosts.back() = g.cost;
-      std::push_heap(bestCosts.begin(), bestCosts.end());
-    }
+    g.representative = bestIndex;
+    g.domainDistance2 = best;
+    g.direction = directions::decodeOctahedral(cb.samples[bestIndex].direction);
+    g.chord = (g.direction - outgoing).norm();
+    s.order.push_back(gi);
   }
-  std::sort(s.groups.begin(), s.groups.end(), [](const BinGroup& a, const BinGroup& b) {
-    return a.cost < b.cost || (a.cost == b.cost && a.bin < b.bin);
-  });
+  if (s.order.empty()) return 0;
 
-  // A view's samples around one point share a direction, but where that direction crosses a bin
-  // boundary they fall into two bins; bins whose closest samples point within half a bin spacing
-  // of a better-ranked bin's are the same direction, not another one, and are skipped.
-  const double sameDirection = std::cos(0.5 * std::acos(store.bins().neighbourCosine()));
-  thread_local std::vector<Vec3> chosen;
-  chosen.clear();
-  auto closer = [](const Candidate& a, const Candidate& b) {
-    return a.domainDistance2 < b.domainDistance2 ||
-           (a.domainDistance2 == b.domainDistance2 && a.index < b.index);
-  };
+  clusterBins(cb, outgoing, SameDirection(bins), s.order, s);
+
+  s.angles.clear();
   int rank = 0;
-  for (const BinGroup& g : s.groups) {
-    if (rank >= binsWanted || !std::isfinite(g.cost)) break;
-    const Vec3 rd = directions::decodeOctahedral(cb.samples[g.representative].direction);
-    bool repeat = false;
-    for (const Vec3& c : chosen) repeat = repeat || c.dot(rd) > sameDirection;
-    if (repeat) continue;
-    chosen.push_back(rd);
-    // The bin's k samples closest to the point. A filled pair may reference a sample that one of
-    // the nine cells holds directly, and filled pairs of neighbouring cells often reference the
-    // same samples; each sample counts once.
+  for (size_t c = 0; c < s.clusterCount && rank < directionsWanted; ++c, ++rank) {
+    const Cluster& cl = s.clusters[c];
+    s.angles.push_back(cl.angle);
+    // The direction's k samples closest to the point, from all its bins. A filled pair may
+    // reference a sample that one of the nine cells holds directly, and filled pairs of
+    // neighbouring cells often reference the same samples; each sample counts once.
     s.binCandidates.clear();
     s.fillIndices.clear();
     auto add = [&](uint32_t index) {
       const samples::BinnedSample& bs = cb.samples[index];
       if (store.sourceWeight(bs.source) <= 0.0f) return;
       s.binCandidates.push_back(
-          {index, rank, g.cost, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
+          {index, rank, cl.angle, (cb.st(bs) - st).squaredNorm(), Vec2::Zero(), 0.0, Vec3::Zero()});
     };
-    for (uint32_t r = g.begin; r < g.end; ++r) {
-      const samples::BinEntry& e = *s.sortedRefs[r].entry;
-      if (!e.filled) {
-        for (uint32_t i = e.first; i < e.first + e.count; ++i) add(i);
-        continue;
-      }
-      for (uint32_t i = 0; i < e.count; ++i) {
-        const uint32_t index = cb.fillRefs[e.first + i];
-        const Vec2 p = cb.st(cb.samples[index]);
-        if (std::abs(cb.cellX(p.x()) - cx) > 1 || std::abs(cb.cellY(p.y()) - cy) > 1)
-          s.fillIndices.push_back(index);
+    for (uint32_t gi : cl.members) {
+      const BinGroup& g = s.groups[gi];
+      for (uint32_t r = g.begin; r < g.end; ++r) {
+        const samples::BinEntry& e = *s.sortedRefs[r].entry;
+        if (!e.filled) {
+          for (uint32_t i = e.first; i < e.first + e.count; ++i) add(i);
+          continue;
+        }
+        for (uint32_t i = 0; i < e.count; ++i) {
+          const uint32_t index = cb.fillRefs[e.first + i];
+          const Vec2 p = cb.st(cb.samples[index]);
+          if (std::abs(cb.cellX(p.x()) - cx) > 1 || std::abs(cb.cellY(p.y()) - cy) > 1)
+            s.fillIndices.push_back(index);
+        }
       }
     }
     std::sort(s.fillIndices.begin(), s.fillIndices.end());
     s.fillIndices.erase(std::unique(s.fillIndices.begin(), s.fillIndices.end()),
                         s.fillIndices.end());
     for (uint32_t index : s.fillIndices) add(index);
-    if (s.binCandidates.size() > size_t(k))
-      std::nth_element(s.binCandidates.begin(), s.binCandidates.begin() + k, s.binCandidates.end(),
-                       closer);
-    std::sort(s.binCandidates.begin(),
-              s.binCandidates.begin() + std::min(s.binCandidates.size(), size_t(k)), closer);
+    auto closer = [](const Candidate& a, const Candidate& b) {
+      return closerOnSurface(a.domainDistance2, a.index, b.domainDistance2, b.index);
+    };
     const size_t keep = std::min(s.binCandidates.size(), size_t(k));
+    std::partial_sort(s.binCandidates.begin(), s.binCandidates.begin() + keep,
+                      s.binCandidates.end(), closer);
     for (size_t i = 0; i < keep; ++i) {
-      Candidate c = s.binCandidates[i];
-      const samples::BinnedSample& bs = cb.samples[c.index];
+      Candidate cand = s.binCandidates[i];
+      const samples::BinnedSample& bs = cb.samples[cand.index];
       const Vec3 local = frame.toLocal(directions::decodeOctahedral(bs.direction));
       // Directions at the far pole of the projection (straight into the surface) cannot be
       // placed in the plane; they carry no information about an outward view anyway.
       if (1.0 + local.y() < 1e-3) continue;
-      c.projected = Vec2(local.x(), local.z()) / (1.0 + local.y());
-      c.colour = Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
-      s.candidates.push_back(c);
+      cand.projected = Vec2(local.x(), local.z()) / (1.0 + local.y());
+      cand.colour = Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
+      s.candidates.push_back(cand);
     }
-    ++rank;
   }
   return rank;
 }
@@ -312,31 +429,31 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
                         int chromaSamples, bool linear, Scratch& s) {
   auto& cands = s.candidates;
   if (cands.empty()) return std::nullopt;
-  // The direction fit: the samples of the k nearest bins, in a tricube kernel of radius twice
-  // their mean distance (the seed's rule). Each bin's weight also fades with its rank cost
-  // toward the cost of the next bin (rank k), tricube(cost / next cost), so a bin has faded out
-  // by the time it drops out of the k nearest and the blend changes continuously as the point
-  // or the eye moves (Buehler et al.'s rule for the Unstructured Lumigraph).
-  double meanDistance = 0.0, meanDomain = 0.0, nextCost = std::numeric_limits<double>::infinity();
+  // The direction fit: the samples of the k nearest directions, in a tricube kernel of radius
+  // twice their mean distance (the seed's rule), times each direction's fade (see the header).
+  double meanDistance = 0.0, meanDomain = 0.0;
   int inFit = 0;
   for (const Candidate& c : cands) {
     if (c.binRank < k) {
       meanDistance += (c.projected - queryProjected).norm();
       meanDomain += std::sqrt(c.domainDistance2);
       ++inFit;
-    } else if (c.binRank == k) {
-      nextCost = c.binCost;
     }
   }
   if (inFit == 0) return std::nullopt;
   const double radius = std::max(2.0 * meanDistance / inFit, kMinKernelRadius);
   // And samples nearer the point count more (a tricube of twice their mean domain distance):
-  // each bin's k samples surround the point, and weighting them by distance interpolates over
-  // the surface instead of averaging a patch of it (it matters for textures).
+  // each direction's k samples surround the point, and weighting them by distance interpolates
+  // over the surface instead of averaging a patch of it (it matters for textures).
   const double domainRadius = std::max(2.0 * meanDomain / inFit, 1e-12);
-  auto binFade = [&](double cost) {
-    if (!std::isfinite(nextCost) || nextCost <= 0.0) return 1.0;
-    return std::max(tricube(cost / nextCost), 1e-9);  // never 0: a lone bin still answers
+  const double nearest = s.angles.front();
+  const double next =
+      s.angles.size() > size_t(k) ? s.angles[size_t(k)] : std::numeric_limits<double>::infinity();
+  const double farSpan = (kFarRatioPerK * (k - 1)) * nearest;
+  auto fade = [&](double angle) {
+    double f = std::isfinite(next) && next > 0.0 ? tricube(angle / next) : 1.0;
+    if (angle > nearest) f *= farSpan > 0.0 ? tricube((angle - nearest) / farSpan) : 0.0;
+    return std::max(f, 1e-9);  // never 0: a lone direction still answers
   };
   thread_local std::vector<Vec2> x;
   thread_local std::vector<double> w;
@@ -349,7 +466,7 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
     x[i] = (c.projected - queryProjected) / radius;
     const float sourceWeight = store.sourceWeight(cb.samples[c.index].source);
     c.weight = c.binRank < k
-                   ? tricube(x[i].norm()) * binFade(c.binCost) *
+                   ? tricube(x[i].norm()) * fade(c.binCost) *
                          std::max(tricube(std::sqrt(c.domainDistance2) / domainRadius), 1e-9) *
                          sourceWeight
                    : 0.0;
@@ -369,32 +486,239 @@ std::optional<Vec3> fit(const samples::SampleStore& store, const samples::ChartB
   return Vec3(yiqToRgb(result).cwiseMax(0.0));
 }
 
-}  // namespace
+std::unique_ptr<ChartTable> buildChartTable(const samples::ChartBins& cb) {
+  auto table = std::make_unique<ChartTable>();
+  table->samplesData = cb.samples.data();
+  table->sampleCount = cb.samples.size();
+  table->entryCount = cb.entries.size();
+  table->fillCount = cb.fillRefs.size();
+  for (const samples::BinnedSample& bs : cb.samples) table->sources.push_back(bs.source);
+  std::sort(table->sources.begin(), table->sources.end());
+  table->sources.erase(std::unique(table->sources.begin(), table->sources.end()),
+                       table->sources.end());
+  const int n = cb.gridSize;
+  table->cellStart.assign(size_t(n) * n + 1, 0);
+  std::vector<const samples::BinEntry*> window;
+  std::vector<uint32_t> fill;
+  for (int cy = 0; cy < n; ++cy)
+    for (int cx = 0; cx < n; ++cx) {
+      window.clear();
+      for (int y = std::max(0, cy - 1); y <= std::min(n - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(n - 1, cx + 1); ++x)
+          for (const samples::BinEntry& e : cb.cell(x, y)) window.push_back(&e);
+      std::stable_sort(
+          window.begin(), window.end(),
+          [](const samples::BinEntry* a, const samples::BinEntry* b) { return a->bin < b->bin; });
+      for (size_t i = 0; i < window.size();) {
+        size_t j = i;
+        WindowBin wb{};
+        wb.bin = window[i]->bin;
+        wb.rangeBegin = uint32_t(table->ranges.size());
+        fill.clear();
+        for (; j < window.size() && window[j]->bin == wb.bin; ++j) {
+          const samples::BinEntry& e = *window[j];
+          if (!e.filled) {
+            table->ranges.push_back({e.first, e.first + e.count});
+            continue;
+          }
+          for (uint32_t r = 0; r < e.count; ++r) {
+            const uint32_t index = cb.fillRefs[e.first + r];
+            const Vec2 p = cb.st(cb.samples[index]);
+            if (std::abs(cb.cellX(p.x()) - cx) > 1 || std::abs(cb.cellY(p.y()) - cy) > 1)
+              fill.push_back(index);
+          }
+        }
+        wb.rangeEnd = uint32_t(table->ranges.size());
+        std::sort(fill.begin(), fill.end());
+        fill.erase(std::unique(fill.begin(), fill.end()), fill.end());
+        wb.fillBegin = uint32_t(table->fill.size());
+        table->fill.insert(table->fill.end(), fill.begin(), fill.end());
+        wb.fillEnd = uint32_t(table->fill.size());
+        // The cone: the mean direction and the farthest sample from it.
+        Vec3 sum = Vec3::Zero();
+        auto each = [&](auto&& f) {
+          for (uint32_t r = wb.rangeBegin; r < wb.rangeEnd; ++r)
+            for (uint32_t k = table->ranges[r].first; k < table->ranges[r].second; ++k) f(k);
+          for (uint32_t r = wb.fillBegin; r < wb.fillEnd; ++r) f(table->fill[r]);
+        };
+        each([&](uint32_t k) { sum += directions::decodeOctahedral(cb.samples[k].direction); });
+        if (sum.norm() > 1e-9) {
+          wb.axis = sum.normalized();
+          double widest = 0.0;
+          each([&](uint32_t k) {
+            widest = std::max(
+                widest, (directions::decodeOctahedral(cb.samples[k].direction) - wb.axis).norm());
+          });
+          wb.coneChord = widest + 1e-9;
+        } else {
+          wb.axis = Vec3::UnitX();
+          wb.coneChord = 3.0;  // no bound
+        }
+        table->windowBins.push_back(wb);
+        i = j;
+      }
+      table->cellStart[size_t(cy) * n + cx + 1] = uint32_t(table->windowBins.size());
+    }
+  return table;
+}
 
-Reconstructor::Reconstructor(const samples::SampleStore& store) : store_(&store) {}
+// The fast counterpart of gatherInto: the same candidates, in the same order.
+int gatherFast(const samples::SampleStore& store, const ChartTable& table, int chart,
+               const Vec2& st, const Vec3& outgoing, const manifold::Frame& frame, int k,
+               int directionsWanted, Scratch& s) {
+  s.candidates.clear();
+  s.angles.clear();
+  const samples::ChartBins& cb = store.chart(chart);
+  if (cb.gridSize == 0) return 0;
+  const int cell = cb.cellY(st.y()) * cb.gridSize + cb.cellX(st.x());
+  const WindowBin* wbs = table.windowBins.data() + table.cellStart[size_t(cell)];
+  const uint32_t count = table.cellStart[size_t(cell) + 1] - table.cellStart[size_t(cell)];
+  if (count == 0) return 0;
+  // Hidden sources, looked up once per query rather than per sample.
+  auto& hidden = s.hidden;
+  bool anyHidden = false;
+  for (samples::SourceId src : table.sources)
+    if (store.sourceWeight(src) <= 0.0f) {
+      if (hidden.size() <= src) hidden.resize(size_t(src) + 1, 0);
+      hidden[src] = 1;
+      anyHidden = true;
+    }
 
-std::optional<Vec3> Reconstructor::radianceInChart(int chart, const Vec2& st, const Vec3& outgoing,
-                                                   const ReconstructOptions& options) const {
+  auto& order = s.order;
+  order.resize(count);
+  auto& bound = s.bounds;
+  bound.resize(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    order[i] = i;
+    bound[i] = (wbs[i].axis - outgoing).norm() - wbs[i].coneChord;
+  }
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
+  });
+
+  // Looks at one bin: its k visible samples closest to the point, closest first, into s.nearest
+  // (k slots per looked-at bin), and its group record.
+  const size_t kk = size_t(k);
+  s.groups.clear();
+  s.nearest.clear();
+  auto look = [&](uint32_t w) {
+    const WindowBin& wb = wbs[w];
+    const size_t base = s.nearest.size();
+    s.nearest.resize(base + kk);
+    Near* best = s.nearest.data() + base;
+    size_t have = 0;
+    auto consider = [&](uint32_t index) {
+      const samples::BinnedSample& bs = cb.samples[index];
+      const double d2 = (cb.st(bs) - st).squaredNorm();
+      if (have == kk && !closerOnSurface(d2, index, best[kk - 1].d2, best[kk - 1].index)) return;
+      if (anyHidden && bs.source < hidden.size() && hidden[bs.source]) return;
+      size_t at = have < kk ? have++ : kk - 1;
+      while (at > 0 && closerOnSurface(d2, index, best[at - 1].d2, best[at - 1].index)) {
+        best[at] = best[at - 1];
+        --at;
+      }
+      best[at] = {d2, index};
+    };
+    for (uint32_t r = wb.rangeBegin; r < wb.rangeEnd; ++r)
+      for (uint32_t i = table.ranges[r].first; i < table.ranges[r].second; ++i) consider(i);
+    for (uint32_t r = wb.fillBegin; r < wb.fillEnd; ++r) consider(table.fill[r]);
+    s.nearest.resize(base + have);
+    if (have == 0) return;
+    BinGroup g{wb.bin,
+               uint32_t(base),
+               uint32_t(base + have),
+               best[0].index,
+               best[0].d2,
+               0.0,
+               directions::decodeOctahedral(cb.samples[best[0].index].direction)};
+    g.chord = (g.direction - outgoing).norm();
+    s.groups.push_back(g);
+  };
+
+  // Clusters the looked-at bins as gatherInto does; true once the directions chosen can no
+  // longer change. Every bin not looked at has a chord of at least `next` (its bound); a bin
+  // joins a direction only within sameChord of that direction's seed, and a direction's chord
+  // (its representative's) is at least its seed's. So every direction whose chord is at most
+  // next - sameChord has its seed and all its members among the looked-at bins, exactly as in
+  // gatherInto, and every other direction there has a larger chord. Once directionsWanted such
+  // directions are found they are the nearest, with the same members.
+  const SameDirection sameDirection(store.bins());
+  const double sameChord = sameDirection.chord() + 1e-9;
+  auto cluster = [&] {
+    s.sortedGroups.resize(s.groups.size());
+    for (uint32_t i = 0; i < s.groups.size(); ++i) s.sortedGroups[i] = i;
+    clusterBins(cb, outgoing, sameDirection, s.sortedGroups, s);
+  };
+  const size_t wanted = size_t(directionsWanted);
+  for (uint32_t i = 0; i < count;) {
+    look(order[i++]);
+    const double next = i < count ? bound[order[i]] : std::numeric_limits<double>::infinity();
+    if (std::isinf(next)) {
+      cluster();
+      break;
+    }
+    const double settled = next - sameChord;
+    size_t ready = 0;  // a cheap necessary condition first: enough bins that near
+    for (const BinGroup& g : s.groups) ready += g.chord <= settled;
+    if (ready < wanted) continue;
+    cluster();
+    if (s.clusterCount >= wanted && s.clusters[wanted - 1].chord <= settled) break;
+  }
+  if (anyHidden)
+    for (samples::SourceId src : table.sources)
+      if (src < hidden.size()) hidden[src] = 0;
+  if (s.groups.empty()) return 0;
+
+  int rank = 0;
+  for (size_t c = 0; c < s.clusterCount && rank < directionsWanted; ++c, ++rank) {
+    const Cluster& cl = s.clusters[c];
+    s.angles.push_back(cl.angle);
+    // The direction's k samples closest to the point: the best of its bins' k closest.
+    auto& merged = s.merged;
+    merged.clear();
+    for (uint32_t gi : cl.members)
+      for (uint32_t i = s.groups[gi].begin; i < s.groups[gi].end; ++i)
+        merged.push_back(s.nearest[i]);
+    const size_t keep = std::min(merged.size(), kk);
+    std::partial_sort(
+        merged.begin(), merged.begin() + keep, merged.end(),
+        [](const Near& a, const Near& b) { return closerOnSurface(a.d2, a.index, b.d2, b.index); });
+    for (size_t i = 0; i < keep; ++i) {
+      const samples::BinnedSample& bs = cb.samples[merged[i].index];
+      const Vec3 local = frame.toLocal(directions::decodeOctahedral(bs.direction));
+      if (1.0 + local.y() < 1e-3) continue;  // as in gatherInto
+      s.candidates.push_back({merged[i].index, rank, cl.angle, merged[i].d2,
+                              Vec2(local.x(), local.z()) / (1.0 + local.y()), 0.0,
+                              Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2])});
+    }
+  }
+  return rank;
+}
+
+// The three queries, on either gather.
+template <class Gather>
+std::optional<Vec3> radianceInChartWith(const samples::SampleStore& store, int chart,
+                                        const Vec2& st, const Vec3& outgoing,
+                                        const ReconstructOptions& options, Gather&& gather) {
   const int k = std::max(1, options.samplesPerDirection);
-  const auto frame = store_->atlas().frame(chart, st);
+  const auto frame = store.atlas().frame(chart, st);
   if (!frame) return std::nullopt;
   Scratch& s = scratch();
-  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k + 1, options.directionBins),
-                 options.domainPenalty, s) == 0)
-    return std::nullopt;
-  return fit(*store_, store_->chart(chart), st, manifold::stereographic(*frame, outgoing), k,
+  if (gather(*frame, k, std::max(k + 1, options.directionBins), s) == 0) return std::nullopt;
+  return fit(store, store.chart(chart), st, manifold::stereographic(*frame, outgoing), k,
              options.yiq, options.chromaSamples, options.fit == FitModel::Linear, s);
 }
 
-std::optional<Vec3> Reconstructor::radiance(const subd::PtexCoord& p, const Vec3& outgoing,
-                                            const ReconstructOptions& options) const {
-  const manifold::Atlas& atlas = store_->atlas();
+template <class InChart>
+std::optional<Vec3> radianceWith(const samples::SampleStore& store, const subd::PtexCoord& p,
+                                 InChart&& inChart) {
+  const manifold::Atlas& atlas = store.atlas();
   const manifold::ChartPoints charts = atlas.chartsAt(manifold::cornerFromPtex(atlas.mesh(), p));
   Vec3 sum = Vec3::Zero();
   double weight = 0.0;
   for (const manifold::ChartPoint& cp : charts) {
     if (cp.weight <= 0.0) continue;
-    if (auto c = radianceInChart(cp.chart, cp.st, outgoing, options)) {
+    if (auto c = inChart(cp.chart, cp.st)) {
       sum += cp.weight * *c;
       weight += cp.weight;
     }
@@ -403,25 +727,93 @@ std::optional<Vec3> Reconstructor::radiance(const subd::PtexCoord& p, const Vec3
   // The charts that carry the point have nothing near it; one that barely reaches it might.
   for (const manifold::ChartPoint& cp : charts)
     if (cp.weight <= 0.0)
-      if (auto c = radianceInChart(cp.chart, cp.st, outgoing, options)) return c;
+      if (auto c = inChart(cp.chart, cp.st)) return c;
   return std::nullopt;
 }
 
-std::vector<GatheredSample> Reconstructor::gather(int chart, const Vec2& st, const Vec3& outgoing,
-                                                  const ReconstructOptions& options) const {
+template <class Gather>
+std::vector<GatheredSample> gatherWith(const samples::SampleStore& store, int chart, const Vec2& st,
+                                       const Vec3& outgoing, const ReconstructOptions& options,
+                                       Gather&& gather) {
   std::vector<GatheredSample> out;
   const int k = std::max(1, options.samplesPerDirection);
-  const auto frame = store_->atlas().frame(chart, st);
+  const auto frame = store.atlas().frame(chart, st);
   if (!frame) return out;
   Scratch& s = scratch();
-  if (gatherInto(*store_, chart, st, outgoing, *frame, k, std::max(k + 1, options.directionBins),
-                 options.domainPenalty, s) == 0)
-    return out;
-  fit(*store_, store_->chart(chart), st, manifold::stereographic(*frame, outgoing), k, options.yiq,
+  if (gather(*frame, k, std::max(k + 1, options.directionBins), s) == 0) return out;
+  fit(store, store.chart(chart), st, manifold::stereographic(*frame, outgoing), k, options.yiq,
       options.chromaSamples, options.fit == FitModel::Linear, s);
   for (const Candidate& c : s.candidates)
     out.push_back({c.index, c.binRank, std::sqrt(c.domainDistance2), c.projected, c.weight});
   return out;
+}
+
+}  // namespace
+
+Reconstructor::Reconstructor(const samples::SampleStore& store)
+    : store_(&store), tables_(std::make_shared<detail::ChartTables>(store.atlas().chartCount())) {}
+
+const detail::ChartTable& Reconstructor::chartTable(int chart) const {
+  const samples::ChartBins& cb = store_->chart(chart);
+  std::atomic<const ChartTable*>& slot = tables_->slots[size_t(chart)];
+  const ChartTable* table = slot.load(std::memory_order_acquire);
+  if (table && table->builtFrom(cb)) return *table;
+  std::lock_guard lock(tables_->mutex);
+  table = slot.load(std::memory_order_relaxed);
+  if (table && table->builtFrom(cb)) return *table;
+  tables_->owned.push_back(buildChartTable(cb));
+  slot.store(tables_->owned.back().get(), std::memory_order_release);
+  return *tables_->owned.back();
+}
+
+std::optional<Vec3> Reconstructor::radianceInChart(int chart, const Vec2& st, const Vec3& outgoing,
+                                                   const ReconstructOptions& options) const {
+  const ChartTable& table = chartTable(chart);
+  return radianceInChartWith(*store_, chart, st, outgoing, options,
+                             [&](const manifold::Frame& frame, int k, int wanted, Scratch& s) {
+                               return gatherFast(*store_, table, chart, st, outgoing, frame, k,
+                                                 wanted, s);
+                             });
+}
+
+std::optional<Vec3> Reconstructor::radiance(const subd::PtexCoord& p, const Vec3& outgoing,
+                                            const ReconstructOptions& options) const {
+  return radianceWith(*store_, p, [&](int chart, const Vec2& st) {
+    return radianceInChart(chart, st, outgoing, options);
+  });
+}
+
+std::vector<GatheredSample> Reconstructor::gather(int chart, const Vec2& st, const Vec3& outgoing,
+                                                  const ReconstructOptions& options) const {
+  const ChartTable& table = chartTable(chart);
+  return gatherWith(*store_, chart, st, outgoing, options,
+                    [&](const manifold::Frame& frame, int k, int wanted, Scratch& s) {
+                      return gatherFast(*store_, table, chart, st, outgoing, frame, k, wanted, s);
+                    });
+}
+
+std::optional<Vec3> ReferenceReconstructor::radianceInChart(
+    int chart, const Vec2& st, const Vec3& outgoing, const ReconstructOptions& options) const {
+  return radianceInChartWith(*store_, chart, st, outgoing, options,
+                             [&](const manifold::Frame& frame, int k, int wanted, Scratch& s) {
+                               return gatherReference(*store_, chart, st, outgoing, frame, k,
+                                                      wanted, s);
+                             });
+}
+
+std::optional<Vec3> ReferenceReconstructor::radiance(const subd::PtexCoord& p, const Vec3& outgoing,
+                                                     const ReconstructOptions& options) const {
+  return radianceWith(*store_, p, [&](int chart, const Vec2& st) {
+    return radianceInChart(chart, st, outgoing, options);
+  });
+}
+
+std::vector<GatheredSample> ReferenceReconstructor::gather(
+    int chart, const Vec2& st, const Vec3& outgoing, const ReconstructOptions& options) const {
+  return gatherWith(*store_, chart, st, outgoing, options,
+                    [&](const manifold::Frame& frame, int k, int wanted, Scratch& s) {
+                      return gatherReference(*store_, chart, st, outgoing, frame, k, wanted, s);
+                    });
 }
 
 std::optional<Vec3> Reconstructor::nearestSample(int chart, const Vec2& st,

@@ -4,10 +4,13 @@
 #include <tbb/parallel_for.h>
 
 #include <filesystem>
+#include <mutex>
+#include <random>
 #include <set>
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_metrics.h"
+#include "aspect/reconstruct/reference_reconstructor.h"
 #include "aspect/reconstruct/yiq.h"
 #include "aspect/render/reconstruction_render.h"
 #include "test_scene.h"
@@ -93,6 +96,122 @@ TEST(Reconstructor, OneSamplePerDirectionReproducesEveryImportedView) {
     EXPECT_GE(cmp->psnr, 40.0) << "view " << i;
     EXPECT_GT(cmp->pixels, 1000);
   }
+}
+
+// Three views of the fish 70 degrees apart around it, red, green and blue, as an artist imports
+// three drawings; the render 35 degrees from the first, halfway to the second.
+struct ThreeViews {
+  test::SurfaceScene s{"fish.obj"};
+  samples::SampleStore store{*s.atlas};
+  camera::Camera eye = orbitCamera(s, 35, 0, 1.2, 256, 192);
+  std::vector<camera::Camera> views;
+  ThreeViews() {
+    const Vec3 colours[3] = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+    for (int i = 0; i < 3; ++i) {
+      views.push_back(orbitCamera(s, 70.0 * i, 0, 1.2, 320, 240));
+      addView(store, s, views.back(), flatImage(320, 240, colours[i]), samples::SourceId(i + 1));
+    }
+  }
+};
+
+void writePicture(const io::ImageRGBA& image, const std::string& name) {
+  if (const char* dir = std::getenv("ASPECT_TEST_PICTURES"))
+    (void)io::writeImage(image, std::string(dir) + "/" + name);
+}
+
+TEST(Reconstructor, OneSamplePerDirectionGivesEachViewOnePatchWithACleanBoundary) {
+  ThreeViews v;
+  const Reconstructor r(v.store);
+  const io::ImageRGBA image = render(r, v.s, v.eye, 1);
+  writePicture(image, "three-views-k1.png");
+  // Halfway between the first two views, the points both see are equally far from them in
+  // angle on the plane through the eye and the fish's up axis, which the eye sees edge on: a
+  // vertical line. Along every row, over the runs of pixels both views see, the view should
+  // switch at most once.
+  auto seenBy = [&](const camera::Camera& cam, const Vec3& p) {
+    if (!cam.project(p)) return false;
+    const Vec3 d = p - cam.position();
+    const auto hit = v.s.scene->intersect({cam.position(), d.normalized()});
+    return hit && std::abs(hit->t - d.norm()) < 1e-3 * d.norm();
+  };
+  // A switch is a change of view that lasts at least kRun pixels: the boundary itself may be
+  // ragged by a pixel or two where the two views' samples interleave.
+  constexpr int kRun = 3;
+  int rows = 0, switches = 0, worstRow = 0;
+  for (int y = 0; y < image.height; ++y) {
+    std::vector<int> run;  // the views of one run of pixels both views see
+    int rowSwitches = 0;
+    auto endRun = [&] {
+      int current = -1;
+      for (size_t x = 0; x + kRun <= run.size(); ++x) {
+        bool steady = true;
+        for (int i = 1; i < kRun; ++i) steady = steady && run[x + i] == run[x];
+        if (!steady || run[x] == current) continue;
+        rowSwitches += current >= 0;
+        current = run[x];
+      }
+      run.clear();
+    };
+    for (int x = 0; x < image.width; ++x) {
+      const float* p = image.at(x, y);
+      const auto hit =
+          v.s.scene->intersect({v.eye.position(), v.eye.ray(x + 0.5, y + 0.5).direction});
+      if (p[3] < 1.0f || !hit || !seenBy(v.views[0], hit->position) ||
+          !seenBy(v.views[1], hit->position)) {
+        endRun();
+        continue;
+      }
+      run.push_back(int(std::max_element(p, p + 3) - p));
+    }
+    endRun();
+    rows += rowSwitches > 0;
+    switches += rowSwitches;
+    worstRow = std::max(worstRow, rowSwitches);
+  }
+  std::printf("k = 1: %d switches over %d rows that switch, at most %d in a row\n", switches, rows,
+              worstRow);
+  ASSERT_GT(rows, 40);
+  EXPECT_LE(switches, rows + rows / 10) << "a comb of stripes rather than one clean line";
+  EXPECT_LE(worstRow, 3);
+}
+
+TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
+  ThreeViews v;
+  const Reconstructor r(v.store);
+  ReconstructOptions options;
+  options.samplesPerDirection = 4;
+  // At every point the render sees, the share of the fit's weight from the blue view, 105
+  // degrees from the eye where the other two are 35 degrees away.
+  std::vector<raycast::SurfaceHit> hits;
+  std::mutex mutex;
+  v.s.scene->castImage(v.eye, [&](const raycast::TileHits& tile) {
+    std::lock_guard lock(mutex);
+    for (const auto& hit : tile.hits)
+      if (hit) hits.push_back(*hit);
+    return true;
+  });
+  double worst = 0.0;
+  long points = 0;
+  for (const raycast::SurfaceHit& hit : hits) {
+    const Vec3 outgoing = (v.eye.position() - hit.position).normalized();
+    for (const manifold::ChartPoint& cp :
+         v.s.atlas->chartsAt(manifold::cornerFromPtex(v.s.atlas->mesh(), hit.ptex))) {
+      double blue = 0.0, total = 0.0;
+      for (const GatheredSample& g : r.gather(cp.chart, cp.st, outgoing, options)) {
+        total += g.weight;
+        if (v.store.chart(cp.chart).samples[g.index].source == 3) blue += g.weight;
+      }
+      if (total > 0.0) {
+        worst = std::max(worst, blue / total);
+        ++points;
+      }
+    }
+  }
+  std::printf("k = 4: the far view's largest share of a fit, over %ld chart points: %.4f\n", points,
+              worst);
+  EXPECT_GT(points, 5000);
+  EXPECT_LT(worst, 1e-3);
+  writePicture(render(r, v.s, v.eye, 4), "three-views-k4.png");
 }
 
 // How wide the blend between view A (red) and view B (blue) is at one surface point as the eye
@@ -343,6 +462,97 @@ TEST(Reconstructor, GatherTakesKSamplesFromEachOfTheNearestBins) {
     if (g.binRank == 3) best3 = std::min(best3, binAngle(g));
   }
   EXPECT_LE(worst0, best3);
+}
+
+// The largest difference between Reconstructor and ReferenceReconstructor over queries at the
+// points `cams` see, toward their eyes and toward directions around them, with k from 1 to 5,
+// YIQ and the linear fit mixed in.
+double largestDifference(const samples::SampleStore& store, const test::SurfaceScene& s,
+                         const std::vector<camera::Camera>& cams, long* compared) {
+  const Reconstructor fast(store);
+  const ReferenceReconstructor reference(store);
+  double worst = 0.0;
+  std::mt19937 random(3);
+  std::normal_distribution<double> normal;
+  for (const camera::Camera& cam : cams) {
+    std::vector<std::pair<subd::PtexCoord, Vec3>> queries;
+    std::mutex mutex;
+    s.scene->castImage(cam, [&](const raycast::TileHits& tile) {
+      std::lock_guard lock(mutex);
+      for (const auto& hit : tile.hits)
+        if (hit) queries.push_back({hit->ptex, (cam.position() - hit->position).normalized()});
+      return true;
+    });
+    std::sort(queries.begin(), queries.end(), [](const auto& a, const auto& b) {
+      return std::tie(a.first.face, a.first.u, a.first.v) <
+             std::tie(b.first.face, b.first.u, b.first.v);
+    });
+    for (size_t i = 0; i < queries.size(); i += 3) {
+      const auto& [p, eye] = queries[i];
+      const Vec3 around(normal(random), normal(random), normal(random));
+      const Vec3 d = i % 2 ? eye : Vec3((eye + 0.4 * around).normalized());
+      ReconstructOptions o;
+      o.samplesPerDirection = 1 + int(i % 5);
+      o.yiq = i % 7 == 0;
+      o.fit = i % 11 == 0 ? FitModel::Linear : FitModel::Constant;
+      const auto a = fast.radiance(p, d, o), b = reference.radiance(p, d, o);
+      EXPECT_EQ(a.has_value(), b.has_value());
+      if (a && b) worst = std::max(worst, (*a - *b).cwiseAbs().maxCoeff());
+      ++*compared;
+    }
+  }
+  return worst;
+}
+
+TEST(Reconstructor, GivesTheReferenceAnswersOnTheFishDrawings) {
+  test::SurfaceScene s("fish.obj");
+  samples::SampleStore store(*s.atlas);
+  const char* views[] = {"top",     "front",     "back",     "left",      "right",
+                         "left-up", "left-down", "right-up", "right-down"};
+  samples::SourceId source = 0;
+  for (const char* name : views) {
+    const auto base = test::examplePath("fish-views") / name;
+    addView(store, s, camera::Camera::load(base.string() + ".camera.json").value(),
+            io::readImage(base.string() + ".png").value(), ++source);
+  }
+  std::vector<camera::Camera> between;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(test::examplePath("fish-views") / "between")) {
+    const camera::Camera full = camera::Camera::load(entry.path()).value();
+    between.push_back(full.resized(full.width() / 4, full.height() / 4));
+  }
+  long compared = 0;
+  const double worst = largestDifference(store, s, between, &compared);
+  std::printf("fish: largest difference over %ld queries: %g\n", compared, worst);
+  EXPECT_GT(compared, 5000);
+  EXPECT_EQ(worst, 0.0);
+}
+
+TEST(Reconstructor, GivesTheReferenceAnswersOnTheSphereWithAHiddenAndAReplacedView) {
+  test::SurfaceScene s("bumpy-sphere.obj");
+  samples::SampleStore store(*s.atlas);
+  for (int i = 0; i < 8; ++i)
+    addView(store, s, orbitCamera(s, 45 * i, i % 2 ? 30 : -20, 1.4, 128, 96),
+            patternImage(128, 96, i), samples::SourceId(i + 1));
+  const std::vector<camera::Camera> eyes = {orbitCamera(s, 20, 5, 1.4, 96, 72),
+                                            orbitCamera(s, 200, 40, 1.4, 96, 72)};
+  long compared = 0;
+  double worst = largestDifference(store, s, eyes, &compared);
+  store.setSourceWeight(3, 0.0f);
+  worst = std::max(worst, largestDifference(store, s, eyes, &compared));
+  // A reconstructor made before a view is replaced answers from the new samples.
+  const Reconstructor early(store);
+  const camera::Camera& eye = eyes[0];
+  const auto hit = s.scene->intersect({eye.position(), eye.forward()});
+  ASSERT_TRUE(hit.has_value());
+  ASSERT_TRUE(early.radiance(hit->ptex, -eye.forward()).has_value());
+  addView(store, s, orbitCamera(s, 20, 5, 1.4, 128, 96), flatImage(128, 96, Vec3(0, 1, 0)), 1);
+  const auto replaced = early.radiance(hit->ptex, -eye.forward());
+  ASSERT_TRUE(replaced.has_value());
+  EXPECT_NEAR((*replaced - Vec3(0, 1, 0)).norm(), 0.0, 1e-6);
+  worst = std::max(worst, largestDifference(store, s, eyes, &compared));
+  std::printf("sphere: largest difference over %ld queries: %g\n", compared, worst);
+  EXPECT_EQ(worst, 0.0);
 }
 
 }  // namespace
