@@ -10,6 +10,7 @@
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/reconstruct/reconstructor.h"
+#include "aspect/reconstruct/reference_reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
 #include "bench.h"
 #include "cli_support.h"
@@ -135,6 +136,10 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
     for (int threads : {1, 2})
       rates[threads == 1 ? "1_thread" : "2_threads"] = queryRate(threads, o);
     figures["queries_per_second_k" + std::to_string(k)] = rates;
+    if (k == 4) {
+      figures["lwr_queries_per_second_k4_1_thread"] = rates["1_thread"];
+      figures["lwr_queries_per_second_k4_2_threads"] = rates["2_threads"];
+    }
     o.yiq = true;
     figures["queries_per_second_k" + std::to_string(k) + "_yiq_2_threads"] = queryRate(2, o);
     o.yiq = false;
@@ -142,6 +147,36 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
     figures["queries_per_second_k" + std::to_string(k) + "_linear_2_threads"] = queryRate(2, o);
   }
   figures["query_holes"] = holes.load();
+
+  // The plain implementation of the same rules, on a part of the queries: its speed, and the
+  // largest difference of any colour channel between its answers and the fast one's.
+  {
+    const reconstruct::ReferenceReconstructor reference(store);
+    reconstruct::ReconstructOptions o;
+    o.samplesPerDirection = 4;
+    const size_t n = std::min(queries.size(), size_t(options.quick ? 1000 : 20000));
+    std::vector<std::optional<Vec3>> answers(n);
+    const double t = inArena(1, [&] {
+      return secondsPerRun(
+          [&] {
+            for (size_t i = 0; i < n; ++i)
+              answers[i] = reference.radiance(queries[i].ptex, queries[i].outgoing, o);
+          },
+          minSeconds);
+    });
+    double largest = 0.0;
+    long mismatched = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const auto fast = reconstructor.radiance(queries[i].ptex, queries[i].outgoing, o);
+      if (fast.has_value() != answers[i].has_value())
+        ++mismatched;
+      else if (fast)
+        largest = std::max(largest, (*fast - *answers[i]).cwiseAbs().maxCoeff());
+    }
+    figures["reference_queries_per_second_k4_1_thread"] = double(n) / t;
+    figures["largest_difference_from_reference_k4"] = largest;
+    figures["answers_only_one_gives_k4"] = mismatched;
+  }
 
   // LWR against a plain lookup (the nearest bin's sample closest on the surface), one chart per
   // query, one thread: the cost of the regression over what a texture fetch-like lookup costs.

@@ -28,12 +28,15 @@
 //    varies smoothly over the surface, so each view's region is one patch with a clean boundary
 //    (the reconstructor tests count the switches along a line across it).
 //  * Bins are grouped into directions: taken best-pointing first, a bin joins the first
-//    direction whose first bin's representative points within half a bin spacing of its own,
-//    and a direction's samples are those of all its bins. One view's samples around a point
+//    direction whose first bin's representative points within half a bin spacing of its own
+//    (within 12 degrees when both come from one source), and a direction's samples are those
+//    of all its bins. One view's samples around a point
 //    straddle a bin boundary wherever its direction crosses one, and its perspective spreads
 //    its samples over several bins across the nine cells; counted apart, the view would enter
-//    the blend twice, and a bin holding only its samples away from the point could win over the
-//    one holding the sample at the point (a shifted texture).
+//    the blend twice (its bins taking the k places, the blend between two views 40 degrees apart
+//    was gone), and a bin holding only its samples away from the point could win over the one
+//    holding the sample at the point (a shifted texture). Distinct directions of a uniform
+//    capture (one source) are 17 degrees apart or more at its default density.
 //  * Only the k nearest directions enter the fit. With k = 1 the fit then sees one sample, the
 //    one pointing the right way closest to the point: an imported view is reproduced exactly
 //    and the switch from one drawing to the next is crisp (seed Figure 19). Each step up in k
@@ -49,7 +52,25 @@
 //    kernel is relative to the mean distance, and with three views 70 degrees apart a render
 //    35 degrees from the first mixed in the third, 105 degrees away, at k = 4. The ratio grows
 //    with k, so the blend still widens with k, and it makes every k reproduce an imported view
-//    at its own eye, where the nearest angle is 0.
+//    at its own eye, where the nearest angle is 0. Measured (the reconstructor tests): the
+//    blend between two views 40 degrees apart spans 0, 5.7, 10.4 and 15.2 degrees for k = 1 to
+//    4 (15, 28 and 43 for k = 2 to 4 before, where the two other views, 58 degrees away, still
+//    counted).
+//  * Within the fit, samples nearer the point on the surface count more (a tricube of twice the
+//    mean domain distance of the fit's samples): a direction's k samples surround the point,
+//    and weighting them by distance interpolates a texture instead of averaging a patch of it
+//    (measured on the synthetic textured sphere: +2.6 dB on novel views at k = 4). Across
+//    directions this favours the view whose samples fall nearest the point, which follows each
+//    view's sample grid: blending two flat drawings at k = 4 shows faint rings where the grids
+//    beat. Normalising these weights per direction removes the rings, but with it the textured
+//    sphere's novel views measured 42.94 dB against the previous rules' 45.33 (quick bench,
+//    ULR 45.15), so they are not normalised.
+//  * Degree 0 by default. Snapshots give each view one direction per point, so the samples form
+//    a few tight clusters in the plane; a linear fit through clusters interpolates linearly
+//    between them whatever the kernel, and the blend between two drawings is then the same ramp
+//    for every k >= 2. The weighted mean follows the weights, so the blend widens steadily with
+//    k (the reconstructor tests measure it). The linear fit reduces bias where directions are
+//    densely sampled (uniform capture) and is kept as an option.
 //  * Ill-conditioned fits (fewer than three weighted samples, or samples nearly on a line) fall
 //    back to the kernel-weighted mean; every result is clamped to the range of the samples that
 //    carried weight, so the linear term never extrapolates past what was seen.
@@ -69,8 +90,8 @@
 // (reference_reconstructor.h), the same rules written plainly, which the tests hold it to.
 //
 // Thread-safe: any number of threads may query one reconstructor at once. Changing a source's
-// weight takes effect at once; after re-binning a chart (SampleStore::setSource), query the
-// chart from one thread before querying it from several again.
+// weight takes effect at once, and a chart re-binned by SampleStore::setSource gets a new table
+// on its next query (the replaced one is kept until the reconstructor goes).
 
 #include <memory>
 #include <optional>
