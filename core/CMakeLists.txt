@@ -58,8 +58,13 @@ aspect_module(capture
   PRIVATE_DEPS TBB::tbb)
 
 aspect_module(reconstruct
-  SOURCES src/reconstruct/reconstructor.cpp src/reconstruct/yiq.cpp
+  SOURCES src/reconstruct/reconstructor.cpp src/reconstruct/reference_reconstructor.cpp
+          src/reconstruct/lwr_rules.cpp src/reconstruct/yiq.cpp
   DEPS aspect::samples)
+# Reconstructor and ReferenceReconstructor compute the same expressions in different code; with
+# contraction into fused multiply-adds left to the compiler, the same expression can round
+# differently in the two, and the two are held to the same answers bit for bit.
+target_compile_options(aspect_reconstruct PRIVATE -ffp-contract=off)
 
 aspect_module(project
   SOURCES src/project/project.cpp src/project/project_lock.cpp

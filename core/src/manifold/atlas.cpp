@@ -310,6 +310,13 @@ std::optional<ChartEmbedding> Atlas::embed(int chart, const Vec2& st) const {
 std::optional<Frame> Atlas::frame(int chart, const Vec2& st) const {
   auto e = embed(chart, st);
   if (!e) return std::nullopt;
+  if (auto f = frameWithNormal(chart, e->normal)) return f;
+  Frame f;
+  if (!Frame::fromNormalAndTangent(e->normal, e->dXds, &f)) return std::nullopt;
+  return f;
+}
+
+std::optional<Frame> Atlas::frameWithNormal(int chart, const Vec3& N) const {
   // The paper's first axis is dX/ds. The exact embedding's s-curves kink where they cross ptex
   // edges near extraordinary vertices (the ptex parameterisation is only C0 there), so dX/ds
   // jumps across those seams. The chart's own tangent at its centre, projected into the local
@@ -321,18 +328,20 @@ std::optional<Frame> Atlas::frame(int chart, const Vec2& st) const {
   // where the surface turns toward the reference. (Projecting the reference fails there, and
   // blending into a second projected reference cancels once normals turn past 90 degrees from
   // the centre's, as on the fish's fin.)
-  const Vec3& N = e->normal;
   const Vec3& n0 = referenceNormal_[chart];
   const Vec3& reference = referenceTangent_[chart];
-  Vec3 tangent = e->dXds;
   const Vec3 a = reference - reference.dot(n0) * n0;
   const double c = n0.dot(N);
+  Vec3 tangent;
   if (a.squaredNorm() > 0.0 && n0.squaredNorm() > 0.0 && c > -1.0 + kAntipodal) {
     const Vec3 k = n0.cross(N);
     tangent = c * a + k.cross(a) + k * (k.dot(a) / (1.0 + c));
   } else if (reference.squaredNorm() > 0.0) {
     const Vec3 projected = reference - reference.dot(N) * N;
-    if (projected.squaredNorm() > 1e-12 * reference.squaredNorm()) tangent = projected;
+    if (!(projected.squaredNorm() > 1e-12 * reference.squaredNorm())) return std::nullopt;
+    tangent = projected;
+  } else {
+    return std::nullopt;
   }
   Frame f;
   if (!Frame::fromNormalAndTangent(N, tangent, &f)) return std::nullopt;

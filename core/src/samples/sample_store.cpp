@@ -343,6 +343,7 @@ void SampleStore::setSourceWeight(SourceId source, float weight) {
   ASPECT_CHECK_MSG(std::isfinite(weight) && weight >= 0.0f, "source weights are finite and >= 0");
   if (source >= sourceWeights_.size()) sourceWeights_.resize(size_t(source) + 1, 1.0f);
   sourceWeights_[source] = weight;
+  hiddenSources_ = int(std::count(sourceWeights_.begin(), sourceWeights_.end(), 0.0f));
 }
 
 float SampleStore::sourceWeight(SourceId source) const {

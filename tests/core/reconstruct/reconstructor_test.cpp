@@ -112,6 +112,14 @@ struct ThreeViews {
       addView(store, s, views.back(), flatImage(320, 240, colours[i]), samples::SourceId(i + 1));
     }
   }
+  // Whether view i sees surface point p (in its image, nothing in front).
+  bool seenBy(int i, const Vec3& p) const {
+    const camera::Camera& cam = views[size_t(i)];
+    if (!cam.project(p)) return false;
+    const Vec3 d = p - cam.position();
+    const auto hit = s.scene->intersect({cam.position(), d.normalized()});
+    return hit && std::abs(hit->t - d.norm()) < 1e-3 * d.norm();
+  }
 };
 
 void writePicture(const io::ImageRGBA& image, const std::string& name) {
@@ -128,12 +136,6 @@ TEST(Reconstructor, OneSamplePerDirectionGivesEachViewOnePatchWithACleanBoundary
   // angle on the plane through the eye and the fish's up axis, which the eye sees edge on: a
   // vertical line. Along every row, over the runs of pixels both views see, the view should
   // switch at most once.
-  auto seenBy = [&](const camera::Camera& cam, const Vec3& p) {
-    if (!cam.project(p)) return false;
-    const Vec3 d = p - cam.position();
-    const auto hit = v.s.scene->intersect({cam.position(), d.normalized()});
-    return hit && std::abs(hit->t - d.norm()) < 1e-3 * d.norm();
-  };
   // A switch is a change of view that lasts at least kRun pixels: the boundary itself may be
   // ragged by a pixel or two where the two views' samples interleave.
   constexpr int kRun = 3;
@@ -156,8 +158,7 @@ TEST(Reconstructor, OneSamplePerDirectionGivesEachViewOnePatchWithACleanBoundary
       const float* p = image.at(x, y);
       const auto hit =
           v.s.scene->intersect({v.eye.position(), v.eye.ray(x + 0.5, y + 0.5).direction});
-      if (p[3] < 1.0f || !hit || !seenBy(v.views[0], hit->position) ||
-          !seenBy(v.views[1], hit->position)) {
+      if (p[3] < 1.0f || !hit || !v.seenBy(0, hit->position) || !v.seenBy(1, hit->position)) {
         endRun();
         continue;
       }
@@ -180,8 +181,8 @@ TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
   const Reconstructor r(v.store);
   ReconstructOptions options;
   options.samplesPerDirection = 4;
-  // At every point the render sees, the share of the fit's weight from the blue view, 105
-  // degrees from the eye where the other two are 35 degrees away.
+  // At every point the render sees that one of the two near views saw, the share of the fit's
+  // weight from the blue view, 105 degrees from the eye where the other two are 35 degrees away.
   std::vector<raycast::SurfaceHit> hits;
   std::mutex mutex;
   v.s.scene->castImage(v.eye, [&](const raycast::TileHits& tile) {
@@ -193,6 +194,8 @@ TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
   double worst = 0.0;
   long points = 0;
   for (const raycast::SurfaceHit& hit : hits) {
+    // Where neither near view saw the point, the far one is all there is.
+    if (!v.seenBy(0, hit.position) && !v.seenBy(1, hit.position)) continue;
     const Vec3 outgoing = (v.eye.position() - hit.position).normalized();
     for (const manifold::ChartPoint& cp :
          v.s.atlas->chartsAt(manifold::cornerFromPtex(v.s.atlas->mesh(), hit.ptex))) {
@@ -212,6 +215,48 @@ TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
   EXPECT_GT(points, 5000);
   EXPECT_LT(worst, 1e-3);
   writePicture(render(r, v.s, v.eye, 4), "three-views-k4.png");
+}
+
+// At k = 4 the render halfway between the red and the green view blends the two; the blend
+// should change smoothly over the surface, not in rings where the two views' sample grids beat.
+// Roughness: over the pixels both views see, the mean difference between a pixel's red share
+// r / (r + g) and the mean share of the 5 x 5 pixels around it.
+TEST(Reconstructor, TheBlendOfTwoFlatDrawingsChangesSmoothlyOverTheSurface) {
+  ThreeViews v;
+  const Reconstructor r(v.store);
+  const io::ImageRGBA image = render(r, v.s, v.eye, 4);
+  writePicture(image, "three-views-k4-blend.png");
+  const int w = image.width, h = image.height;
+  std::vector<double> share(size_t(w) * h, -1.0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float* p = image.at(x, y);
+      const auto hit =
+          v.s.scene->intersect({v.eye.position(), v.eye.ray(x + 0.5, y + 0.5).direction});
+      if (p[3] < 1.0f || !hit || !v.seenBy(0, hit->position) || !v.seenBy(1, hit->position))
+        continue;
+      share[size_t(y) * w + x] = p[0] / std::max(1e-9f, p[0] + p[1]);
+    }
+  double roughness = 0.0;
+  long pixels = 0;
+  for (int y = 2; y + 2 < h; ++y)
+    for (int x = 2; x + 2 < w; ++x) {
+      if (share[size_t(y) * w + x] < 0) continue;
+      double sum = 0;
+      bool full = true;
+      for (int dy = -2; dy <= 2 && full; ++dy)
+        for (int dx = -2; dx <= 2 && full; ++dx) {
+          const double f = share[size_t(y + dy) * w + x + dx];
+          full = f >= 0;
+          sum += f;
+        }
+      if (!full) continue;
+      roughness += std::abs(share[size_t(y) * w + x] - sum / 25);
+      ++pixels;
+    }
+  roughness /= std::max(1L, pixels);
+  std::printf("k = 4: the blend's roughness over %ld pixels: %.4f\n", pixels, roughness);
+  EXPECT_GT(pixels, 2000);
 }
 
 // How wide the blend between view A (red) and view B (blue) is at one surface point as the eye

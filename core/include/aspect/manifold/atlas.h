@@ -112,6 +112,10 @@ class Atlas {
   // normal is the exact antipode of the centre's); to first order it is the reference's
   // projection into the tangent plane. B = T x N.
   std::optional<Frame> frame(int chart, const Vec2& st) const;
+  // The same frame for a point of the chart whose outward normal is already known (every chart
+  // at a surface point shares it), without evaluating the surface; nullopt where the chart's
+  // reference tangent cannot be carried to that normal (frame() then falls back to dX/ds).
+  std::optional<Frame> frameWithNormal(int chart, const Vec3& normal) const;
 
   const subd::LimitSurface& surface() const { return *surface_; }
   const mesh::ControlMesh& mesh() const { return surface_->mesh(); }

@@ -4,67 +4,81 @@
 //
 // In each chart containing the point:
 //  1. Gather: the nine grid cells around the point; in each direction bin that holds samples
-//     there (directly or by fill), the sample nearest the point in the chart's domain (the bin's
-//     representative). Bins whose representatives point the same way are one direction (below);
-//     of the `directionBins` directions (at least k + 1) whose representatives point nearest
-//     the query direction, the k samples of each nearest the point (k = "samples per
-//     direction").
+//     there (directly or by fill), the samples nearest the point in the chart's domain. Bins
+//     whose closest samples point the same way are one direction (below); of the
+//     `directionBins` directions (at least k + 1) whose closest samples point nearest the query
+//     direction, the k samples of each nearest the point (k = "samples per direction"), and
+//     each direction's sample density at the point.
 //  2. Project: every gathered direction, and the query's, stereographically in the local frame
 //     at the point (seed section 4.2), so directions become points of a plane.
 //  3. Fit: locally weighted regression in that plane over the samples of the k nearest
-//     directions, weighted by a tricube kernel of radius twice their mean distance from the
-//     query (the seed's rule), times each direction's fade (below), times a tricube of the
-//     sample's domain distance (radius twice the mean), evaluated at the query: degree 0 (the
-//     weighted mean) by default, degree 1 (the seed's linear fit) on request.
+//     directions: each sample weighted by a tricube kernel of radius twice the mean distance of
+//     them all from the query (the seed's rule), times its direction's weight (two fades and its
+//     density, below), times its share of its direction's domain weights (below); evaluated at
+//     the query: degree 0 (the weighted mean) by default, degree 1 (the seed's linear fit) on
+//     request.
 // The charts' answers are blended by the charts' weights.
 //
 // Choices where the seed is silent, and why:
-//  * A direction's nearness is the angle between the query and its representative, the sample
-//    closest to the point, and nothing else. An earlier rule added a penalty for the
-//    representative's domain distance; with snapshots seen obliquely the samples are sparse,
-//    the penalty then varied from point to point by more than the angles of two views differ
-//    across a whole region, and at k = 1 the switch between two views became a comb of stripes
-//    10-30 pixels wide (the fish's flank and fins, views 70 degrees apart). The angle alone
-//    varies smoothly over the surface, so each view's region is one patch with a clean boundary
-//    (the reconstructor tests count the switches along a line across it).
+//  * A direction's nearness is the angle between the query and its sample closest to the point,
+//    and nothing else. An earlier rule added a penalty for that sample's domain distance; with
+//    snapshots seen obliquely the samples are sparse, the penalty then varied from point to
+//    point by more than the angles of two views differ across a whole region, and at k = 1 the
+//    switch between two views became a comb of stripes 10-30 pixels wide (the fish's flank and
+//    fins, views 70 degrees apart). The angle alone varies smoothly over the surface, so each
+//    view's region is one patch with a clean boundary (the reconstructor tests count the
+//    switches along a line across it: 75 over 73 rows, where a clean line makes 73). How near
+//    the samples lie on the surface counts in the weights instead (below).
 //  * Bins are grouped into directions: taken best-pointing first, a bin joins the first
-//    direction whose first bin's representative points within half a bin spacing of its own
+//    direction whose first bin's closest sample points within half a bin spacing of its own
 //    (within 12 degrees when both come from one source), and a direction's samples are those
-//    of all its bins. One view's samples around a point
-//    straddle a bin boundary wherever its direction crosses one, and its perspective spreads
-//    its samples over several bins across the nine cells; counted apart, the view would enter
-//    the blend twice (its bins taking the k places, the blend between two views 40 degrees apart
-//    was gone), and a bin holding only its samples away from the point could win over the one
-//    holding the sample at the point (a shifted texture). Distinct directions of a uniform
-//    capture (one source) are 17 degrees apart or more at its default density.
+//    of all its bins. One view's samples around a point straddle a bin boundary wherever its
+//    direction crosses one, and its perspective spreads its samples over several bins across
+//    the nine cells; counted apart, the view would enter the blend twice (its bins taking the k
+//    places, the blend between two views 40 degrees apart was gone), and a bin holding only its
+//    samples away from the point could win over the one holding the sample at the point (a
+//    shifted texture). Distinct directions of a uniform capture (one source) are 17 degrees
+//    apart or more at its default density.
 //  * Only the k nearest directions enter the fit. With k = 1 the fit then sees one sample, the
 //    one pointing the right way closest to the point: an imported view is reproduced exactly
 //    and the switch from one drawing to the next is crisp (seed Figure 19). Each step up in k
 //    lets one more direction into the kernel, so the blend between neighbouring views widens
 //    with k, which is what an artist dialling "samples per direction" expects.
 //  * The kernel is compact (tricube), so samples beyond twice the mean distance have no say.
-//  * Each direction's weight fades twice. Toward the first direction left out (rank k), as
+//  * A direction's weight fades twice. Toward the first direction left out (rank k), as
 //    tricube(angle / its angle): a direction has faded to nothing by the time another overtakes
 //    it, so the blend changes continuously over the surface and with the eye (Buehler et al.
 //    2001 weight their cameras the same way). And relative to the nearest direction, as
-//    tricube((angle - nearest) / (0.5 (k - 1) nearest)): a view 1 + 0.5 (k - 1) times as far
-//    as the nearest (2.5 times at k = 4) has no say, however few views there are. The seed's
-//    kernel is relative to the mean distance, and with three views 70 degrees apart a render
-//    35 degrees from the first mixed in the third, 105 degrees away, at k = 4. The ratio grows
-//    with k, so the blend still widens with k, and it makes every k reproduce an imported view
-//    at its own eye, where the nearest angle is 0. Measured (the reconstructor tests): the
-//    blend between two views 40 degrees apart spans 0, 5.7, 10.4 and 15.2 degrees for k = 1 to
-//    4 (15, 28 and 43 for k = 2 to 4 before, where the two other views, 58 degrees away, still
-//    counted).
-//  * Within the fit, samples nearer the point on the surface count more (a tricube of twice the
-//    mean domain distance of the fit's samples): a direction's k samples surround the point,
-//    and weighting them by distance interpolates a texture instead of averaging a patch of it
-//    (measured on the synthetic textured sphere: +2.6 dB on novel views at k = 4). Across
-//    directions this favours the view whose samples fall nearest the point, which follows each
-//    view's sample grid: blending two flat drawings at k = 4 shows faint rings where the grids
-//    beat. Normalising these weights per direction removes the rings, but with it the textured
-//    sphere's novel views measured 42.94 dB against the previous rules' 45.33 (quick bench,
-//    ULR 45.15), so they are not normalised.
+//    tricube((angle - nearest) / span) with span = 0.5 (k - 1) max(nearest, 30 degrees): a view
+//    that much further than the nearest has no say, however few views there are. With three
+//    views 70 degrees apart and the eye halfway between two, the third (105 degrees away, 3
+//    times the nearest) has no say at k = 4, where the seed's kernel, relative to the mean
+//    distance, mixed its stripes in. The floor keeps views near the eye in the blend when the
+//    nearest is very near: without it (span 0.5 (k - 1) nearest) the textured synthetic sphere,
+//    28 views 12 to 21 degrees from its novel views, kept about two views at k = 4 and lost 1.3
+//    dB. Every k still reproduces an imported view at its own eye, where the nearest angle is 0
+//    and the other views have faded toward rank k. Measured (the reconstructor tests): the blend
+//    between two views 40 degrees apart spans 0, 7.6, 15.6 and 27.3 degrees for k = 1 to 4.
+//  * A direction's weight is also (its density / the densest's)^2: the density is the sum over
+//    its samples held directly by the four cells around each corner of the point's cell of
+//    (1 - r^2)^2, r the distance from the corner in cells, interpolated bilinearly between the
+//    corners. A view that saw the point obliquely or from far away has sparser samples there
+//    and a blurrier picture of it; one whose samples end near the point (a silhouette, the edge
+//    of what it saw) fades out toward that edge instead of answering from samples beside the
+//    point. A kernel density over a cell's width does not beat with a view's pixel grid the way
+//    a distance to its nearest samples does, and interpolating between corners keeps it smooth
+//    from cell to cell. Squared: measured on the synthetic sphere's six novel views against a
+//    power of 1, +0.8 dB textured, +0.3 plastic, +0.25 metal.
+//  * Within a direction, samples nearer the point on the surface count more: each gets
+//    tricube(its domain distance / (1.5 x the mean of its direction's)), and a direction's
+//    domain weights are normalised to sum to one. A direction's k samples surround the point,
+//    and weighting them by distance interpolates a texture instead of averaging a patch of it.
+//    Normalised, they only interpolate within the direction and leave the blend between
+//    directions to the direction weights: unnormalised, the view whose samples happen to fall
+//    nearest the point won, which follows each view's pixel grid, and blending two flat
+//    drawings at k = 4 showed rings where the grids beat (the reconstructor tests measure the
+//    blend's roughness: 0.0245 before, 0.0085 now). The radius: 1.5 gave +1.1 dB on the
+//    textured sphere over 2 (the seed's factor for the direction kernel), 1.3 and 1.7 less.
 //  * Degree 0 by default. Snapshots give each view one direction per point, so the samples form
 //    a few tight clusters in the plane; a linear fit through clusters interpolates linearly
 //    between them whatever the kernel, and the blend between two drawings is then the same ramp
@@ -82,12 +96,18 @@
 //    of a bright sample (a window's reflection) under a dim intensity come out far too saturated
 //    (yellow blotches on the metal sphere).
 //
+// Measured on the synthetic sphere (aspect bench synthetic's setup, six novel views, k = 4):
+// textured 48.44 dB (ULR 43.99; the earlier rules 45.13), plastic 21.85 (21.02; 21.39), metal
+// 14.94 (14.37; 14.56).
+//
 // Speed: Reconstructor keeps per-chart tables (each cell's nine-cell window with its bins merged
-// once, and a cone around each bin's directions there that bounds its representative's angle
-// from below), built on a chart's first query and rebuilt when the chart is re-binned. Bins are
-// visited in the order of that bound, and the search stops once no bin left could change the
-// chosen directions; the answers are those of ReferenceReconstructor
-// (reference_reconstructor.h), the same rules written plainly, which the tests hold it to.
+// once: which cells hold each bin, its filled references outside the window, its densities at
+// the cell's corners), built on a chart's first query and rebuilt when the chart is re-binned.
+// A bin's nearest samples are found by visiting the nine cells nearest first and stopping once a
+// cell cannot hold anything nearer. ReferenceReconstructor (reference_reconstructor.h) applies
+// the same rules plainly; the two share everything after the gather (lwr_rules.h), and the
+// tests hold them to the same answers bit for bit. A batch of directions at one point shares
+// the gather.
 //
 // Thread-safe: any number of threads may query one reconstructor at once. Changing a source's
 // weight takes effect at once, and a chart re-binned by SampleStore::setSource gets a new table
@@ -95,6 +115,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "aspect/samples/sample_store.h"
@@ -140,6 +161,14 @@ class Reconstructor {
   // The same in one chart at domain point st.
   std::optional<Vec3> radianceInChart(int chart, const Vec2& st, const Vec3& outgoing,
                                       const ReconstructOptions& options = {}) const;
+  // Many directions at one point, sharing everything that does not depend on the direction
+  // (charts, frames, the samples near the point): out[i] is what radiance(p, outgoing[i]) or
+  // radianceInChart(chart, st, outgoing[i]) gives, bit for bit. out.size() == outgoing.size().
+  void radiance(const subd::PtexCoord& p, std::span<const Vec3> outgoing,
+                std::span<std::optional<Vec3>> out, const ReconstructOptions& options = {}) const;
+  void radianceInChart(int chart, const Vec2& st, std::span<const Vec3> outgoing,
+                       std::span<std::optional<Vec3>> out,
+                       const ReconstructOptions& options = {}) const;
   // The samples one chart's answer is made from, with their weights.
   std::vector<GatheredSample> gather(int chart, const Vec2& st, const Vec3& outgoing,
                                      const ReconstructOptions& options = {}) const;

@@ -113,6 +113,8 @@ class SampleStore {
   // A source's weight in reconstruction (1 by default; 0 hides it without re-binning).
   void setSourceWeight(SourceId source, float weight);
   float sourceWeight(SourceId source) const;
+  // Whether any source has weight 0 (a reconstructor checks it once per query, not per sample).
+  bool anyHiddenSource() const { return hiddenSources_ > 0; }
 
   const ChartBins& chart(int chart) const { return charts_[chart]; }
   size_t sampleCount() const;
@@ -124,6 +126,7 @@ class SampleStore {
   directions::IcosahedralBins bins_;
   std::vector<ChartBins> charts_;
   std::vector<float> sourceWeights_;            // by SourceId; missing = 1
+  int hiddenSources_ = 0;                       // of sourceWeights_, those equal to 0
   std::vector<std::vector<int>> sourceCharts_;  // by SourceId: the charts holding its samples
 };
 
