@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "aspect/reconstruct/yiq.h"
@@ -58,7 +59,7 @@ std::optional<manifold::Frame> chartFrame(const manifold::Atlas& atlas, int char
 // cells around it (all bins, direct entries only), weighted by a tricube of radius twice their
 // mean distance (reconstructor.h says why relative chroma, and why not by brightness).
 Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins& cb,
-                     const Vec2& st, int count) {
+                     const DomainMetric& metric, const Vec2& st, int count) {
   thread_local std::vector<Near> near;
   near.clear();
   const int cx = cb.cellX(st.x()), cy = cb.cellY(st.y());
@@ -69,7 +70,7 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
         for (uint32_t i = e.first; i < e.first + e.count; ++i) {
           const samples::BinnedSample& bs = cb.samples[i];
           if (store.sourceWeight(bs.source) <= 0.0f) continue;
-          near.push_back({domainDistance2(cb, bs, st), i});
+          near.push_back({metric.d2(bs.s, bs.t), i});
         }
       }
   const Vec2 none = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -77,7 +78,7 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
   const size_t keep = std::min(near.size(), size_t(std::max(1, count)));
   std::partial_sort(near.begin(), near.begin() + keep, near.end());
   double mean = 0.0;
-  for (size_t i = 0; i < keep; ++i) mean += std::sqrt(near[i].d2);
+  for (size_t i = 0; i < keep; ++i) mean += std::sqrt(double(near[i].d2));
   const double radius = std::max(2.0 * mean / keep, 1e-9);
   Vec2 sum = Vec2::Zero();
   double wsum = 0.0;
@@ -85,7 +86,8 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
     const samples::BinnedSample& bs = cb.samples[near[i].index];
     const Vec3 yiq = rgbToYiq(Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]));
     if (!(yiq.x() > 1e-9)) continue;  // black: no chromaticity
-    const double w = tricube(std::sqrt(near[i].d2) / radius) * store.sourceWeight(bs.source);
+    const double w =
+        tricube(std::sqrt(double(near[i].d2)) / radius) * store.sourceWeight(bs.source);
     sum += w * yiq.tail<2>() / yiq.x();
     wsum += w;
   }
@@ -93,12 +95,61 @@ Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins
   return sum / wsum;
 }
 
+namespace {
+
+// A direction the point was seen from: bins whose closest samples point the same way.
+struct Direction {
+  Vec3 seed;       // the direction of its first (best-pointing) bin's closest sample
+  double chord;    // of its closest sample's direction from the query's
+  double density;  // its bins' summed
+  uint32_t rep;    // its bin whose sample is closest to the point (into PointBins::bins)
+  uint32_t first;  // its member bins, a list through AnswerScratch::nextMember
+  uint32_t last;
+  uint32_t members;
+  uint16_t seedBin;
+  samples::SourceId seedSource;
+};
+
+// One gathered direction's part of the fit: its samples [begin, end) in AnswerScratch, the sum
+// of their domain weights, and the colour and weight they give (normalised by that sum).
+struct DirectionFit {
+  uint32_t begin = 0, end = 0;
+  double domainSum = 0.0;
+  Vec3 colour = Vec3::Zero();
+  double weight = 0.0;
+  double directionWeight = 0.0;
+};
+
+// Per-thread scratch of answer(), grown as needed and never shrunk, so a warm thread allocates
+// nothing. The fit's samples are kept as parallel arrays.
+struct AnswerScratch {
+  std::vector<double> chord;         // per bin record
+  std::vector<uint32_t> order;       // bin records, best-pointing first
+  std::vector<uint32_t> nextMember;  // per bin record: the next bin of its direction
+  std::vector<Direction> directions;
+  std::vector<uint32_t> ranked;  // directions, nearest first
+  std::vector<Near> merged;
+  std::vector<DirectionFit> fit;  // per gathered direction, by rank
+  std::vector<uint32_t> index;
+  std::vector<int> rank;
+  std::vector<float> d2;
+  std::vector<double> w, fitWeight;  // w: the domain weight (before normalising)
+  std::vector<Vec3> values;
+  std::vector<Vec2> projected, x;
+};
+
 AnswerScratch& answerScratch() {
   thread_local AnswerScratch s;
   return s;
 }
 
-namespace {
+template <class T>
+T* atLeast(std::vector<T>& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
+constexpr uint32_t kNone = ~uint32_t(0);
 
 // Weighted linear regression at the origin of `x` (already centred on the query and scaled by
 // the kernel radius); weighted mean when the fit is ill-conditioned. Clamped to the weighted
@@ -111,7 +162,7 @@ Vec3 fitAtQuery(std::span<const Vec2> x, std::span<const double> w, std::span<co
   Vec3 mean = Vec3::Zero();
   double wsum = 0.0;
   int used = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
+  for (size_t i = 0; i < w.size(); ++i) {
     if (w[i] <= 0.0) continue;
     if (linear) {
       const Eigen::Vector3d row(1.0, x[i].x(), x[i].y());
@@ -146,237 +197,238 @@ Vec3 fitAtQuery(std::span<const Vec2> x, std::span<const double> w, std::span<co
 }  // namespace
 
 std::optional<Vec3> answer(const samples::SampleStore& store, const samples::ChartBins& cb,
-                           PointBins& point, const manifold::Frame& frame, const Vec2& st,
+                           PointBins& point, const manifold::Frame* frame, const Vec2& st,
                            const Vec3& outgoing, const ReconstructOptions& options,
                            std::vector<GatheredSample>* gathered) {
-  if (point.bins.empty()) return std::nullopt;
+  const size_t nb = point.bins.size();
+  if (nb == 0) return std::nullopt;
   AnswerScratch& s = answerScratch();
   const int k = point.k;
   const size_t wanted = size_t(std::max(k + 1, options.directionBins));
-  const std::vector<BinRecord>& bins = point.bins;
+  const BinRecord* bins = point.bins.data();
+  const Near* nears = point.nears.data();
+  const bool linear = options.fit == FitModel::Linear;
 
   // Bins best-pointing first (by the chord of their closest sample's direction: the angle's
   // order without its rounding; ties by bin), by insertion (a window holds a few bins).
-  s.order.resize(bins.size());
-  for (uint32_t i = 0; i < bins.size(); ++i) {
-    const std::pair<double, uint32_t> e{(bins[i].repDirection - outgoing).norm(), i};
+  double* chord = atLeast(s.chord, nb);
+  uint32_t* order = atLeast(s.order, nb);
+  uint32_t* nextMember = atLeast(s.nextMember, nb);
+  for (uint32_t i = 0; i < nb; ++i) {
+    chord[i] = (bins[i].repDirection - outgoing).norm();
     size_t at = i;
     for (; at > 0; --at) {
-      const auto& prev = s.order[at - 1];
-      if (!(e.first < prev.first || (e.first == prev.first && bins[i].bin < bins[prev.second].bin)))
+      const uint32_t prev = order[at - 1];
+      if (!(chord[i] < chord[prev] || (chord[i] == chord[prev] && bins[i].bin < bins[prev].bin)))
         break;
-      s.order[at] = prev;
+      order[at] = prev;
     }
-    s.order[at] = e;
+    order[at] = i;
   }
-  // Directions: a bin joins the first direction it points the same way as, else starts one.
-  const SameDirection& same = point.same;
-  s.directions.clear();
-  s.homes.resize(bins.size());
-  for (size_t j = 0; j < s.order.size(); ++j) {
-    const uint32_t i = s.order[j].second;
+  // Directions: a bin joins the first direction it points the same way as, else starts one. A
+  // direction is as near as its sample closest to the point.
+  const SameDirection same = point.same;
+  Direction* directions = atLeast(s.directions, nb);
+  size_t nd = 0;
+  for (size_t j = 0; j < nb; ++j) {
+    const uint32_t i = order[j];
     const BinRecord& b = bins[i];
+    nextMember[i] = kNone;
     size_t home = 0;
-    for (; home < s.directions.size(); ++home) {
-      const Direction& d = s.directions[home];
+    for (; home < nd; ++home) {
+      const Direction& d = directions[home];
       const double cosine = d.seed.dot(b.repDirection);
       if (cosine > same.anyCosine || (b.repSource == d.seedSource && cosine > same.viewCosine))
         break;
     }
-    if (home == s.directions.size())
-      s.directions.push_back({b.repDirection, b.repSource, b.bin, i, 0.0, 0.0, 0.0, 0, i, 0, 0.0});
-    Direction& d = s.directions[home];
+    if (home == nd) {
+      directions[nd++] = {b.repDirection, chord[i], b.density, i, i, i, 1, b.bin, b.repSource};
+      continue;
+    }
+    Direction& d = directions[home];
     d.density += b.density;
     ++d.members;
-    if (point.nears[b.nearBegin] < point.nears[bins[d.rep].nearBegin]) d.rep = i;
-    s.homes[j] = uint32_t(home);
-  }
-  // Nearest first by their closest samples' directions (ties by their first bin).
-  for (Direction& d : s.directions) d.chord = (bins[d.rep].repDirection - outgoing).norm();
-  {
-    // Members listed by direction, in the bins' order (only directions with several need it).
-    uint32_t offset = 0;
-    for (Direction& d : s.directions) {
-      d.next = offset;
-      offset += d.members;
+    nextMember[d.last] = i;
+    d.last = i;
+    if (nears[b.nearBegin] < nears[bins[d.rep].nearBegin]) {
+      d.rep = i;
+      d.chord = chord[i];
     }
-    s.members.resize(offset);
-    for (size_t j = 0; j < s.order.size(); ++j)
-      s.members[s.directions[s.homes[j]].next++] = s.order[j].second;
-    for (Direction& d : s.directions) d.next -= d.members;
   }
-  for (size_t i = 1; i < s.directions.size(); ++i) {
-    const Direction d = s.directions[i];
+  // Nearest first (ties by their first bin).
+  uint32_t* ranked = atLeast(s.ranked, nd);
+  for (uint32_t i = 0; i < nd; ++i) {
+    const Direction& d = directions[i];
     size_t at = i;
     for (; at > 0; --at) {
-      const Direction& prev = s.directions[at - 1];
+      const Direction& prev = directions[ranked[at - 1]];
       if (!(d.chord < prev.chord || (d.chord == prev.chord && d.seedBin < prev.seedBin))) break;
-      s.directions[at] = prev;
+      ranked[at] = ranked[at - 1];
     }
-    s.directions[at] = d;
+    ranked[at] = i;
   }
-  const size_t gatheredDirections = std::min(s.directions.size(), wanted);
-  for (size_t r = 0; r < gatheredDirections; ++r) {
-    Direction& d = s.directions[r];
-    d.angle = 2.0 * std::asin(std::min(1.0, 0.5 * d.chord));
-  }
+  const size_t gatheredDirections = std::min(nd, wanted);
+  auto angleOf = [&](size_t r) {
+    return 2.0 * std::asin(std::min(1.0, 0.5 * directions[ranked[r]].chord));
+  };
 
   // The samples: each direction's k closest to the point, from all its bins (the k nearest of
-  // the union are among the union of each bin's k nearest).
-  s.candidates.clear();
+  // the union are among the union of each bin's k nearest, which are sorted). Within a
+  // direction, samples nearer the point count more (reconstructor.h): per direction, the domain
+  // weights' sum and the colour they average to.
   const size_t fitted = std::min(size_t(k), gatheredDirections);
   const size_t collect = gathered ? gatheredDirections : fitted;
+  const bool project = frame && needsFrame(options, gathered != nullptr);
+  const bool hiding = store.anyHiddenSource();
+  const size_t capacity = collect * size_t(k);
+  uint32_t* index = atLeast(s.index, capacity);
+  int* rank = atLeast(s.rank, capacity);
+  float* d2 = atLeast(s.d2, capacity);
+  double* w = atLeast(s.w, capacity);
+  Vec3* values = atLeast(s.values, capacity);
+  Vec2* projectedAt = project ? atLeast(s.projected, capacity) : nullptr;
+  DirectionFit* fit = atLeast(s.fit, collect);
+  Near* merged = atLeast(s.merged, size_t(k));
+  size_t n = 0;
+  int inFit = 0;
+  double chordSum = 0.0;
   for (size_t r = 0; r < collect; ++r) {
-    const Direction& d = s.directions[r];
+    const Direction& d = directions[ranked[r]];
     const Near* near;
     size_t keep;
     if (d.members == 1) {
       const BinRecord& b = bins[d.first];
-      near = point.nears.data() + b.nearBegin;
-      keep = b.nearEnd - b.nearBegin;  // already the k nearest, nearest first
+      near = nears + b.nearBegin;
+      keep = b.nearEnd - b.nearBegin;
     } else {
-      s.merged.clear();
-      for (uint32_t m = d.next; m < d.next + d.members; ++m) {
-        const BinRecord& b = bins[s.members[m]];
-        s.merged.insert(s.merged.end(), point.nears.begin() + b.nearBegin,
-                        point.nears.begin() + b.nearEnd);
+      keep = 0;
+      for (uint32_t m = d.first; m != kNone; m = nextMember[m]) {
+        // Insert each bin's sorted list, keeping only the k nearest so far.
+        for (uint32_t i = bins[m].nearBegin; i < bins[m].nearEnd; ++i) {
+          const Near c = nears[i];
+          if (keep == size_t(k) && !(c < merged[keep - 1])) break;
+          size_t at = keep < size_t(k) ? keep++ : keep - 1;
+          for (; at > 0 && c < merged[at - 1]; --at) merged[at] = merged[at - 1];
+          merged[at] = c;
+        }
       }
-      keep = std::min(s.merged.size(), size_t(k));
-      std::partial_sort(s.merged.begin(), s.merged.begin() + keep, s.merged.end());
-      near = s.merged.data();
+      near = merged;
     }
+    const size_t begin = n;
+    double distanceSum = 0.0;
     for (size_t i = 0; i < keep; ++i) {
       const samples::BinnedSample& bs = cb.samples[near[i].index];
-      const Vec3 local = frame.toLocal(directions::decodeOctahedral(bs.direction));
-      // Directions at the far pole of the projection (straight into the surface) cannot be
-      // placed in the plane; they carry no information about an outward view anyway.
-      if (1.0 + local.y() < 1e-3) continue;
-      s.candidates.push_back({near[i].index, int(r), near[i].d2,
-                              Vec2(local.x(), local.z()) / (1.0 + local.y()),
-                              Vec3(bs.rgb[0], bs.rgb[1], bs.rgb[2]), 0.0});
+      if (project) {
+        const Vec3 local = frame->toLocal(directions::decodeOctahedral(bs.direction));
+        // Directions at the far pole of the projection (straight into the surface) cannot be
+        // placed in the plane: the linear fit leaves them out.
+        if (1.0 + local.y() < 1e-3) {
+          if (linear) continue;
+          projectedAt[n] = Vec2::Zero();
+        } else {
+          projectedAt[n] = Vec2(local.x(), local.z()) / (1.0 + local.y());
+        }
+      }
+      index[n] = near[i].index;
+      rank[n] = int(r);
+      d2[n] = near[i].d2;
+      w[n] = std::sqrt(double(near[i].d2));  // the domain distance, for now
+      distanceSum += w[n];
+      const Vec3 colour(bs.rgb[0], bs.rgb[1], bs.rgb[2]);
+      values[n] = options.yiq ? rgbToYiq(colour) : colour;
+      ++n;
     }
-  }
-
-  // The weights (reconstructor.h): the seed's kernel in the plane of directions, each
-  // direction's fades and density, and within a direction its samples' domain weights, which sum
-  // to one.
-  const Vec2 q = manifold::stereographic(frame, outgoing);
-  double meanDistance = 0.0;
-  int inFit = 0;
-  s.domainRadius.assign(fitted, 0.0);  // the mean domain distance, for now
-  s.domainSum.assign(fitted, 0.0);
-  s.count.assign(fitted, 0);
-  s.x.resize(s.candidates.size());
-  for (size_t i = 0; i < s.candidates.size(); ++i) {
-    Candidate& c = s.candidates[i];
-    if (size_t(c.rank) >= fitted) continue;
-    meanDistance += (c.projected - q).norm();
-    c.weight = std::sqrt(c.domainDistance2);  // the domain distance, for now
-    s.domainRadius[size_t(c.rank)] += c.weight;
-    ++s.count[size_t(c.rank)];
-    ++inFit;
+    DirectionFit& f = fit[r];
+    f = {};
+    f.begin = uint32_t(begin);
+    f.end = uint32_t(n);
+    if (r >= fitted || n == begin) continue;
+    // tricube(distance / (1.5 x the mean)), never quite 0; normalised to sum to one.
+    const double domainRadius =
+        std::max(kDomainRadiusFactor * distanceSum / double(n - begin), 1e-12);
+    for (size_t i = begin; i < n; ++i) {
+      w[i] = std::max(tricube(w[i] / domainRadius), kMinWeight);
+      f.domainSum += w[i];
+    }
+    for (size_t i = begin; i < n; ++i) {
+      const double wi = hiding ? w[i] * store.sourceWeight(cb.samples[index[i]].source) : w[i];
+      f.colour += wi * values[i];
+      f.weight += wi;
+    }
+    f.colour /= f.domainSum;
+    f.weight /= f.domainSum;
+    chordSum += double(n - begin) * d.chord;
+    inFit += int(n - begin);
   }
   if (inFit == 0) return std::nullopt;
-  const double radius = std::max(2.0 * meanDistance / inFit, kMinKernelRadius);
+
+  // Each direction's weight: the seed's kernel (tricube of its chord over twice the fit
+  // samples' mean chord), its two fades and its relative density squared.
+  const double radius = std::max(2.0 * chordSum / inFit, kMinKernelRadius);
   double densest = 0.0;
-  for (size_t r = 0; r < fitted; ++r) {
-    if (s.count[r] > 0)
-      s.domainRadius[r] = std::max(kDomainRadiusFactor * s.domainRadius[r] / s.count[r], 1e-12);
-    densest = std::max(densest, s.directions[r].density);
-  }
-  for (Candidate& c : s.candidates)
-    if (size_t(c.rank) < fitted) {
-      c.weight = std::max(tricube(c.weight / s.domainRadius[size_t(c.rank)]), kMinWeight);
-      s.domainSum[size_t(c.rank)] += c.weight;
-    }
-  const double nearest = s.directions.front().angle;
-  const double next = gatheredDirections > size_t(k) ? s.directions[size_t(k)].angle
-                                                     : std::numeric_limits<double>::infinity();
+  for (size_t r = 0; r < fitted; ++r) densest = std::max(densest, directions[ranked[r]].density);
+  const double nearest = angleOf(0);
+  const double next =
+      gatheredDirections > size_t(k) ? angleOf(size_t(k)) : std::numeric_limits<double>::infinity();
   const double farSpan = kFarRatioPerK * (k - 1) * std::max(nearest, kFarFloorDegrees * kPi / 180);
+  Vec3 sum = Vec3::Zero();
+  double wsum = 0.0;
   for (size_t r = 0; r < fitted; ++r) {
-    Direction& d = s.directions[r];
-    double f = std::isfinite(next) && next > 0.0 ? tricube(d.angle / next) : 1.0;
-    if (d.angle > nearest) f *= farSpan > 0.0 ? tricube((d.angle - nearest) / farSpan) : 0.0;
+    const Direction& d = directions[ranked[r]];
+    DirectionFit& f = fit[r];
+    if (f.end == f.begin) continue;
+    const double angle = r == 0 ? nearest : angleOf(r);
+    double fade = std::isfinite(next) && next > 0.0 ? tricube(angle / next) : 1.0;
+    if (angle > nearest) fade *= farSpan > 0.0 ? tricube((angle - nearest) / farSpan) : 0.0;
     const double relative = densest > 0.0 ? d.density / densest : 1.0;
-    static_assert(kDensityPower == 2.0);
-    d.weight = std::max(f, kMinWeight) * std::max(relative * relative, kMinWeight);
+    f.directionWeight = tricube(d.chord / radius) * std::max(fade, kMinWeight) *
+                        std::max(relative * relative, kMinWeight);
+    sum += f.directionWeight * f.colour;
+    wsum += f.directionWeight * f.weight;
   }
-  s.w.resize(s.candidates.size());
-  s.values.resize(s.candidates.size());
-  for (size_t i = 0; i < s.candidates.size(); ++i) {
-    Candidate& c = s.candidates[i];
-    s.x[i] = (c.projected - q) / radius;
-    c.weight = size_t(c.rank) < fitted
-                   ? tricube(s.x[i].norm()) * s.directions[size_t(c.rank)].weight *
-                         (c.weight / s.domainSum[size_t(c.rank)]) *
-                         store.sourceWeight(cb.samples[c.index].source)
-                   : 0.0;
-    s.w[i] = c.weight;
-    s.values[i] = options.yiq ? rgbToYiq(c.colour) : c.colour;
-  }
+  // A sample's weight: its direction's, times its share of the direction's domain weights,
+  // times its source's.
+  auto sampleWeight = [&](size_t i) {
+    const size_t r = size_t(rank[i]);
+    if (r >= fitted) return 0.0;
+    const DirectionFit& f = fit[r];
+    const double wi = f.directionWeight * (w[i] / f.domainSum);
+    return hiding ? wi * store.sourceWeight(cb.samples[index[i]].source) : wi;
+  };
   if (gathered) {
     gathered->clear();
-    for (const Candidate& c : s.candidates)
-      gathered->push_back({c.index, c.rank, std::sqrt(c.domainDistance2), c.projected, c.weight});
+    for (size_t i = 0; i < n; ++i)
+      gathered->push_back({index[i], rank[i], std::sqrt(double(d2[i])) * point.metric.unit,
+                           projectedAt ? projectedAt[i] : Vec2::Zero(), sampleWeight(i)});
   }
-  bool any = false;
-  for (double wi : s.w) any = any || wi > 0.0;
-  if (!any) return std::nullopt;
-  Vec3 result = fitAtQuery(s.x, s.w, s.values, options.fit == FitModel::Linear);
+  if (!(wsum > 0.0)) return std::nullopt;
+  Vec3 result = sum / wsum;
+  if (linear) {
+    // The regression's coordinates: the projections, centred on the query's and scaled by
+    // twice their mean distance from it (the seed's kernel radius in the plane).
+    const Vec2 q = manifold::stereographic(*frame, outgoing);
+    double mean = 0.0;
+    for (size_t i = 0; i < n; ++i)
+      if (size_t(rank[i]) < fitted) mean += (projectedAt[i] - q).norm();
+    const double scale = std::max(2.0 * mean / inFit, kMinKernelRadius);
+    Vec2* x = atLeast(s.x, n);
+    double* fitWeight = atLeast(s.fitWeight, n);
+    for (size_t i = 0; i < n; ++i) {
+      x[i] = (projectedAt[i] - q) / scale;
+      fitWeight[i] = sampleWeight(i);
+    }
+    result = fitAtQuery({x, n}, {fitWeight, n}, {values, n}, true);
+  }
   if (!options.yiq) return result;
 
   // Chroma from the samples closest on the surface, whatever their direction.
   if (!point.chromaDone) {
-    point.chroma = chromaNearPoint(store, cb, st, options.chromaSamples);
+    point.chroma = chromaNearPoint(store, cb, point.metric, st, options.chromaSamples);
     point.chromaDone = true;
   }
   if (point.chroma.allFinite()) result.tail<2>() = std::max(result.x(), 0.0) * point.chroma;
   // Intensity and chroma come from different samples; their mix can leave the RGB cube below 0.
   return Vec3(yiqToRgb(result).cwiseMax(0.0));
-}
-
-void blendCharts(const manifold::Atlas& atlas, const subd::PtexCoord& p,
-                 std::span<const Vec3> outgoing, std::span<std::optional<Vec3>> out,
-                 const InChart& inChart) {
-  const size_t n = outgoing.size();
-  const manifold::ChartPoints charts = atlas.chartsAt(manifold::cornerFromPtex(atlas.mesh(), p));
-  // Every chart at the point shares the surface's normal there: one evaluation for all.
-  const Vec3 normal = atlas.surface().evaluate(p).normal();
-  const Vec3* known = normal.isZero() ? nullptr : &normal;
-  thread_local std::vector<std::optional<Vec3>> one;
-  thread_local std::vector<Vec3> sum;
-  thread_local std::vector<double> weight;
-  one.resize(n);
-  sum.assign(n, Vec3::Zero());
-  weight.assign(n, 0.0);
-  for (const manifold::ChartPoint& cp : charts) {
-    if (cp.weight <= 0.0) continue;
-    inChart(cp.chart, cp.st, known, one);
-    for (size_t i = 0; i < n; ++i)
-      if (one[i]) {
-        sum[i] += cp.weight * *one[i];
-        weight[i] += cp.weight;
-      }
-  }
-  size_t missing = 0;
-  for (size_t i = 0; i < n; ++i) {
-    out[i].reset();
-    if (weight[i] > 0.0)
-      out[i] = Vec3(sum[i] / weight[i]);
-    else
-      ++missing;
-  }
-  // The charts that carry the point have nothing near it; one that barely reaches it might.
-  for (const manifold::ChartPoint& cp : charts) {
-    if (missing == 0) break;
-    if (cp.weight > 0.0) continue;
-    inChart(cp.chart, cp.st, known, one);
-    for (size_t i = 0; i < n; ++i)
-      if (!out[i] && one[i]) {
-        out[i] = one[i];
-        --missing;
-      }
-  }
 }
 
 }  // namespace aspect::reconstruct::detail

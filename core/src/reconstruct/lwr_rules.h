@@ -9,7 +9,6 @@
 // build the same records. The second half, answer(), ranks and fits toward one direction; both
 // call the same code, and a batch of directions at one point shares the first half.
 
-#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -18,8 +17,8 @@
 
 namespace aspect::reconstruct::detail {
 
-// Below this many stereographic units (about 0.01 degrees) two directions are the same: the
-// kernel radius never shrinks under it, so a query that lands on a sample is not singular.
+// Below this chord (about 0.006 degrees) two directions are the same: the kernel radius never
+// shrinks under it, so a query that lands on a sample is not singular.
 constexpr double kMinKernelRadius = 1e-4;
 // A fit whose normal matrix is this badly conditioned falls back to the weighted mean.
 constexpr double kMinPivotRatio = 1e-3;
@@ -33,8 +32,6 @@ constexpr double kFarFloorDegrees = 30.0;
 // Within a direction, a sample's domain weight is a tricube of radius this many times the mean
 // domain distance of that direction's samples.
 constexpr double kDomainRadiusFactor = 1.5;
-// A direction's weight scales as (its density / the densest direction's) to this power.
-constexpr double kDensityPower = 2.0;
 // Weights are never quite 0, so a lone direction or sample still answers.
 constexpr double kMinWeight = 1e-9;
 
@@ -44,16 +41,35 @@ inline double tricube(double x) {
   return a * a * a;
 }
 
-// The squared domain distance of a sample from st, as every rule measures it.
-inline double domainDistance2(const samples::ChartBins& cb, const samples::BinnedSample& s,
-                              const Vec2& st) {
-  return (cb.st(s) - st).squaredNorm();
-}
+// Domain distances as every rule measures them: in steps of the samples' 16-bit quantisation
+// of the chart's domain box along s (BinnedSample::s, t), in single precision. Exact integers
+// for the samples, so both reconstructors (and any vector width) compute the same values; the
+// ratios the rules use do not depend on the unit.
+struct DomainMetric {
+  float qs = 0.0f, qt = 0.0f;  // the point, in steps
+  float aspect = 1.0f;         // a step along t in steps along s
+  double unit = 1.0;           // a step along s in domain units
+
+  static DomainMetric at(const samples::ChartBins& cb, const Vec2& st) {
+    const samples::DomainQuantizer& q = cb.quantizer;
+    DomainMetric m;
+    m.qs = float((st.x() - q.lo.x()) / q.size.x() * 65535.0);
+    m.qt = float((st.y() - q.lo.y()) / q.size.y() * 65535.0);
+    m.aspect = float(q.size.y() / q.size.x());
+    m.unit = q.size.x() / 65535.0;
+    return m;
+  }
+  float d2(uint16_t s, uint16_t t) const {
+    const float u = float(s) - qs;
+    const float v = (float(t) - qt) * aspect;
+    return u * u + v * v;
+  }
+};
 
 // A sample by its squared domain distance; nearer first, ties by index (a total order, so every
 // way of finding the k nearest finds the same ones).
 struct Near {
-  double d2;
+  float d2;
   uint32_t index;
 };
 inline bool operator<(const Near& a, const Near& b) {
@@ -67,7 +83,7 @@ struct BinRecord {
   uint16_t bin = 0;
   samples::SourceId repSource = 0;
   Vec3 repDirection = Vec3::Zero();     // the direction of its sample closest to the point
-  double density = 0.0;                 // binDensity() at the point
+  double density = 0.0;                 // at the point (cornerDensity, interpolateDensity)
   uint32_t nearBegin = 0, nearEnd = 0;  // into PointBins::nears: up to k, closest first
 };
 
@@ -83,15 +99,18 @@ struct SameDirection {
 struct PointBins {
   int k = 1;
   SameDirection same;
+  DomainMetric metric;
   std::vector<BinRecord> bins;  // any order
   std::vector<Near> nears;
   // YIQ's chromaticity at the point (NaN when nothing gives one), computed on first use.
   bool chromaDone = false;
   Vec2 chroma = Vec2::Zero();
 
-  void clear(int samplesPerDirection, const directions::IcosahedralBins& directionBins) {
+  void clear(int samplesPerDirection, const samples::SampleStore& store,
+             const samples::ChartBins& cb, const Vec2& st) {
     k = samplesPerDirection;
-    same = SameDirection::of(directionBins);
+    same = SameDirection::of(store.bins());
+    metric = DomainMetric::at(cb, st);
     bins.clear();
     nears.clear();
     chromaDone = false;
@@ -105,11 +124,11 @@ struct PointBins {
 // tables keep it so).
 float cornerDensity(const samples::SampleStore& store, const samples::ChartBins& cb, uint16_t bin,
                     int X, int Y, bool skipHidden);
+// (fx, fy): st's place in its cell, each in [0, 1].
+Vec2 cellFraction(const samples::ChartBins& cb, const Vec2& st);
 // The four corner densities of st's cell (lower left, lower right, upper left, upper right)
 // interpolated bilinearly at st: smooth across cells, and over a view's sample grid it does not
 // beat the way a distance to the nearest samples does.
-// (fx, fy): st's place in its cell, each in [0, 1] (cellFraction).
-Vec2 cellFraction(const samples::ChartBins& cb, const Vec2& st);
 inline double interpolateDensity(const Vec2& f, const float corner[4]) {
   return (1.0 - f.y()) * ((1.0 - f.x()) * corner[0] + f.x() * corner[1]) +
          f.y() * ((1.0 - f.x()) * corner[2] + f.x() * corner[3]);
@@ -117,48 +136,19 @@ inline double interpolateDensity(const Vec2& f, const float corner[4]) {
 
 // YIQ's chromaticity near st (see reconstructor.h); NaN when there is none.
 Vec2 chromaNearPoint(const samples::SampleStore& store, const samples::ChartBins& cb,
-                     const Vec2& st, int count);
+                     const DomainMetric& metric, const Vec2& st, int count);
 
-struct Direction {
-  Vec3 seed;                     // the direction of its first (best-pointing) bin's sample
-  samples::SourceId seedSource;  // that sample's source
-  uint16_t seedBin;
-  uint32_t rep;  // its member bin whose sample is closest to the point (into PointBins::bins)
-  double chord, angle;  // of that sample's direction from the query's
-  double density;
-  uint32_t members;  // how many bins
-  uint32_t first;    // its first member (into PointBins::bins)
-  uint32_t next;     // scratch: where its members go in AnswerScratch::members
-  double weight;     // its weight in the fit: fades times density
-};
-
-struct Candidate {
-  uint32_t index;
-  int rank;  // its direction's
-  double domainDistance2;
-  Vec2 projected;
-  Vec3 colour;
-  double weight;
-};
-
-// Per-thread scratch of answer(), so a warm thread allocates nothing.
-struct AnswerScratch {
-  std::vector<std::pair<double, uint32_t>> order;  // (chord, bin record)
-  std::vector<Direction> directions;
-  std::vector<uint32_t> members, homes;
-  std::vector<Near> merged;
-  std::vector<Candidate> candidates;
-  std::vector<Vec2> x;
-  std::vector<double> w, domainRadius, domainSum;
-  std::vector<int> count;
-  std::vector<Vec3> values;
-};
-AnswerScratch& answerScratch();
+// Whether answer() needs the local frame: for the linear fit's plane, and to report where the
+// gathered samples project.
+inline bool needsFrame(const ReconstructOptions& options, bool gathering) {
+  return gathering || options.fit == FitModel::Linear;
+}
 
 // The reconstruction toward `outgoing` (unit) from a point's bins: directions, ranking, fit.
-// With `gathered`, also lists the samples of every gathered direction with their weights.
+// `frame` may be null unless needsFrame(). With `gathered`, also lists the samples of every
+// gathered direction with their weights.
 std::optional<Vec3> answer(const samples::SampleStore& store, const samples::ChartBins& cb,
-                           PointBins& point, const manifold::Frame& frame, const Vec2& st,
+                           PointBins& point, const manifold::Frame* frame, const Vec2& st,
                            const Vec3& outgoing, const ReconstructOptions& options,
                            std::vector<GatheredSample>* gathered = nullptr);
 
@@ -167,13 +157,65 @@ std::optional<Vec3> answer(const samples::SampleStore& store, const samples::Cha
 std::optional<manifold::Frame> chartFrame(const manifold::Atlas& atlas, int chart, const Vec2& st,
                                           const Vec3* normal);
 
-// A query at a surface point: the charts' answers blended by the charts' weights (those with
-// weight 0 only when no other answers). `inChart(chart, st, normal, out)` answers every
-// direction of `outgoing` in one chart (normal: the surface's at p, or null when degenerate);
-// out[i] for direction i.
-using InChart = std::function<void(int, const Vec2&, const Vec3*, std::span<std::optional<Vec3>>)>;
+// Whether st lies in the chart's domain (a query elsewhere has no answer). Queries at a surface
+// point come with their charts' coordinates and need not ask.
+inline bool inDomain(const manifold::Atlas& atlas, int chart, const Vec2& st) {
+  return atlas.cornerFromChart(chart, st).has_value();
+}
+
+// Charts whose blend weight at a point is at most this are left out of the point's answer, and
+// the others' weights are lowered by it, so the blend stays continuous (reconstructor.h).
+constexpr double kMinChartWeight = 0.02;
+
+// A query at a surface point: the charts' answers blended by the charts' weights less
+// kMinChartWeight (the others only when none of those answers). `inChart(chart, st, normal, out)`
+// answers every direction of `outgoing` in one chart (normal: the surface's at p when `withNormal`
+// and it is not degenerate, else null); out[i] for direction i.
+template <class InChart>
 void blendCharts(const manifold::Atlas& atlas, const subd::PtexCoord& p,
                  std::span<const Vec3> outgoing, std::span<std::optional<Vec3>> out,
-                 const InChart& inChart);
+                 bool withNormal, InChart&& inChart) {
+  const size_t n = outgoing.size();
+  const manifold::ChartPoints charts = atlas.chartsAt(manifold::cornerFromPtex(atlas.mesh(), p));
+  // Every chart at the point shares the surface's normal there: one evaluation for all.
+  Vec3 normal = Vec3::Zero();
+  if (withNormal) normal = atlas.surface().evaluate(p).normal();
+  const Vec3* known = normal.isZero() ? nullptr : &normal;
+  thread_local std::vector<std::optional<Vec3>> one;
+  thread_local std::vector<Vec3> sum;
+  thread_local std::vector<double> weight;
+  one.resize(n);
+  sum.assign(n, Vec3::Zero());
+  weight.assign(n, 0.0);
+  for (const manifold::ChartPoint& cp : charts) {
+    const double w = cp.weight - kMinChartWeight;
+    if (w <= 0.0) continue;
+    inChart(cp.chart, cp.st, known, std::span<std::optional<Vec3>>(one));
+    for (size_t i = 0; i < n; ++i)
+      if (one[i]) {
+        sum[i] += w * *one[i];
+        weight[i] += w;
+      }
+  }
+  size_t missing = 0;
+  for (size_t i = 0; i < n; ++i) {
+    out[i].reset();
+    if (weight[i] > 0.0)
+      out[i] = Vec3(sum[i] / weight[i]);
+    else
+      ++missing;
+  }
+  // The charts that carry the point have nothing near it; one that barely reaches it might.
+  for (const manifold::ChartPoint& cp : charts) {
+    if (missing == 0) break;
+    if (cp.weight - kMinChartWeight > 0.0) continue;
+    inChart(cp.chart, cp.st, known, std::span<std::optional<Vec3>>(one));
+    for (size_t i = 0; i < n; ++i)
+      if (!out[i] && one[i]) {
+        out[i] = one[i];
+        --missing;
+      }
+  }
+}
 
 }  // namespace aspect::reconstruct::detail

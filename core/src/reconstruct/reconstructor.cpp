@@ -30,8 +30,11 @@ struct WindowBin {
 };
 static_assert(sizeof(WindowBin) == 32);
 
+// One cell's samples of one bin: [first, end) of ChartBins::samples, which the table holds
+// reordered by the cell's quadrant (lower left, lower right, upper left, upper right); quadrant
+// q is [split[q], split[q + 1]) with split[0] = first and split[4] = end.
 struct Run {
-  uint32_t first, end;  // [first, end) in ChartBins::samples
+  uint32_t split[5];
 };
 
 struct ChartTable {
@@ -41,8 +44,18 @@ struct ChartTable {
   std::vector<uint32_t> cellStart;  // N * N + 1 offsets into windowBins
   std::vector<WindowBin> windowBins;
   std::vector<Run> runs;
-  std::vector<uint32_t> fill;              // indices into ChartBins::samples
-  std::vector<uint32_t> st;                // per sample: s | t << 16, as ChartBins::samples
+  std::vector<uint32_t> fill;  // indices into ChartBins::samples
+  // Per slot of ChartBins::samples, the runs reordered by quadrant: the sample there, its index
+  // and what the gather reads of it, in 16 bytes (a cache line holds 4, against 2.7 of
+  // BinnedSample).
+  struct Slot {
+    uint16_t s, t;
+    uint32_t sample;
+    uint32_t direction;
+    samples::SourceId source;
+  };
+  static_assert(sizeof(Slot) == 16);
+  std::vector<Slot> slots;
   std::vector<samples::SourceId> sources;  // the distinct sources of the chart
 
   bool builtFrom(const samples::ChartBins& cb) const {
@@ -74,11 +87,34 @@ std::unique_ptr<ChartTable> buildChartTable(const samples::SampleStore& store,
   table->sampleCount = cb.samples.size();
   table->entryCount = cb.entries.size();
   table->fillCount = cb.fillRefs.size();
-  table->st.reserve(cb.samples.size());
-  for (const samples::BinnedSample& bs : cb.samples) {
-    table->st.push_back(uint32_t(bs.s) | uint32_t(bs.t) << 16);
-    table->sources.push_back(bs.source);
-  }
+  for (const samples::BinnedSample& bs : cb.samples) table->sources.push_back(bs.source);
+  // Each direct entry's samples by quadrant of its cell (then by index).
+  table->slots.resize(cb.samples.size());
+  const double stepsPerCell = 65535.0 / std::max(1, cb.gridSize);
+  auto quadrantOf = [&](const samples::BinnedSample& bs, int x, int y) {
+    return int(bs.s >= (x + 0.5) * stepsPerCell) + 2 * int(bs.t >= (y + 0.5) * stepsPerCell);
+  };
+  std::vector<std::array<uint32_t, 4>> entrySplit(cb.entries.size());
+  for (int y = 0; y < cb.gridSize; ++y)
+    for (int x = 0; x < cb.gridSize; ++x) {
+      const uint32_t e0 = cb.cellStart[size_t(y) * cb.gridSize + x];
+      for (uint32_t e = e0; e < cb.cellStart[size_t(y) * cb.gridSize + x + 1]; ++e) {
+        const samples::BinEntry& entry = cb.entries[e];
+        if (entry.filled) continue;
+        std::array<uint32_t, 4> count{};
+        for (uint32_t i = entry.first; i < entry.first + entry.count; ++i)
+          ++count[size_t(quadrantOf(cb.samples[i], x, y))];
+        std::array<uint32_t, 4> at{};
+        at[0] = entry.first;
+        for (int q = 1; q < 4; ++q) at[size_t(q)] = at[size_t(q - 1)] + count[size_t(q - 1)];
+        entrySplit[e] = at;
+        for (uint32_t i = entry.first; i < entry.first + entry.count; ++i) {
+          const uint32_t slot = at[size_t(quadrantOf(cb.samples[i], x, y))]++;
+          const samples::BinnedSample& bs = cb.samples[i];
+          table->slots[slot] = {bs.s, bs.t, i, bs.direction, bs.source};
+        }
+      }
+    }
   std::sort(table->sources.begin(), table->sources.end());
   table->sources.erase(std::unique(table->sources.begin(), table->sources.end()),
                        table->sources.end());
@@ -124,7 +160,8 @@ std::unique_ptr<ChartTable> buildChartTable(const samples::SampleStore& store,
         for (int slot = 0; slot < 9; ++slot)
           if (const samples::BinEntry* e = direct[size_t(slot)]) {
             wb.cellMask |= uint16_t(1u << slot);
-            table->runs.push_back({e->first, e->first + e->count});
+            const std::array<uint32_t, 4>& split = entrySplit[size_t(e - cb.entries.data())];
+            table->runs.push_back({{split[0], split[1], split[2], split[3], e->first + e->count}});
           }
         std::sort(fill.begin(), fill.end());
         fill.erase(std::unique(fill.begin(), fill.end()), fill.end());
@@ -154,27 +191,20 @@ GatherScratch& gatherScratch() {
   return s;
 }
 
-// The squared distance from st to the box [lo, hi] widened by `margin` (for rounding): a lower
-// bound of the squared distance of every sample a cell spanning the box holds.
-double boxDistance2(const Vec2& st, const Vec2& lo, const Vec2& hi, const Vec2& margin) {
-  const double dx = std::max({0.0, (lo.x() - margin.x()) - st.x(), st.x() - (hi.x() + margin.x())});
-  const double dy = std::max({0.0, (lo.y() - margin.y()) - st.y(), st.y() - (hi.y() + margin.y())});
-  return dx * dx + dy * dy;
-}
-
 // The fast first half of a query: the PointBins gatherPlainly (reference_reconstructor.cpp)
 // builds, from the chart's table.
 void gatherFast(const samples::SampleStore& store, const ChartTable& table, int chart,
                 const Vec2& st, int k, GatherScratch& g) {
   detail::PointBins& out = g.point;
-  out.clear(k, store.bins());
   const samples::ChartBins& cb = store.chart(chart);
+  out.clear(k, store, cb, st);
   if (cb.gridSize == 0) return;
   const int n = cb.gridSize;
   const int cx = cb.cellX(st.x()), cy = cb.cellY(st.y());
   const uint32_t wbBegin = table.cellStart[size_t(cy) * n + cx];
   const uint32_t wbEnd = table.cellStart[size_t(cy) * n + cx + 1];
   if (wbBegin == wbEnd) return;
+  const detail::DomainMetric& metric = out.metric;
 
   // Hidden sources, looked up once per query rather than per sample.
   bool hiding = false;
@@ -185,10 +215,15 @@ void gatherFast(const samples::SampleStore& store, const ChartTable& table, int 
       hiding = hiding || g.hidden[src];
     }
 
-  // The nine cells nearest first, with lower bounds of their samples' squared distances; and one
-  // for the samples outside the window (the filled references).
-  const Vec2 margin = 1e-9 * cb.cellSize;
-  std::array<double, 9> bound;
+  // The nine cells and their quadrants nearest first, with lower bounds of their samples'
+  // squared distances (a cell x holds the steps floor(x 65535 / N) .. ceil((x + 1) 65535 / N),
+  // give or take rounding: a step of margin); and a bound for the samples outside the window
+  // (the filled references).
+  const double stepsPerCell = 65535.0 / n;
+  auto gap = [](float lo, float hi, float q) { return std::max({0.0f, lo - q, q - hi}); };
+  std::array<float, 9> bound;
+  std::array<std::array<float, 4>, 9> quadrantBound;
+  std::array<std::array<uint8_t, 4>, 9> quadrantOrder;
   std::array<int, 9> slots;
   int slotCount = 0;
   for (int dy = -1; dy <= 1; ++dy)
@@ -196,28 +231,43 @@ void gatherFast(const samples::SampleStore& store, const ChartTable& table, int 
       const int x = cx + dx, y = cy + dy;
       if (x < 0 || y < 0 || x >= n || y >= n) continue;
       const int slot = 3 * (dy + 1) + (dx + 1);
-      const Vec2 lo = cb.lo + Vec2(x * cb.cellSize.x(), y * cb.cellSize.y());
-      const double b = boxDistance2(st, lo, lo + cb.cellSize, margin);
+      const double s0 = x * stepsPerCell, t0 = y * stepsPerCell;
+      const float u[2] = {
+          gap(float(s0 - 1.0), float(s0 + 0.5 * stepsPerCell + 1.0), metric.qs),
+          gap(float(s0 + 0.5 * stepsPerCell - 1.0), float(s0 + stepsPerCell + 1.0), metric.qs)};
+      const float v[2] = {
+          gap(float(t0 - 1.0), float(t0 + 0.5 * stepsPerCell + 1.0), metric.qt) * metric.aspect,
+          gap(float(t0 + 0.5 * stepsPerCell - 1.0), float(t0 + stepsPerCell + 1.0), metric.qt) *
+              metric.aspect};
+      std::array<float, 4>& qb = quadrantBound[size_t(slot)];
+      std::array<uint8_t, 4>& qo = quadrantOrder[size_t(slot)];
+      for (int q = 0; q < 4; ++q) {
+        const float b = u[q & 1] * u[q & 1] + v[q >> 1] * v[q >> 1];
+        qb[size_t(q)] = b;
+        int at = q;
+        for (; at > 0 && b < qb[qo[size_t(at - 1)]]; --at) qo[size_t(at)] = qo[size_t(at - 1)];
+        qo[size_t(at)] = uint8_t(q);
+      }
+      const float b = qb[qo[0]];
       bound[size_t(slot)] = b;
       int at = slotCount++;
       for (; at > 0 && b < bound[size_t(slots[size_t(at - 1)])]; --at)
         slots[size_t(at)] = slots[size_t(at - 1)];
       slots[size_t(at)] = slot;
     }
-  double outside = 0.0;
+  float outside = 0.0f;
   {
-    const Vec2 lo =
-        cb.lo + Vec2(std::max(0, cx - 1) * cb.cellSize.x(), std::max(0, cy - 1) * cb.cellSize.y());
-    const Vec2 hi = cb.lo + Vec2((std::min(n - 1, cx + 1) + 1) * cb.cellSize.x(),
-                                 (std::min(n - 1, cy + 1) + 1) * cb.cellSize.y());
-    const double d =
-        std::min({st.x() - lo.x(), hi.x() - st.x(), st.y() - lo.y(), hi.y() - st.y()}) -
-        margin.maxCoeff();
-    outside = d > 0.0 ? d * d : 0.0;
+    const float loS = float(std::max(0, cx - 1) * stepsPerCell + 1.0);
+    const float hiS = float((std::min(n - 1, cx + 1) + 1) * stepsPerCell - 1.0);
+    const float loT = float(std::max(0, cy - 1) * stepsPerCell + 1.0);
+    const float hiT = float((std::min(n - 1, cy + 1) + 1) * stepsPerCell - 1.0);
+    const float u = std::min(metric.qs - loS, hiS - metric.qs);
+    const float v = std::min(metric.qt - loT, hiT - metric.qt) * metric.aspect;
+    const float d = std::min(u, v);
+    outside = d > 0.0f ? d * d : 0.0f;
   }
   const Vec2 fraction = detail::cellFraction(cb, st);
-  const samples::DomainQuantizer& quantizer = cb.quantizer;
-  const uint32_t* packedSt = table.st.data();
+  const ChartTable::Slot* slotAt = table.slots.data();
 
   const size_t kk = size_t(k);
   out.nears.resize(size_t(wbEnd - wbBegin) * kk);
@@ -226,17 +276,21 @@ void gatherFast(const samples::SampleStore& store, const ChartTable& table, int 
     const WindowBin& wb = table.windowBins[w];
     Near* best = out.nears.data() + used;
     size_t have = 0;
-    double kth = std::numeric_limits<double>::infinity();
-    auto consider = [&](uint32_t index) {
-      const uint32_t packed = packedSt[index];
-      const Vec2 p = quantizer.decode(uint16_t(packed & 0xffffu), uint16_t(packed >> 16));
-      const Near c{(p - st).squaredNorm(), index};
-      if (c.d2 > kth) return;  // the common case, decided without the index
+    float kth = std::numeric_limits<float>::infinity();
+    // The nearest's direction and source, kept as it is found (the slot has them at hand).
+    uint32_t repDirection = 0;
+    samples::SourceId repSource = 0;
+    auto insert = [&](float d2, uint32_t index, uint32_t direction, samples::SourceId source) {
+      const Near c{d2, index};
       if (have == kk && !(c < best[kk - 1])) return;
-      if (hiding && g.hidden[cb.samples[index].source]) return;
+      if (hiding && g.hidden[source]) return;
       size_t at = have < kk ? have++ : kk - 1;
       for (; at > 0 && c < best[at - 1]; --at) best[at] = best[at - 1];
       best[at] = c;
+      if (at == 0) {
+        repDirection = direction;
+        repSource = source;
+      }
       if (have == kk) kth = best[kk - 1].d2;
     };
     for (int i = 0; i < slotCount; ++i) {
@@ -246,16 +300,30 @@ void gatherFast(const samples::SampleStore& store, const ChartTable& table, int 
       if (!(wb.cellMask & bit)) continue;
       const detail::Run& run =
           table.runs[wb.runBegin + uint32_t(std::popcount(uint32_t(wb.cellMask) & (bit - 1)))];
-      for (uint32_t index = run.first; index < run.end; ++index) consider(index);
+      // The cell's quadrants nearest first: the nearest samples come early, so later ones are
+      // mostly passed over at a glance.
+      for (int j = 0; j < 4; ++j) {
+        const int q = quadrantOrder[size_t(slot)][size_t(j)];
+        if (quadrantBound[size_t(slot)][size_t(q)] > kth) break;
+        for (uint32_t at = run.split[q]; at < run.split[q + 1]; ++at) {
+          const ChartTable::Slot& sample = slotAt[at];
+          const float d2 = metric.d2(sample.s, sample.t);
+          if (d2 <= kth) insert(d2, sample.sample, sample.direction, sample.source);
+        }
+      }
     }
     if (wb.fillBegin < wb.fillEnd && outside <= kth)
-      for (uint32_t r = wb.fillBegin; r < wb.fillEnd; ++r) consider(table.fill[r]);
+      for (uint32_t r = wb.fillBegin; r < wb.fillEnd; ++r) {
+        const uint32_t index = table.fill[r];
+        const samples::BinnedSample& bs = cb.samples[index];
+        const float d2 = metric.d2(bs.s, bs.t);
+        if (d2 <= kth) insert(d2, index, bs.direction, bs.source);
+      }
     if (have == 0) continue;  // only hidden sources
     detail::BinRecord record;
     record.bin = wb.bin;
-    const samples::BinnedSample& rep = cb.samples[best[0].index];
-    record.repSource = rep.source;
-    record.repDirection = directions::decodeOctahedral(rep.direction);
+    record.repSource = repSource;
+    record.repDirection = directions::decodeOctahedral(repDirection);
     if (!hiding) {
       record.density = detail::interpolateDensity(fraction, wb.corner);
     } else {
@@ -273,18 +341,25 @@ void gatherFast(const samples::SampleStore& store, const ChartTable& table, int 
   out.nears.resize(used);
 }
 
-// One chart's answers toward every direction; `normal`: the surface's at the point, when known.
+// One chart's answers toward every direction. `atSurfacePoint`: st came from Atlas::chartsAt (so
+// it is in the domain), and `normal` is the surface's there when known.
 void inChart(const samples::SampleStore& store, const ChartTable& table, int chart, const Vec2& st,
-             const Vec3* normal, std::span<const Vec3> outgoing, std::span<std::optional<Vec3>> out,
-             const ReconstructOptions& options) {
+             bool atSurfacePoint, const Vec3* normal, std::span<const Vec3> outgoing,
+             std::span<std::optional<Vec3>> out, const ReconstructOptions& options,
+             std::vector<GatheredSample>* gathered = nullptr) {
   for (auto& o : out) o.reset();
-  const auto frame = detail::chartFrame(store.atlas(), chart, st, normal);
-  if (!frame) return;
+  if (!atSurfacePoint && !detail::inDomain(store.atlas(), chart, st)) return;
+  std::optional<manifold::Frame> frame;
+  if (detail::needsFrame(options, gathered != nullptr)) {
+    frame = detail::chartFrame(store.atlas(), chart, st, normal);
+    if (!frame) return;
+  }
   GatherScratch& g = gatherScratch();
   gatherFast(store, table, chart, st, std::max(1, options.samplesPerDirection), g);
   const samples::ChartBins& cb = store.chart(chart);
   for (size_t i = 0; i < outgoing.size(); ++i)
-    out[i] = detail::answer(store, cb, g.point, *frame, st, outgoing[i], options);
+    out[i] = detail::answer(store, cb, g.point, frame ? &*frame : nullptr, st, outgoing[i], options,
+                            gathered);
 }
 
 }  // namespace
@@ -308,7 +383,7 @@ const detail::ChartTable& Reconstructor::chartTable(int chart) const {
 void Reconstructor::radianceInChart(int chart, const Vec2& st, std::span<const Vec3> outgoing,
                                     std::span<std::optional<Vec3>> out,
                                     const ReconstructOptions& options) const {
-  inChart(*store_, chartTable(chart), chart, st, nullptr, outgoing, out, options);
+  inChart(*store_, chartTable(chart), chart, st, false, nullptr, outgoing, out, options);
 }
 
 std::optional<Vec3> Reconstructor::radianceInChart(int chart, const Vec2& st, const Vec3& outgoing,
@@ -322,9 +397,9 @@ void Reconstructor::radiance(const subd::PtexCoord& p, std::span<const Vec3> out
                              std::span<std::optional<Vec3>> out,
                              const ReconstructOptions& options) const {
   detail::blendCharts(
-      store_->atlas(), p, outgoing, out,
+      store_->atlas(), p, outgoing, out, detail::needsFrame(options, false),
       [&](int chart, const Vec2& st, const Vec3* normal, std::span<std::optional<Vec3>> one) {
-        inChart(*store_, chartTable(chart), chart, st, normal, outgoing, one, options);
+        inChart(*store_, chartTable(chart), chart, st, true, normal, outgoing, one, options);
       });
 }
 
@@ -338,11 +413,9 @@ std::optional<Vec3> Reconstructor::radiance(const subd::PtexCoord& p, const Vec3
 std::vector<GatheredSample> Reconstructor::gather(int chart, const Vec2& st, const Vec3& outgoing,
                                                   const ReconstructOptions& options) const {
   std::vector<GatheredSample> out;
-  const auto frame = detail::chartFrame(store_->atlas(), chart, st, nullptr);
-  if (!frame) return out;
-  GatherScratch& g = gatherScratch();
-  gatherFast(*store_, chartTable(chart), chart, st, std::max(1, options.samplesPerDirection), g);
-  detail::answer(*store_, store_->chart(chart), g.point, *frame, st, outgoing, options, &out);
+  std::optional<Vec3> colour;
+  inChart(*store_, chartTable(chart), chart, st, false, nullptr, {&outgoing, 1}, {&colour, 1},
+          options, &out);
   return out;
 }
 

@@ -13,9 +13,10 @@ using detail::Near;
 // cells and every filled reference they hold is looked at.
 void gatherPlainly(const samples::SampleStore& store, int chart, const Vec2& st, int k,
                    detail::PointBins& out) {
-  out.clear(k, store.bins());
   const samples::ChartBins& cb = store.chart(chart);
+  out.clear(k, store, cb, st);
   if (cb.gridSize == 0) return;
+  const detail::DomainMetric& metric = out.metric;
   const int n = cb.gridSize;
   const int cx = cb.cellX(st.x()), cy = cb.cellY(st.y());
   // The bins present in the nine cells, each once, in the order of the bins.
@@ -35,7 +36,7 @@ void gatherPlainly(const samples::SampleStore& store, int chart, const Vec2& st,
           if (e.bin != bin) continue;
           if (!e.filled) {
             for (uint32_t i = e.first; i < e.first + e.count; ++i)
-              if (visible(i)) near.push_back({detail::domainDistance2(cb, cb.samples[i], st), i});
+              if (visible(i)) near.push_back({metric.d2(cb.samples[i].s, cb.samples[i].t), i});
             continue;
           }
           // A filled pair may reference a sample one of the nine cells holds directly (counted
@@ -50,7 +51,7 @@ void gatherPlainly(const samples::SampleStore& store, int chart, const Vec2& st,
     std::sort(fill.begin(), fill.end());
     fill.erase(std::unique(fill.begin(), fill.end()), fill.end());
     for (uint32_t i : fill)
-      if (visible(i)) near.push_back({detail::domainDistance2(cb, cb.samples[i], st), i});
+      if (visible(i)) near.push_back({metric.d2(cb.samples[i].s, cb.samples[i].t), i});
     if (near.empty()) continue;  // only hidden sources
     std::sort(near.begin(), near.end());
     near.resize(std::min(near.size(), size_t(k)));
@@ -70,32 +71,38 @@ void gatherPlainly(const samples::SampleStore& store, int chart, const Vec2& st,
   }
 }
 
-// One chart's answer; `normal`: the surface's at the point, when the caller knows it.
+// One chart's answer. `atSurfacePoint`: st came from Atlas::chartsAt (so it is in the domain),
+// and `normal` is the surface's there when known.
 std::optional<Vec3> inChart(const samples::SampleStore& store, int chart, const Vec2& st,
-                            const Vec3* normal, const Vec3& outgoing,
+                            bool atSurfacePoint, const Vec3* normal, const Vec3& outgoing,
                             const ReconstructOptions& options,
                             std::vector<GatheredSample>* gathered = nullptr) {
-  const auto frame = detail::chartFrame(store.atlas(), chart, st, normal);
-  if (!frame) return std::nullopt;
+  if (!atSurfacePoint && !detail::inDomain(store.atlas(), chart, st)) return std::nullopt;
+  std::optional<manifold::Frame> frame;
+  if (detail::needsFrame(options, gathered != nullptr)) {
+    frame = detail::chartFrame(store.atlas(), chart, st, normal);
+    if (!frame) return std::nullopt;
+  }
   detail::PointBins point;
   gatherPlainly(store, chart, st, std::max(1, options.samplesPerDirection), point);
-  return detail::answer(store, store.chart(chart), point, *frame, st, outgoing, options, gathered);
+  return detail::answer(store, store.chart(chart), point, frame ? &*frame : nullptr, st, outgoing,
+                        options, gathered);
 }
 
 }  // namespace
 
 std::optional<Vec3> ReferenceReconstructor::radianceInChart(
     int chart, const Vec2& st, const Vec3& outgoing, const ReconstructOptions& options) const {
-  return inChart(*store_, chart, st, nullptr, outgoing, options);
+  return inChart(*store_, chart, st, false, nullptr, outgoing, options);
 }
 
 std::optional<Vec3> ReferenceReconstructor::radiance(const subd::PtexCoord& p, const Vec3& outgoing,
                                                      const ReconstructOptions& options) const {
   std::optional<Vec3> out;
   detail::blendCharts(
-      store_->atlas(), p, {&outgoing, 1}, {&out, 1},
+      store_->atlas(), p, {&outgoing, 1}, {&out, 1}, detail::needsFrame(options, false),
       [&](int chart, const Vec2& st, const Vec3* normal, std::span<std::optional<Vec3>> one) {
-        one[0] = inChart(*store_, chart, st, normal, outgoing, options);
+        one[0] = inChart(*store_, chart, st, true, normal, outgoing, options);
       });
   return out;
 }
@@ -103,7 +110,7 @@ std::optional<Vec3> ReferenceReconstructor::radiance(const subd::PtexCoord& p, c
 std::vector<GatheredSample> ReferenceReconstructor::gather(
     int chart, const Vec2& st, const Vec3& outgoing, const ReconstructOptions& options) const {
   std::vector<GatheredSample> out;
-  inChart(*store_, chart, st, nullptr, outgoing, options, &out);
+  inChart(*store_, chart, st, false, nullptr, outgoing, options, &out);
   return out;
 }
 
