@@ -368,12 +368,18 @@ std::optional<ImageRepresentation> ImageRepresentation::bake(
         }
         std::vector<float>& page = rep.pages_[L.page];
         const int pageWidth = rep.pageSizes_[L.page].first;
-        std::vector<std::optional<Vec3>> block(size_t(m) * m);
+        std::vector<std::optional<Vec3>> block(size_t(m) * m), lwr;
+        std::vector<Vec3> toward;
+        std::vector<size_t> at;
         for (int cy = 0; cy < n; ++cy)
           for (int cx = 0; cx < n; ++cx) {
             if (cancelled.load(std::memory_order_relaxed)) return;
             const Cell& cell = cells[c][size_t(cy) * n + cx];
             bool any = false;
+            // The pixels no sample landed in take LWR at the cell's centre, all in one batch
+            // (the reconstructor gathers the samples near the centre once for all of them).
+            toward.clear();
+            at.clear();
             for (int j = 0; j < m; ++j)
               for (int i = 0; i < m; ++i) {
                 const size_t p = size_t(cy * m + j) * t + (cx * m + i);
@@ -384,13 +390,18 @@ std::optional<ImageRepresentation> ImageRepresentation::bake(
                   projected.fetch_add(1, std::memory_order_relaxed);
                 } else if (cell.valid) {
                   const Vec2 uv(-r + (i + 0.5) * 2.0 * r / m, -r + (j + 0.5) * 2.0 * r / m);
-                  v = reconstructor.radianceInChart(c, cell.st,
-                                                    manifold::inverseStereographic(cell.frame, uv),
-                                                    options.reconstruct);
-                  if (v) reconstructed.fetch_add(1, std::memory_order_relaxed);
+                  toward.push_back(manifold::inverseStereographic(cell.frame, uv));
+                  at.push_back(size_t(j) * m + i);
                 }
-                any = any || v.has_value();
               }
+            lwr.resize(toward.size());
+            if (!toward.empty())
+              reconstructor.radianceInChart(c, cell.st, toward, lwr, options.reconstruct);
+            for (size_t q = 0; q < at.size(); ++q) {
+              block[at[q]] = lwr[q];
+              if (lwr[q]) reconstructed.fetch_add(1, std::memory_order_relaxed);
+            }
+            for (const auto& v : block) any = any || v.has_value();
             if (!any) {
               rep.empty_[rep.cellOffset_[c] + size_t(cy) * n + cx] = 1;
               emptyCells.fetch_add(1, std::memory_order_relaxed);
