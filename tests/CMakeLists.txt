@@ -76,7 +76,7 @@ aspect_add_test(scene_tests
 aspect_add_test(scene_quality_tests
   LABEL quality
   SOURCES core/scene/synthetic_experiment_test.cpp
-  DEPS aspect::scene)
+  DEPS aspect::scene aspect::compress)
 aspect_add_test(project_tests
   SOURCES core/project/project_test.cpp core/project/project_lock_test.cpp
   DEPS aspect::project)

@@ -1,10 +1,14 @@
 // aspect bench synthetic: the report's sphere experiment (section 8.1, Figures 12 and 13) against
-// ground truth, with the Unstructured Lumigraph on the same snapshots and geometry as the peer.
+// ground truth, with the Unstructured Lumigraph on the same snapshots and geometry as the peer,
+// and the image representation baked from the same samples beside the LWR it was baked from.
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <optional>
 
+#include "aspect/compress/image_representation.h"
 #include "aspect/directions/octahedral.h"
 #include "aspect/io/image_io.h"
 #include "aspect/raycast/ray_scene.h"
@@ -64,6 +68,24 @@ Method aspectMethod(const std::string& name, CaptureStyle style,
   return {name,
           [style, options](scene::SyntheticExperiment& e, const camera::Camera& c, int leaveOut) {
             return e.renderAspect(c, style, options, leaveOut);
+          }};
+}
+
+// The image representation (seed section 7.2) baked from the snapshots at `options`, its layout
+// chosen from the samples as `aspect bake` chooses it; baked once, at the first view. Not for
+// leave-one-out (that would be a bake per view left out).
+Method imageMethod(const std::string& name, reconstruct::ReconstructOptions options) {
+  auto baked = std::make_shared<std::optional<compress::ImageRepresentation>>();
+  return {name, [options, baked](scene::SyntheticExperiment& e, const camera::Camera& c, int) {
+            if (!*baked) {
+              const reconstruct::Reconstructor reconstructor(e.store(CaptureStyle::Snapshot));
+              compress::BakeOptions bake;
+              bake.reconstruct = options;
+              *baked = compress::ImageRepresentation::bake(reconstructor, bake);
+            }
+            const compress::ImageRepresentation& rep = **baked;
+            return e.renderRadiance(
+                c, [&rep](const subd::PtexCoord& p, const Vec3& d) { return rep.radiance(p, d); });
           }};
 }
 
@@ -209,7 +231,8 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
         aspectMethod("uniform_k4_yiq", CaptureStyle::Uniform, lwr(4, true)),
         aspectMethod("uniform_k4_linear", CaptureStyle::Uniform,
                      lwr(4, false, reconstruct::FitModel::Linear)),
-        lumigraphMethod(),
+        imageMethod("snapshot_k4_image", lwr(4, paperYiq)),
+        lumigraphMethod(),  // last: leave-one-out takes it from the back
     };
     const std::string headline = paperYiq ? "snapshot_k4_yiq" : "snapshot_k4";
 
@@ -262,6 +285,9 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
     figures["psnr_novel_" + materialName + "_ulr"] = novelJson["ulr"]["psnr"];
     figures["ssim_novel_" + materialName + "_ulr"] = novelJson["ulr"]["ssim"];
     figures["psnr_novel_" + materialName + "_uniform"] = novelJson["uniform_k4"]["psnr"];
+    // The image representation beside the LWR it was baked from (the headline's settings).
+    figures["sphere_image_psnr_db_" + materialName] = novelJson["snapshot_k4_image"]["psnr"];
+    figures["sphere_lwr_psnr_db_" + materialName] = best["psnr"];
     figures["psnr_leave_one_out_" + materialName] = leaveOut[headline]["psnr"];
     figures["psnr_leave_one_out_" + materialName + "_ulr"] = leaveOut["ulr"]["psnr"];
     figures["seconds_per_view_" + materialName] = best["seconds_per_view"];
@@ -274,18 +300,19 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
       writePicture(options.pictures, "figure12-" + materialName + "-snapshots.png", sheet(all, 7),
                    pictures);
       // Figure 13's layout, one row per novel view: truth, Aspect (headline), ULR, Aspect from
-      // uniform samples; the first row an original snapshot and its k = 1 reconstruction.
+      // uniform samples, and a fifth column: the image representation baked from the headline;
+      // the first row an original snapshot and its k = 1 reconstruction.
       std::vector<const io::ImageRGBA*> rows = {&experiment.snapshotImage(0), &own};
       const io::ImageRGBA blank(snapshots[0].camera.width(), snapshots[0].camera.height());
-      rows.push_back(&blank);
-      rows.push_back(&blank);
+      for (int i = 0; i < 3; ++i) rows.push_back(&blank);
       for (size_t v = 0; v < novel.size(); ++v) {
         rows.push_back(&truths[v]);
         rows.push_back(&rendered[headline][v]);
         rows.push_back(&rendered["ulr"][v]);
         rows.push_back(&rendered["uniform_k4"][v]);
+        rows.push_back(&rendered["snapshot_k4_image"][v]);
       }
-      writePicture(options.pictures, "figure13-" + materialName + ".png", sheet(rows, 4), pictures);
+      writePicture(options.pictures, "figure13-" + materialName + ".png", sheet(rows, 5), pictures);
       // Figure 9: one face chart's samples from uniform capture (left) and from the snapshots.
       const int faceChart = s.atlas->chartCount() - 1;
       const io::ImageRGBA uniformSamples =

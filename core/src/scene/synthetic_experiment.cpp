@@ -147,6 +147,11 @@ io::ImageRGBA SyntheticExperiment::renderAspect(const camera::Camera& camera, Ca
   return image;
 }
 
+io::ImageRGBA SyntheticExperiment::renderRadiance(const camera::Camera& camera,
+                                                  const render::RadianceFunction& radiance) const {
+  return *render::renderRadiance(radiance, *impl_->object, camera);
+}
+
 io::ImageRGBA SyntheticExperiment::renderLumigraph(const camera::Camera& camera,
                                                    const render::LumigraphOptions& options,
                                                    int leaveOut) const {

@@ -14,6 +14,7 @@
 #include "aspect/io/image_metrics.h"
 #include "aspect/manifold/atlas.h"
 #include "aspect/reconstruct/reconstructor.h"
+#include "aspect/render/reconstruction_render.h"
 #include "aspect/render/unstructured_lumigraph.h"
 #include "aspect/samples/sample_store.h"
 #include "aspect/scene/synthetic_scene.h"
@@ -65,6 +66,10 @@ class SyntheticExperiment {
   // snapshot's samples are taken out first and put back after (the leave-one-out error).
   io::ImageRGBA renderAspect(const camera::Camera& camera, CaptureStyle style,
                              const reconstruct::ReconstructOptions& options, int leaveOut = -1);
+  // Any other answer to the emitted light (the image representation baked from one of the
+  // stores), rendered as renderAspect renders LWR.
+  io::ImageRGBA renderRadiance(const camera::Camera& camera,
+                               const render::RadianceFunction& radiance) const;
   // The Unstructured Lumigraph from the snapshots (all, or all but leaveOut).
   io::ImageRGBA renderLumigraph(const camera::Camera& camera,
                                 const render::LumigraphOptions& options = {},
