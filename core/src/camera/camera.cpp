@@ -452,16 +452,19 @@ Expected<Camera> Camera::fromJson(const json& j, const std::string& sourceName) 
 }
 
 Expected<Camera> Camera::load(const std::filesystem::path& path) {
-  const std::string name = path.string();
   auto text = readInputFile(path, kCameraFileLimit);
   if (!text.ok()) return text.error();
+  return parse(*text, path.string());
+}
+
+Expected<Camera> Camera::parse(std::string_view text, const std::string& sourceName) {
   json j;
   try {
-    j = json::parse(*text);
+    j = json::parse(text);
   } catch (const json::exception& e) {  // syntax errors and numbers out of range
-    return Error{name + ": invalid JSON: " + e.what()};
+    return Error{sourceName + ": invalid JSON: " + e.what()};
   }
-  return fromJson(j, name);
+  return fromJson(j, sourceName);
 }
 
 json Camera::toJson() const {

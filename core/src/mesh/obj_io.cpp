@@ -277,20 +277,23 @@ LineScan scanLines(std::string_view text, const std::string& name) {
 }  // namespace
 
 Expected<ObjFile> readObjData(const fs::path& path) {
-  const std::string name = path.string();
   auto text = readInputFile(path, kMeshFileLimit);
   if (!text.ok()) return text.error();
+  return parseObjData(std::move(*text), path.string());
+}
+
+Expected<ObjFile> parseObjData(std::string text, const std::string& name) {
   ObjFile file;
   // Editors on Windows start UTF-8 files with a byte-order mark; left in, it hides the first
   // statement of the file.
-  if (text->starts_with("\xEF\xBB\xBF")) {
-    text->erase(0, 3);
+  if (text.starts_with("\xEF\xBB\xBF")) {
+    text.erase(0, 3);
     file.byteOrderMark = true;
   }
-  if (text->find('\0') != std::string::npos)
+  if (text.find('\0') != std::string::npos)
     return Error{name + ": is a binary file, not an OBJ mesh"};
 
-  LineScan scan = scanLines(*text, name);
+  LineScan scan = scanLines(text, name);
   if (!scan.status.ok()) return scan.status.error();
 
   tinyobj::ObjReaderConfig config;
@@ -299,12 +302,12 @@ Expected<ObjFile> readObjData(const fs::path& path) {
   config.mtl_search_path = "";
   tinyobj::ObjReader reader;
   // Parsed from memory so that a missing .mtl next to the file is not an error.
-  if (!reader.ParseFromString(*text, "", config)) {
+  if (!reader.ParseFromString(text, "", config)) {
     std::string why = reader.Error();
     while (!why.empty() && (why.back() == '\n' || why.back() == '.')) why.pop_back();
     return Error{name + ": " + (why.empty() ? "not a readable OBJ file" : why)};
   }
-  text = std::string();  // the text of a large mesh is no longer needed
+  std::string().swap(text);  // the text of a large mesh is no longer needed
 
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
   MeshData& data = file.data;
@@ -337,8 +340,13 @@ Expected<ObjFile> readObjData(const fs::path& path) {
 }
 
 Expected<ControlMesh> readObj(const fs::path& path) {
-  const std::string name = path.string();
-  auto file = readObjData(path);
+  auto text = readInputFile(path, kMeshFileLimit);
+  if (!text.ok()) return text.error();
+  return parseObj(std::move(*text), path.string());
+}
+
+Expected<ControlMesh> parseObj(std::string text, const std::string& name) {
+  auto file = parseObjData(std::move(text), name);
   if (!file.ok()) return file.error();
   const std::vector<int> vertexLines = file->data.vertexLines;
   auto mesh = ControlMesh::create(std::move(file->data), name);

@@ -485,6 +485,18 @@ TEST(Camera, LoadNamesTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Camera, ParsesTextInMemoryLikeAFile) {
+  auto c = Camera::parse(perspective().toJson().dump(), "memory");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  expectSameCamera(*c, perspective());
+  auto b = Camera::parse("{\"width\": 3,", "memory");
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(b.error().message.rfind("memory: invalid JSON: ", 0), 0u) << b.error().message;
+  auto f = Camera::parse(R"({"width": 0})", "memory");
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.error().message.rfind("memory: field \"width\"", 0), 0u) << f.error().message;
+}
+
 // /dev/zero used to be read without end; a camera file is small, so the limit is 1 MiB.
 TEST(Camera, LoadRefusesDevicesAndFilesPastTheLimit) {
   auto zero = Camera::load("/dev/zero");

@@ -139,6 +139,18 @@ const char* kCubeText =
     "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
     "g bottom\nf 1 4 3 2\ng top\nf 5 6 7 8\ng sides\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
 
+// The same reader for text already in memory (the fuzz target's way in), naming it as told.
+TEST(ObjIo, ParsesTextInMemoryLikeAFile) {
+  auto m = parseObj(kCubeText, "cube in memory");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->vertexCount(), 8);
+  EXPECT_EQ(m->faceCount(), 6);
+  EXPECT_EQ(m->sourceName(), "cube in memory");
+  auto bad = parseObjData("v 1 2\n", "memory.obj");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "memory.obj: line 1: vertex 1 has fewer than 3 coordinates");
+}
+
 // tinyobjloader hands every group all the tags seen so far; each tag must count once.
 TEST_F(ObjText, TagsCountOnceAcrossGroups) {
   auto m =

@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
+#include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -58,7 +60,9 @@ class Camera {
   // Parses camera JSON (DESIGN.md section 5); errors start with `sourceName` and name the field.
   // Unknown fields are refused (they are usually typos).
   static Expected<Camera> fromJson(const nlohmann::json& json, const std::string& sourceName);
+  // A camera file (at most kCameraFileLimit bytes), or its text already in memory.
   static Expected<Camera> load(const std::filesystem::path& path);
+  static Expected<Camera> parse(std::string_view text, const std::string& sourceName);
   // The eye/target/up form when the intrinsics allow it (square pixels, no skew, centred
   // principal point), otherwise K/R/t; fromJson reads it back to the same camera.
   nlohmann::json toJson() const;

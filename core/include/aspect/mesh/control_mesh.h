@@ -160,9 +160,12 @@ struct ObjFile {
 // skipped. Statements it does not read are logged as warnings with their line (the first few,
 // then a count). Errors name the file and the line.
 Expected<ObjFile> readObjData(const std::filesystem::path& path);
+// The same for an OBJ file's content already in memory; `name` starts every message.
+Expected<ObjFile> parseObjData(std::string text, const std::string& name);
 
 // readObjData, then ControlMesh::create. Vertices no face uses are logged as warnings.
 Expected<ControlMesh> readObj(const std::filesystem::path& path);
+Expected<ControlMesh> parseObj(std::string text, const std::string& name);
 
 // Writes positions, faces and tags as OBJ (atomically).
 Status writeObj(const ControlMesh& mesh, const std::filesystem::path& path);
