@@ -449,7 +449,9 @@ int writeCameras(const aspect::raycast::Tessellation& tess, const fs::path& dir)
   const std::vector<ViewSpec> views = importedViews();
   std::vector<std::pair<fs::path, ViewSpec>> out;
   for (const ViewSpec& v : views) out.push_back({dir / (v.name + ".camera.json"), v});
-  for (const auto& [a, b] : kBetween) {
+  for (const auto& pair : kBetween) {
+    // Named, not structured bindings: clang 14 cannot capture those in a lambda.
+    const char *a = pair[0], *b = pair[1];
     const auto& va =
         *std::find_if(views.begin(), views.end(), [&](auto& v) { return v.name == a; });
     const auto& vb =

@@ -490,16 +490,17 @@ TEST(Atlas, VertexChartsAreLinearNearExtraordinaryVertices) {
     if (half)
       radii = {characteristic.radiusOf(0.05), characteristic.radiusOf(0.015),
                characteristic.radiusOf(0.005)};
-    auto slopes = [&](const PolarMap& map, double angle) {
+    // Captured by name: clang 14 cannot capture structured bindings in a lambda.
+    auto slopes = [&, v = vertex, surface = s.get()](const PolarMap& map, double angle) {
       std::vector<double> out;
-      const int h0 = m.vertexRing(vertex)[0];
-      const Vec3 X0 =
-          s->limit.position(ptexFromCorner(m, {m.halfedgeFace(h0), m.halfedgeCorner(h0), 0, 0}));
+      const int h0 = m.vertexRing(v)[0];
+      const Vec3 X0 = surface->limit.position(
+          ptexFromCorner(m, {m.halfedgeFace(h0), m.halfedgeCorner(h0), 0, 0}));
       for (double R : radii) {
         auto local = map.inverse(Vec2(R * std::cos(angle), R * std::sin(angle)));
-        const int h = m.vertexRing(vertex)[local->sector];
+        const int h = m.vertexRing(v)[local->sector];
         const CornerPoint c{m.halfedgeFace(h), m.halfedgeCorner(h), local->x, local->y};
-        out.push_back((s->limit.position(ptexFromCorner(m, c)) - X0).norm() / R);
+        out.push_back((surface->limit.position(ptexFromCorner(m, c)) - X0).norm() / R);
       }
       return out;
     };
