@@ -13,6 +13,18 @@ endif()
 option(ASPECT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ASPECT_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 set(ASPECT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+# The libFuzzer programs (tests/fuzz, run by scripts/fuzz.sh): clang only, always with the
+# sanitizers. The modules that parse files are instrumented for coverage (core/CMakeLists.txt).
+option(ASPECT_FUZZ "Build the libFuzzer programs (clang; implies address,undefined)" OFF)
+if(ASPECT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ASPECT_FUZZ needs clang and its libFuzzer "
+                        "(-DCMAKE_CXX_COMPILER=clang++-14, or the sanitize preset)")
+  endif()
+  if(NOT ASPECT_SANITIZE)
+    set(ASPECT_SANITIZE address,undefined)
+  endif()
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(AspectWarnings)

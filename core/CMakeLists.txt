@@ -1,20 +1,26 @@
 # aspect::core is one library per module (folder), so the dependency graph between modules is
 # explicit and a module builds and tests on its own. Nothing here includes Qt.
 
+# PARSES marks the modules that read files: with ASPECT_FUZZ they are instrumented for libFuzzer's
+# coverage, the others (the numeric work) are not, so the sanitizer tests in the same build tree
+# run at the sanitizers' own speed.
 function(aspect_module name)
-  cmake_parse_arguments(M "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(M "PARSES" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(aspect_${name} STATIC ${M_SOURCES})
   add_library(aspect::${name} ALIAS aspect_${name})
   target_include_directories(aspect_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(aspect_${name} PUBLIC ${M_DEPS} PRIVATE aspect_warnings ${M_PRIVATE_DEPS})
   set_target_properties(aspect_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(ASPECT_FUZZ AND M_PARSES)
+    target_compile_options(aspect_${name} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
-aspect_module(util
+aspect_module(util PARSES
   SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
   DEPS Eigen3::Eigen)
 
-aspect_module(mesh
+aspect_module(mesh PARSES
   SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp src/mesh/repair.cpp
   DEPS aspect::util
   PRIVATE_DEPS tinyobjloader::tinyobjloader_double)
@@ -29,7 +35,7 @@ aspect_module(manifold
   DEPS aspect::subd
   PRIVATE_DEPS TBB::tbb)
 
-aspect_module(camera
+aspect_module(camera PARSES
   SOURCES src/camera/camera.cpp
   DEPS aspect::util nlohmann_json::nlohmann_json)
 
@@ -38,7 +44,7 @@ aspect_module(raycast
   DEPS aspect::subd aspect::camera
   PRIVATE_DEPS embree TBB::tbb)
 
-aspect_module(io
+aspect_module(io PARSES
   SOURCES src/io/image_io.cpp src/io/image_metrics.cpp
   DEPS aspect::util
   PRIVATE_DEPS PkgConfig::OIIO PNG::PNG)
@@ -66,7 +72,7 @@ aspect_module(reconstruct
 # differently in the two, and the two are held to the same answers bit for bit.
 target_compile_options(aspect_reconstruct PRIVATE -ffp-contract=off)
 
-aspect_module(project
+aspect_module(project PARSES
   SOURCES src/project/project.cpp src/project/project_lock.cpp
   DEPS aspect::camera aspect::directions
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
@@ -77,7 +83,7 @@ aspect_module(render
   DEPS aspect::manifold aspect::raycast aspect::io aspect::reconstruct
   PRIVATE_DEPS TBB::tbb)
 
-aspect_module(compress
+aspect_module(compress PARSES
   SOURCES src/compress/image_representation.cpp src/compress/image_representation_file.cpp
           src/compress/representation_cache.cpp
   DEPS aspect::reconstruct aspect::manifold aspect::io aspect::project

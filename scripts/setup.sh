@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev libtinygltf-dev
   libgtest-dev libgmock-dev
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
+  clang-14 libclang-rt-14-dev  # the sanitize preset and the fuzz targets (libFuzzer)
 )
 
 missing=()
