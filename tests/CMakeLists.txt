@@ -88,3 +88,27 @@ aspect_add_test(gpu_tests
   LABEL gpu
   SOURCES core/gpu/surface_renderer_test.cpp
   DEPS aspect::gpu aspect::capture aspect::render)
+
+# The fuzz targets (tests/fuzz/fuzz_targets.h). fuzz_tests replays their committed seeds and every
+# input a fuzzer found a defect with, in every build; with ASPECT_FUZZ (clang) each target is also
+# a libFuzzer program, <name>_fuzz, that scripts/fuzz.sh runs.
+add_library(aspect_fuzz_targets STATIC
+  fuzz/fuzz_support.cpp fuzz/obj_fuzz.cpp fuzz/camera_fuzz.cpp fuzz/manifest_fuzz.cpp
+  fuzz/samples_fuzz.cpp fuzz/image_fuzz.cpp fuzz/layout_fuzz.cpp)
+target_include_directories(aspect_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_link_libraries(aspect_fuzz_targets
+  PUBLIC aspect::mesh aspect::subd aspect::camera aspect::project aspect::io aspect::compress
+         aspect::capture nlohmann_json::nlohmann_json
+  PRIVATE aspect_warnings)
+aspect_add_test(fuzz_tests
+  SOURCES fuzz/fuzz_replay_test.cpp
+  DEPS aspect_fuzz_targets)
+target_compile_definitions(fuzz_tests PRIVATE ASPECT_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+if(ASPECT_FUZZ)
+  foreach(target obj camera manifest samples image layout)
+    add_executable(${target}_fuzz fuzz/libfuzzer_main.cpp)
+    target_compile_definitions(${target}_fuzz PRIVATE ASPECT_FUZZ_TARGET="${target}")
+    target_link_libraries(${target}_fuzz PRIVATE aspect_fuzz_targets aspect_warnings)
+    target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
