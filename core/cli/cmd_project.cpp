@@ -72,8 +72,8 @@ void addAddView(CLI::App& app) {
   cmd->add_option("--camera", args->camera, "Camera JSON (see README)")->required();
   auto* imageOption = cmd->add_option(
       "--image", args->image,
-      "Image seen from the camera (any format OpenImageIO reads; its size must match "
-      "the camera's). Its alpha, if any, limits the pixels that count");
+      "Image seen from the camera (PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP or PNM; its size "
+      "must match the camera's). Its alpha, if any, limits the pixels that count");
   cmd->add_option("--mask", args->mask, "Image whose first channel limits the pixels that count")
       ->needs(imageOption);
   cmd->add_option("--alpha-threshold", args->alphaThreshold,

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "aspect/util/atomic_file.h"
@@ -26,6 +28,8 @@ namespace {
 
 // Largest pixel count read or written: 2^30 pixels of RGBA float are 16 GiB already.
 constexpr int64_t kMaxPixels = int64_t(1) << 30;
+// Images are decoded in bands of about this many channel values (16 MiB of floats).
+constexpr size_t kBandValues = size_t(4) << 20;
 
 enum class FileKind { Png, Jpeg, Tiff, Exr, Unknown };
 
@@ -218,6 +222,75 @@ const std::vector<float>& decodeTable(int bits) {
   return bits == 8 ? table8 : table16;
 }
 
+// PNG compresses with deflate, which packs at most 1032 bytes into one: a file too short to hold
+// the rows its header announces even so is cut short (or lies). It is refused before the rows are
+// allocated, once by pngProblem below and again by OpenImageIO. Says why, or nothing.
+std::optional<std::string> pngTooShort(const fs::path& path, uint64_t fileSize) {
+  // Signature (8), IHDR length and type (8), width, height (4 each), bit depth, colour type.
+  unsigned char head[26] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  if (in.gcount() != std::streamsize(sizeof head) || std::memcmp(head + 12, "IHDR", 4) != 0)
+    return std::nullopt;  // libpng says what is wrong
+  auto big32 = [&](int at) {
+    return uint64_t(head[at]) << 24 | uint64_t(head[at + 1]) << 16 | uint64_t(head[at + 2]) << 8 |
+           uint64_t(head[at + 3]);
+  };
+  const uint64_t width = big32(16), height = big32(20), depth = head[24];
+  const int channelsOf[7] = {1, 0, 3, 1, 2, 0, 4};  // by colour type
+  const int channels = head[25] < 7 ? channelsOf[head[25]] : 0;
+  if (width == 0 || height == 0 || depth == 0 || depth > 16 || channels == 0) return std::nullopt;
+  // Each row is a filter byte and its samples; an interlaced image needs more, never less.
+  const uint64_t rowBytes = 1 + (width * uint64_t(channels) * depth + 7) / 8;
+  if (height > (uint64_t(1) << 62) / rowBytes) return std::nullopt;  // libpng refuses it
+  constexpr uint64_t kDeflateMaxRatio = 1032;
+  if (height * rowBytes <= kDeflateMaxRatio * fileSize) return std::nullopt;
+  return std::to_string(fileSize) + " bytes cannot hold " + std::to_string(width) + " x " +
+         std::to_string(height) + " pixels, however well compressed";
+}
+
+// OpenEXR allocates each header attribute at the size the header gives before reading it, so a
+// file of a few bytes could make it ask for 2 GB (fuzzing found many). The headers (one, or one
+// per part, ended by an empty one) are walked here first: an attribute longer than what is left
+// of the file is refused. Says why, or nothing.
+std::optional<std::string> exrHeaderProblem(const fs::path& path, uint64_t fileSize) {
+  std::ifstream in(path, std::ios::binary);
+  char start[8] = {};
+  if (!in.read(start, sizeof start)) return std::nullopt;  // OpenEXR says what is wrong
+  const bool multipart = (uint8_t(start[5]) & 0x10) != 0;  // version flags, bit 12
+  // A null-terminated name or type; nullopt at the end of the file or past 255 characters.
+  auto readName = [&]() -> std::optional<std::string> {
+    std::string name;
+    for (char c; in.get(c);) {
+      if (c == '\0') return name;
+      if (name.size() == 255) return std::nullopt;
+      name.push_back(c);
+    }
+    return std::nullopt;
+  };
+  for (int part = 0;; ++part) {
+    for (int attributes = 0;; ++attributes) {
+      auto attribute = readName();
+      if (!attribute) return std::nullopt;  // cut short: OpenEXR says so
+      if (attribute->empty()) {
+        if (attributes == 0 && part > 0) return std::nullopt;  // the empty header ends the parts
+        break;
+      }
+      auto type = readName();
+      unsigned char bytes[4] = {};
+      if (!type || !in.read(reinterpret_cast<char*>(bytes), 4)) return std::nullopt;
+      const int64_t length = int32_t(uint32_t(bytes[0]) | uint32_t(bytes[1]) << 8 |
+                                     uint32_t(bytes[2]) << 16 | uint32_t(bytes[3]) << 24);
+      const int64_t left = int64_t(fileSize) - int64_t(in.tellg());
+      if (length < 0 || length > left)
+        return "attribute \"" + *attribute + "\" claims " + std::to_string(length) +
+               " bytes, the file has " + std::to_string(std::max<int64_t>(left, 0)) + " left";
+      in.seekg(length, std::ios::cur);
+    }
+    if (!multipart) return std::nullopt;
+  }
+}
+
 // OpenImageIO's libpng error handler returns, and libpng then falls back to its default one,
 // which prints "libpng error: ..." on stderr: a second line beside Aspect's own. libpng's
 // simplified API reports errors quietly, so PNG files are decoded once by it (to one grey byte
@@ -240,12 +313,48 @@ std::optional<std::string> pngProblem(const fs::path& path) {
   return message;
 }
 
-bool startsLikePng(const fs::path& path) {
+// The formats Aspect reads, told apart by their first bytes: never by the extension, which may
+// lie, and never by letting OpenImageIO try each of its thirty readers in turn (video, camera raw,
+// DICOM, ...), some of which trust the sizes in a header: fuzzing found its PSD reader allocating
+// 7 GB for a file of 1.5 KB. These readers (libpng, libjpeg, libtiff, OpenEXR and OpenImageIO's
+// own HDR, BMP and PNM readers) hold up under the fuzz target tests/fuzz/image_fuzz.cpp.
+struct ImageFormat {
+  std::string_view signature;
+  const char* reader;  // OpenImageIO's name for it
+  const char* label;   // the user's
+};
+constexpr ImageFormat kReadableFormats[] = {
+    {std::string_view("\x89PNG\r\n\x1a\n", 8), "png", "PNG"},
+    {std::string_view("\xFF\xD8\xFF", 3), "jpeg", "JPEG"},
+    {std::string_view("II*\0", 4), "tiff", "TIFF"},
+    {std::string_view("MM\0*", 4), "tiff", "TIFF"},
+    {std::string_view("II+\0", 4), "tiff", "TIFF"},  // BigTIFF
+    {std::string_view("MM\0+", 4), "tiff", "TIFF"},
+    {std::string_view("v/1\x01", 4), "openexr", "OpenEXR"},
+    {std::string_view("#?RADIANCE", 10), "hdr", "Radiance HDR"},
+    {std::string_view("#?RGBE", 6), "hdr", "Radiance HDR"},
+    {std::string_view("BM", 2), "bmp", "BMP"},
+    {std::string_view("P1", 2), "pnm", "PNM"},
+    {std::string_view("P2", 2), "pnm", "PNM"},
+    {std::string_view("P3", 2), "pnm", "PNM"},
+    {std::string_view("P4", 2), "pnm", "PNM"},
+    {std::string_view("P5", 2), "pnm", "PNM"},
+    {std::string_view("P6", 2), "pnm", "PNM"},
+    {std::string_view("Pf", 2), "pnm", "PFM"},  // grey and colour float
+    {std::string_view("PF", 2), "pnm", "PFM"},
+};
+constexpr const char* kReadableFormatNames =
+    "PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP or PNM (netpbm)";
+
+// The format of a file by its first bytes, or nullptr.
+const ImageFormat* formatOf(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  png_byte signature[8] = {};
-  in.read(reinterpret_cast<char*>(signature), sizeof signature);
-  return in.gcount() == std::streamsize(sizeof signature) &&
-         png_sig_cmp(signature, 0, sizeof signature) == 0;
+  char head[16] = {};
+  in.read(head, sizeof head);
+  const std::string_view start(head, size_t(in.gcount()));
+  for (const ImageFormat& f : kReadableFormats)
+    if (start.starts_with(f.signature)) return &f;
+  return nullptr;
 }
 
 // What is wrong with a linear RGBA pixel read from a float file, if anything.
@@ -303,7 +412,13 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   if (!size.ok()) return size.error();
   if (*size == 0) return Error{name + ": cannot read image: the file is empty"};
 
-  if (startsLikePng(path)) {
+  const ImageFormat* format = formatOf(path);
+  if (!format)
+    return Error{name + ": cannot read image: not an image file Aspect reads (" +
+                 kReadableFormatNames + ")"};
+  if (std::string_view(format->reader) == "png") {
+    if (auto problem = pngTooShort(path, *size))
+      return Error{name + ": cannot read image data (the file is truncated): " + *problem};
     if (auto problem = pngProblem(path)) {
       // libpng's reader says "Read Error" when the file ends early.
       if (soundsTruncated(*problem) || problem->find("Read Error") != std::string::npos)
@@ -312,16 +427,24 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
     }
   }
 
+  if (std::string_view(format->reader) == "openexr") {
+    if (auto problem = exrHeaderProblem(path, *size))
+      return Error{name + ": cannot read image: a damaged OpenEXR file (" + *problem + ")"};
+  }
+
   // Ask for the stored alpha as it is; associated (premultiplied) files are divided below.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) {
-    const std::string why = trimmed(OIIO::geterror());
+  // Created by format name, the reader is the one chosen above and no other is tried.
+  auto in = OIIO::ImageInput::create(format->reader, false, &config);
+  if (!in) return Error{name + ": cannot read image: " + trimmed(OIIO::geterror())};
+  OIIO::ImageSpec opened;
+  if (!in->open(name, opened, config)) {
+    const std::string why = trimmed(in->geterror());
     if (soundsTruncated(why))
       return Error{name + ": cannot read image: the file is truncated (" + why + ")"};
-    return Error{name + ": cannot read image: not an image file or unsupported format (" + why +
-                 ")"};
+    return Error{name + ": cannot read image: a damaged or unsupported " + format->label +
+                 " file (" + why + ")"};
   }
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.deep) return Error{name + ": cannot read image: deep images are not supported"};
@@ -352,8 +475,6 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   }
   const bool associated = alpha >= 0 && spec.get_int_attribute("oiio:UnassociatedAlpha", 0) == 0;
 
-  const size_t count = size_t(spec.width) * size_t(spec.height);
-  ImageRGBA image(spec.width, spec.height);
   const bool integer = isIntegerType(spec.format);
   const int bits = integer && spec.format.size() == 1 ? 8 : 16;
   auto readFailure = [&]() -> Error {
@@ -361,15 +482,63 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
         name + ": cannot read image data (truncated or corrupt file?): " + trimmed(in->geterror())};
   };
 
+  // The rows are read in bands and the image grows as they arrive (its capacity doubling), so a
+  // file that claims more pixels than it holds fails at its first missing band, before the memory
+  // for the pixels it only claims is taken: fuzzing found a BMP of 987 bytes that asked for 2.9 GB
+  // at once. A band is about kBandValues channel values, and whole rows of tiles in a tiled file.
+  const size_t width = size_t(spec.width);
+  const size_t total = width * size_t(spec.height) * 4;
+  const int tileRows = spec.tile_width > 0 ? std::max(1, spec.tile_height) : 1;
+  const int bandRows =
+      int(std::clamp<size_t>(kBandValues / (width * size_t(nch)) / size_t(tileRows), 1,
+                             size_t(spec.height))) *
+      tileRows;
+  ImageRGBA image;
+  image.width = spec.width;
+  image.height = spec.height;
+  // Reads rows [y0, y1) of the image as `type` into `data` and makes room for them in `image`.
+  // Rows are read in the file's own type (TypeDesc::UNKNOWN) and converted here: asked for any
+  // type by name, even the file's, OpenImageIO converts in chunks of at least 256 rows, however
+  // few rows are asked for (a fuzzed BMP of 12 rows made it allocate 2.9 GB for one). Files with
+  // a type per channel (some OpenEXR) are still converted by OpenImageIO.
+  std::vector<char> native;
+  auto readBand = [&](int y0, int y1, OIIO::TypeDesc type, void* data) {
+    const size_t values = size_t(y1 - y0) * width * size_t(nch);
+    const bool readNative = spec.channelformats.empty();
+    const bool convert = readNative && type != spec.format;
+    if (convert) native.resize(values * spec.format.size());
+    const OIIO::TypeDesc readAs = readNative ? OIIO::TypeDesc(OIIO::TypeDesc::UNKNOWN) : type;
+    void* target = convert ? static_cast<void*>(native.data()) : data;
+    const bool read =
+        spec.tile_width > 0
+            ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
+                             spec.z + 1, 0, nch, readAs, target)
+            : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, spec.z, 0, nch, readAs, target);
+    // libjpeg fills a truncated file's missing rows with grey and only leaves a message: stop at
+    // the first band it had to make up, rather than making up the whole of a claimed size.
+    if (!read || (in->has_error() && soundsTruncated(in->geterror(false)))) return false;
+    constexpr size_t kConvertValues = size_t(1) << 24;  // convert_pixel_values counts in int
+    for (size_t at = 0; convert && at < values; at += kConvertValues)
+      OIIO::convert_pixel_values(spec.format, native.data() + at * spec.format.size(), type,
+                                 static_cast<char*>(data) + at * type.size(),
+                                 int(std::min(kConvertValues, values - at)));
+    const size_t end = size_t(y1) * width * 4;
+    if (end > image.pixels.capacity())
+      image.pixels.reserve(std::min(total, std::max(end, 2 * image.pixels.capacity())));
+    image.pixels.resize(end);
+    return true;
+  };
+
   if (integer) {
     // Integer codes are sRGB: decode exactly through a table. Read as 8 or 16 bit codes.
     const OIIO::TypeDesc type = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
     const std::vector<float>& table = decodeTable(bits);
     const float scale = bits == 8 ? 1.0f / 255.0f : 1.0f / 65535.0f;
-    auto convert = [&](const auto* codes) {
+    // Converts `count` pixels of codes to the image from pixel `first` on.
+    auto convert = [&](const auto* codes, size_t first, size_t count) {
       for (size_t i = 0; i < count; ++i) {
         const auto* p = codes + i * size_t(nch);
-        float* q = image.pixels.data() + i * 4;
+        float* q = image.pixels.data() + (first + i) * 4;
         const float a = alpha >= 0 ? float(p[alpha]) * scale : 1.0f;
         for (int c = 0; c < 3; ++c) {
           if (associated && a > 0.0f) {
@@ -381,31 +550,39 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
         q[3] = a;
       }
     };
-    if (bits == 8) {
-      std::vector<uint8_t> codes(count * size_t(nch));
-      if (!in->read_image(0, 0, 0, nch, type, codes.data())) return readFailure();
-      convert(codes.data());
-    } else {
-      std::vector<uint16_t> codes(count * size_t(nch));
-      if (!in->read_image(0, 0, 0, nch, type, codes.data())) return readFailure();
-      convert(codes.data());
-    }
+    auto readAll = [&](auto code) {
+      std::vector<decltype(code)> band;
+      for (int y0 = 0; y0 < spec.height; y0 += bandRows) {
+        const int y1 = std::min(spec.height, y0 + bandRows);
+        band.resize(size_t(y1 - y0) * width * size_t(nch));
+        if (!readBand(y0, y1, type, band.data())) return false;
+        convert(band.data(), size_t(y0) * width, size_t(y1 - y0) * width);
+      }
+      return true;
+    };
+    const bool read = bits == 8 ? readAll(uint8_t()) : readAll(uint16_t());
+    if (!read) return readFailure();
   } else {
-    std::vector<float> values(count * size_t(nch));
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())) return readFailure();
-    for (size_t i = 0; i < count; ++i) {
-      const float* p = values.data() + i * size_t(nch);
-      float* q = image.pixels.data() + i * 4;
-      const float a = alpha >= 0 ? p[alpha] : 1.0f;
-      const float unpremultiply = associated && a > 0.0f ? 1.0f / a : 1.0f;
-      for (int c = 0; c < 3; ++c) q[c] = p[rgb[size_t(c)]] * unpremultiply;
-      q[3] = a;
-      // Light is never negative and every later step needs finite numbers: a float file is
-      // refused here, naming the pixel, rather than turned into samples or figures.
-      if (auto problem = pixelProblem(q)) {
-        const long x = long(i % size_t(spec.width)), y = long(i / size_t(spec.width));
-        return Error{name + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") " +
-                     *problem};
+    std::vector<float> band;
+    for (int y0 = 0; y0 < spec.height; y0 += bandRows) {
+      const int y1 = std::min(spec.height, y0 + bandRows);
+      band.resize(size_t(y1 - y0) * width * size_t(nch));
+      if (!readBand(y0, y1, OIIO::TypeDesc::FLOAT, band.data())) return readFailure();
+      const size_t first = size_t(y0) * width;
+      for (size_t i = 0; i < size_t(y1 - y0) * width; ++i) {
+        const float* p = band.data() + i * size_t(nch);
+        float* q = image.pixels.data() + (first + i) * 4;
+        const float a = alpha >= 0 ? p[alpha] : 1.0f;
+        const float unpremultiply = associated && a > 0.0f ? 1.0f / a : 1.0f;
+        for (int c = 0; c < 3; ++c) q[c] = p[rgb[size_t(c)]] * unpremultiply;
+        q[3] = a;
+        // Light is never negative and every later step needs finite numbers: a float file is
+        // refused here, naming the pixel, rather than turned into samples or figures.
+        if (auto problem = pixelProblem(q)) {
+          const long x = long((first + i) % width), y = long((first + i) / width);
+          return Error{name + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") " +
+                       *problem};
+        }
       }
     }
   }

@@ -1,6 +1,8 @@
 #include "aspect/io/image_io.h"
 
 #include <gtest/gtest.h>
+
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -401,6 +403,95 @@ TEST_F(ImageIoTest, GarbageAndEmptyFilesAreRefusedByName) {
     ASSERT_FALSE(out.ok()) << name;
     EXPECT_NE(out.error().message.find(name), std::string::npos) << out.error().message;
   }
+}
+
+// The reader follows the file's content, not its name, and only the formats Aspect lists are
+// read: OpenImageIO's other readers are never tried (its PSD reader allocated 7 GB for the fuzz
+// input tests/fuzz/regressions/image/psd-layer-asks-7gb).
+TEST_F(ImageIoTest, FormatsAreKnownByContentAndOthersAreRefused) {
+  writeBytes(file("grey.jpg"), greyPng(2, 1, false, {0, 255}));
+  auto misnamed = readImage(file("grey.jpg"));
+  ASSERT_TRUE(misnamed.ok()) << misnamed.error().message;
+  EXPECT_EQ(misnamed->width, 2);
+  writeBytes(file("rgb.picture"), ppm(1, 1, {255, 0, 0}));
+  EXPECT_TRUE(readImage(file("rgb.picture")).ok());
+  const std::string formats = "PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP or PNM (netpbm)";
+  for (const char* name : {"layers.psd", "anim.gif"}) {
+    writeBytes(file(name), std::string(name[0] == 'l' ? "8BPS" : "GIF89a") + std::string(64, '\1'));
+    auto out = readImage(file(name));
+    ASSERT_FALSE(out.ok()) << name;
+    EXPECT_EQ(out.error().message, file(name).string() +
+                                       ": cannot read image: not an image file Aspect reads (" +
+                                       formats + ")");
+  }
+  writeBytes(file("cut.exr"), "v/1\x01\x02");
+  auto cut = readImage(file("cut.exr"));
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.error().message.rfind(file("cut.exr").string() + ": cannot read image: ", 0), 0u)
+      << cut.error().message;
+}
+
+// A file that announces far more than it holds is refused before that is allocated: a PNG by
+// what deflate can pack into its bytes, an OpenEXR header by the attributes' sizes, any format by
+// reading the rows in bands (the fuzz input tests/fuzz/regressions/image/bmp-rows-ask-2.9gb, a
+// BMP of 987 bytes that claimed 2.9 GB of rows, is refused at its first missing band).
+TEST_F(ImageIoTest, FilesThatClaimMorePixelsThanTheyHoldAreRefusedEarly) {
+  std::string png = greyPng(2, 2, false, {1, 2, 3, 4});
+  std::string ihdr;
+  putBig32(ihdr, 30000);
+  putBig32(ihdr, 30000);
+  ihdr += std::string{'\x08', '\x00', '\0', '\0', '\0'};
+  std::string huge = "\x89PNG\r\n\x1a\n";
+  pngChunk(huge, "IHDR", ihdr);
+  huge += png.substr(33);  // the small image's IDAT and IEND
+  writeBytes(file("huge.png"), huge);
+  auto out = readImage(file("huge.png"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().message,
+            file("huge.png").string() +
+                ": cannot read image data (the file is truncated): " + std::to_string(huge.size()) +
+                " bytes cannot hold 30000 x 30000 pixels, however well "
+                "compressed");
+
+  // 24-bit BMP rows are stored as they are: 20000 x 20000 pixels would take 1.2 GB.
+  std::string bmp = "BM";
+  auto put32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) bmp.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  auto put16 = [&](uint16_t v) {
+    bmp.push_back(char(v & 0xff));
+    bmp.push_back(char(v >> 8));
+  };
+  put32(1000);  // file size (as claimed)
+  put32(0);
+  put32(54);  // pixel data offset
+  put32(40);  // BITMAPINFOHEADER
+  put32(20000);
+  put32(20000);
+  put16(1);
+  put16(24);
+  put32(0);  // uncompressed
+  for (int i = 0; i < 5; ++i) put32(0);
+  bmp += std::string(1000, '\x40');
+  writeBytes(file("huge.bmp"), bmp);
+  auto cut = readImage(file("huge.bmp"));
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.error().message.rfind(file("huge.bmp").string() + ": cannot read image", 0), 0u)
+      << cut.error().message;
+  // OpenEXR allocates a header attribute at the size it claims before reading it.
+  std::string exr("v/1\x01\x02\0\0\0", 8);
+  exr += std::string("channels\0chlist\0", 16) + std::string("\0\0\0\x40", 4) + "abcd";
+  writeBytes(file("huge.exr"), exr);
+  auto attribute = readImage(file("huge.exr"));
+  ASSERT_FALSE(attribute.ok());
+  EXPECT_EQ(attribute.error().message,
+            file("huge.exr").string() +
+                ": cannot read image: a damaged OpenEXR file (attribute \"channels\" claims "
+                "1073741824 bytes, the file has 4 left)");
+  // Reading the whole image at once took 6.4 GB (zeroed) before the read failed.
+  struct rusage usage {};
+  ASSERT_EQ(::getrusage(RUSAGE_SELF, &usage), 0);
+  EXPECT_LT(usage.ru_maxrss, 1L << 20) << "peak KiB";
 }
 
 // OpenImageIO read /dev/zero for minutes and would wait for a FIFO's writer forever; a file past

@@ -34,9 +34,10 @@ struct WriteOptions {
 Status writeImage(const ImageRGBA& image, const std::filesystem::path& path,
                   const WriteOptions& options = {});
 
-// Reads any format OpenImageIO reads. 8-bit and 16-bit integer data is taken as sRGB and decoded to
-// linear; float data is taken as linear. Grey becomes RGB; missing alpha becomes 1. Errors name the
-// file and the reason (no such file, not an image, truncated).
+// Reads PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP and PNM files through OpenImageIO, recognised by
+// their content whatever the extension; other files are refused. 8-bit and 16-bit integer data is
+// taken as sRGB and decoded to linear; float data is taken as linear. Grey becomes RGB; missing
+// alpha becomes 1. Errors name the file and the reason (no such file, not an image, truncated).
 Expected<ImageRGBA> readImage(const std::filesystem::path& path);
 
 // sRGB transfer functions (exact piecewise curve).

@@ -81,7 +81,7 @@ struct View {
   // exists.
   samples::SourceId source = 0;
   camera::Camera camera;
-  // The image the view's snapshot was captured from (a file OpenImageIO reads), or none for a
+  // The image the view's snapshot was captured from (a file io::readImage reads), or none for a
   // view without an image (a camera to paint from later). Absolute: the user's file until the
   // project is saved, the sidecar copy after.
   std::optional<std::filesystem::path> image;
