@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "aspect/mesh/control_mesh.h"
@@ -113,6 +114,20 @@ bool parseNumber(std::string_view tok, double* out) {
   return !text.empty() && end == text.c_str() + text.size();
 }
 
+// "ints/floats/strings", three counts of at most a line's length; false if it is not that.
+bool parseTagCounts(std::string_view text, long* ni, long* nf, long* ns) {
+  long* counts[3] = {ni, nf, ns};
+  for (int i = 0; i < 3; ++i) {
+    const size_t slash = i < 2 ? text.find('/') : text.size();
+    if (slash == std::string_view::npos) return false;
+    if (!parseInt(text.substr(0, slash), counts[i]) || *counts[i] < 0 ||
+        *counts[i] > std::numeric_limits<int>::max())
+      return false;
+    text.remove_prefix(std::min(text.size(), slash + 1));
+  }
+  return true;
+}
+
 std::string_view nextToken(std::string_view& s) {
   size_t b = s.find_first_not_of(" \t\r");
   if (b == std::string_view::npos) {
@@ -123,6 +138,12 @@ std::string_view nextToken(std::string_view& s) {
   std::string_view tok = s.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b);
   s = e == std::string_view::npos ? std::string_view{} : s.substr(e);
   return tok;
+}
+
+long countTokens(std::string_view s) {
+  long count = 0;
+  while (!nextToken(s).empty()) ++count;
+  return count;
 }
 
 LineScan scanLines(std::string_view text, const std::string& name) {
@@ -169,13 +190,20 @@ LineScan scanLines(std::string_view text, const std::string& name) {
       // OpenSubdiv's tag: t NAME ints/floats/strings followed by that many values.
       const std::string tagName(nextToken(rest));
       const std::string counts(nextToken(rest));
-      int ni = 0, nf = 0, ns = 0;
-      if (std::sscanf(counts.c_str(), "%d/%d/%d", &ni, &nf, &ns) != 3 || ni < 0 || nf < 0 || ns < 0)
-        return fail("tag \"" + tagName + "\": \"" + counts +
+      long ni = 0, nf = 0, ns = 0;
+      if (!parseTagCounts(counts, &ni, &nf, &ns))
+        return fail("tag \"" + tagName + "\": \"" + printable(counts) +
                     "\" is not an ints/floats/strings count"),
                scan;
-      std::vector<long> ints(ni);
-      std::vector<double> floats(nf);
+      // The counts are held to the values the line has before anything is allocated for them
+      // (fuzzing: "t crease 2/133333333334/0" asked for 1.5 GB).
+      if (const long values = countTokens(rest); ni + nf + ns > values)
+        return fail("tag \"" + tagName + "\": \"" + counts + "\" announces " +
+                    std::to_string(ni + nf + ns) + " values but the line has " +
+                    std::to_string(values)),
+               scan;
+      std::vector<long> ints(static_cast<size_t>(ni));
+      std::vector<double> floats(static_cast<size_t>(nf));
       for (int i = 0; i < ni; ++i) {
         std::string_view tok = nextToken(rest);
         if (!parseInt(tok, &ints[i]) || ints[i] < 0 || ints[i] > std::numeric_limits<int>::max())
@@ -192,13 +220,13 @@ LineScan scanLines(std::string_view text, const std::string& name) {
         if (ni < 2 || ni % 2 != 0 || nf < 1)
           return fail("tag \"crease\" needs pairs of vertex indices and a sharpness"), scan;
         for (int i = 0; i + 1 < ni; i += 2)  // one sharpness for all pairs, or one per pair
-          scan.creases.push_back(
-              {int(ints[i]), int(ints[i + 1]), float(floats[std::min(i / 2, nf - 1)])});
+          scan.creases.push_back({int(ints[i]), int(ints[i + 1]),
+                                  float(floats[size_t(std::min<long>(i / 2, nf - 1))])});
       } else if (tagName == "corner") {
         if (ni < 1 || nf < 1)
           return fail("tag \"corner\" needs vertex indices and a sharpness"), scan;
         for (int i = 0; i < ni; ++i)
-          scan.corners.push_back({int(ints[i]), float(floats[std::min(i, nf - 1)])});
+          scan.corners.push_back({int(ints[i]), float(floats[size_t(std::min<long>(i, nf - 1))])});
       } else if (tagName == "hole") {
         if (ni < 1) return fail("tag \"hole\" needs face indices"), scan;
         for (long f : ints) scan.holes.push_back(int(f));

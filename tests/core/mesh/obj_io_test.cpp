@@ -176,6 +176,18 @@ TEST_F(ObjText, MalformedTagsAreRefusedWithTheirLine) {
             std::string::npos);
   EXPECT_NE(refusal(std::string(kCubeText) + "t crease 1/1/0 0 5\n").find("needs pairs"),
             std::string::npos);
+  // Counts are held to the values the line has before anything is allocated for them: these
+  // asked for 1.5 GB (the fuzz input tests/fuzz/regressions/obj/tag-count-asks-1.5gb) and 800 MB.
+  EXPECT_EQ(refusal(std::string(kCubeText) + "t crease 2/133333333334/0 0 1 5\n"),
+            path.string() +
+                ": line 18: tag \"crease\": \"2/133333333334/0\" is not an ints/floats/strings "
+                "count");
+  EXPECT_EQ(refusal(std::string(kCubeText) + "t crease 2/100000000/0 0 1 5\n"),
+            path.string() +
+                ": line 18: tag \"crease\": \"2/100000000/0\" announces 100000002 values but the "
+                "line has 3");
+  EXPECT_NE(refusal(std::string(kCubeText) + "t corner 1/1/0 4\n").find("announces 2 values"),
+            std::string::npos);
 }
 
 TEST_F(ObjText, HugeFacesAreRefusedNotTruncated) {
