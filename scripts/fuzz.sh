@@ -6,7 +6,8 @@
 # Usage: scripts/fuzz.sh [seconds-per-target] [target...]
 #   seconds   run time of each target (default 60)
 #   target    obj camera manifest samples image layout (default: all of them)
-# FUZZ_RUNS=N stops a target after N executions instead (the time still caps it).
+# FUZZ_RUNS=N stops a target after N executions instead (the time still caps it); FUZZ_SEED=S
+# fixes libFuzzer's random seed, so that a run can be repeated (CI uses 1).
 #
 # Corpora grow across runs in build/fuzz/corpus/<target>/. A crash, leak, timeout (5 s) or
 # out-of-memory (2 GiB) stops that target and leaves its input in build/fuzz/artifacts/<target>/;
@@ -60,14 +61,15 @@ for t in "${targets[@]}"; do
   esac
   seed "$seeds" "tests/fuzz/seeds/$t"/* "tests/fuzz/regressions/$t"/*
   shopt -u nullglob globstar
-  runs=()
-  [ -n "${FUZZ_RUNS:-}" ] && runs=(-runs="$FUZZ_RUNS")
+  options=()
+  [ -n "${FUZZ_RUNS:-}" ] && options+=(-runs="$FUZZ_RUNS")
+  [ -n "${FUZZ_SEED:-}" ] && options+=(-seed="$FUZZ_SEED")
   log="$work/$t.log"
   echo "== fuzz $t for ${seconds} s (log: ${log#"$root"/})"
   status=0
   # The fixture's own seeds (files it names by hash) are written into the seed folder at start.
   ASPECT_FUZZ_FIXTURE_SEEDS="$seeds" "build/sanitize/tests/${t}_fuzz" \
-    -max_total_time="$seconds" "${runs[@]}" -max_len="${max_len[$t]}" -timeout=5 \
+    -max_total_time="$seconds" "${options[@]}" -max_len="${max_len[$t]}" -timeout=5 \
     -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "$corpus" "$seeds" > "$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
