@@ -1,7 +1,9 @@
 #include "fuzz_support.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -21,9 +23,22 @@ struct Scratch {
     std::error_code ec;
     const fs::path base =
         fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
-    std::string pattern = (base / "aspect-fuzz-XXXXXX").string();
+    removeAbandoned(base);
+    std::string pattern = (base / ("aspect-fuzz-" + std::to_string(owner) + "-XXXXXX")).string();
     ASPECT_CHECK_MSG(::mkdtemp(pattern.data()) != nullptr, "cannot create a scratch folder");
     path = pattern;
+  }
+  // A fuzzer that finds a crash exits without destructors: its folder goes when the next starts.
+  static void removeAbandoned(const fs::path& base) {
+    std::error_code ec;
+    for (fs::directory_iterator it(base, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (!name.starts_with("aspect-fuzz-")) continue;
+      const long pid = std::strtol(name.c_str() + 12, nullptr, 10);
+      std::error_code ignored;
+      if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH)
+        fs::remove_all(it->path(), ignored);
+    }
   }
   ~Scratch() {
     // libFuzzer's -fork mode and a test's death tests fork: only the creator cleans up.
