@@ -28,6 +28,10 @@ namespace {
 
 // Largest pixel count read or written: 2^30 pixels of RGBA float are 16 GiB already.
 constexpr int64_t kMaxPixels = int64_t(1) << 30;
+// Longest side read: OpenImageIO converts a file with a type per channel through a buffer of 160
+// rows whatever is asked for, so a 455-byte OpenEXR 16,777,232 pixels wide and 12 high made it
+// ask for 43 GB (found by fuzzing). 65,536 is past any scan (a 600 dpi A0 sheet is 28,000).
+constexpr int64_t kMaxSide = 65536;
 // Images are decoded in bands of about this many channel values (16 MiB of floats).
 constexpr size_t kBandValues = size_t(4) << 20;
 
@@ -454,9 +458,11 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
                  std::to_string(spec.depth) + " with " + std::to_string(spec.nchannels) +
                  " channels"};
   }
-  if (int64_t(spec.width) * int64_t(spec.height) > kMaxPixels) {
+  if (int64_t(spec.width) * int64_t(spec.height) > kMaxPixels || spec.width > kMaxSide ||
+      spec.height > kMaxSide) {
     return Error{name + ": cannot read image: too large (" + std::to_string(spec.width) + " x " +
-                 std::to_string(spec.height) + ")"};
+                 std::to_string(spec.height) + "; at most " + std::to_string(kMaxSide) +
+                 " pixels a side and 2^30 in all)"};
   }
 
   const int nch = spec.nchannels;

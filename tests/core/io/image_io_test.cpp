@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -492,6 +493,27 @@ TEST_F(ImageIoTest, FilesThatClaimMorePixelsThanTheyHoldAreRefusedEarly) {
   struct rusage usage {};
   ASSERT_EQ(::getrusage(RUSAGE_SELF, &usage), 0);
   EXPECT_LT(usage.ru_maxrss, 1L << 20) << "peak KiB";
+}
+
+// OpenImageIO converts a file with a type per channel through 160 rows at once, however few are
+// asked for: the fuzzer's OpenEXR of 455 bytes, 16,777,232 pixels wide, asked for 43 GB. A side
+// past 65,536 pixels is refused from the header.
+TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
+  ASSERT_TRUE(writeImage(randomImage(4, 3, 1, true, 1.0f), file("wide.exr")).ok());
+  std::ifstream in(file("wide.exr"), std::ios::binary);
+  std::string exr((std::istreambuf_iterator<char>(in)), {});
+  const std::string window("dataWindow\0box2i\0", 17);
+  const size_t at = exr.find(window);
+  ASSERT_NE(at, std::string::npos);
+  const int32_t xMax = 69999;  // the window's xMin, yMin, xMax, yMax follow its 4-byte size
+  std::memcpy(exr.data() + at + window.size() + 4 + 8, &xMax, 4);
+  writeBytes(file("wide.exr"), exr);
+  auto out = readImage(file("wide.exr"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().message,
+            file("wide.exr").string() +
+                ": cannot read image: too large (70000 x 3; at most 65536 pixels a side and 2^30 "
+                "in all)");
 }
 
 // OpenImageIO read /dev/zero for minutes and would wait for a FIFO's writer forever; a file past
