@@ -788,7 +788,7 @@ KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs:
   return outcome;
 }
 
-// 100 kills each; ASPECT_KILL_TRIALS sets another count (.ci/run halves it to fit its budget).
+// 100 kills each; ASPECT_KILL_TRIALS sets another count (.ci/run makes 30 to fit its budget).
 int killTrials() {
   const char* text = std::getenv("ASPECT_KILL_TRIALS");
   const int n = text ? std::atoi(text) : 0;
