@@ -202,6 +202,12 @@ Vec2 chartFromGrid(const manifold::Atlas& atlas, int chart, const Vec2& g) {
   return lo + g.cwiseProduct(hi - lo);
 }
 
+// How far past its range (below) a fitted pixel may go, as a fraction of the range: an
+// interpolated lookup reproduces a drawn edge only if the pixels beside it overshoot (clamped to
+// the range itself the fish's drawings fell from over 35 dB to 32, at half of it to 34.9), and
+// not much more (unclamped, ringing drew dark specks on the plastic sphere's novel views).
+constexpr float kFitOvershoot = 1.0f;
+
 // Least squares over one chart's tile (BakeOptions::fitSamples): minimises
 //   sum over samples |lookup(sample) - colour|^2 + stiffness * sum over pixels |pixel - filled|^2
 // by conjugate gradients from the filled values, the three channels at once (same matrix).
@@ -234,6 +240,17 @@ std::pair<std::pair<double, double>, std::pair<double, double>> ImageRepresentat
   const size_t pixels = size_t(t) * t;
   std::vector<Vec3f> x0(pixels), x(pixels);
   for (size_t i = 0; i < pixels; ++i) x0[i] = x[i] = Eigen::Map<const Vec3f>(at(int(i)));
+  // Each pixel's range: its value before the fit and the colours of the samples whose lookups
+  // it takes part in. Where views disagree (a highlight one view saw and its neighbour did not)
+  // the least-squares fit rings, and a pixel pushed far past every colour near it drew a dark
+  // or bright speck in novel views; it is held to its range and kFitOvershoot of it.
+  std::vector<Vec3f> lowest = x0, highest = x0;
+  for (size_t row = 0; row + 1 < rowStart.size(); ++row)
+    for (int k = rowStart[row]; k < rowStart[row + 1]; ++k) {
+      const int pixel = taps[k].pixel;
+      lowest[pixel] = lowest[pixel].cwiseMin(colours[row]);
+      highest[pixel] = highest[pixel].cwiseMax(colours[row]);
+    }
   const float lambda = float(options.fitStiffness);
   auto residual = [&](const std::vector<Vec3f>& v) {
     double sum = 0.0;
@@ -283,9 +300,13 @@ std::pair<std::pair<double, double>, std::pair<double, double>> ImageRepresentat
     for (size_t i = 0; i < pixels; ++i) p[i] = r[i] + beta.cwiseProduct(p[i]);
     rs = next;
   }
-  // The fit may overshoot near sharp edges; keep pixels within what the samples hold.
   for (size_t i = 0; i < pixels; ++i) {
-    x[i] = x[i].cwiseMax(0.0f).cwiseMin(std::max(maxColour, x0[i].maxCoeff()));
+    // Never darker than black nor brighter than the chart's brightest sample or own pixel (a
+    // PNG page then clips nothing the samples did not hold).
+    const Vec3f slack = kFitOvershoot * (highest[i] - lowest[i]);
+    const float ceiling = std::max(maxColour, x0[i].maxCoeff());
+    x[i] = x[i].cwiseMax((lowest[i] - slack).cwiseMax(0.0f))
+               .cwiseMin((highest[i] + slack).cwiseMin(ceiling));
     float* out = at(int(i));
     out[0] = x[i].x();
     out[1] = x[i].y();

@@ -34,6 +34,10 @@ constexpr int64_t kMaxPixels = int64_t(1) << 30;
 constexpr int64_t kMaxSide = 65536;
 // Images are decoded in bands of about this many channel values (16 MiB of floats).
 constexpr size_t kBandValues = size_t(4) << 20;
+// ... and at most this many rows: a failed strip in a narrow TIFF is only reported (the read still
+// succeeds), so a 1 KB file 16 pixels wide that claimed 65,535 rows was decoded whole (19 s under
+// the sanitizers) before its first band could stop it.
+constexpr size_t kMaxBandRows = 1024;
 
 enum class FileKind { Png, Jpeg, Tiff, Exr, Unknown };
 
@@ -74,6 +78,14 @@ bool soundsTruncated(const std::string& message) {
   return lower.find("premature end") != std::string::npos ||
          lower.find("end of file") != std::string::npos ||
          lower.find("truncat") != std::string::npos;
+}
+
+// A reader's message that data could not be read ("TIFFReadRawStrip failed reading line 1").
+bool soundsFailed(const std::string& message) {
+  std::string lower = message;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return lower.find("failed") != std::string::npos;
 }
 
 // OIIO reports errors against the temporary name; the user only knows the real one.
@@ -497,7 +509,7 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   const int tileRows = spec.tile_width > 0 ? std::max(1, spec.tile_height) : 1;
   const int bandRows =
       int(std::clamp<size_t>(kBandValues / (width * size_t(nch)) / size_t(tileRows), 1,
-                             size_t(spec.height))) *
+                             std::min(kMaxBandRows, size_t(spec.height)))) *
       tileRows;
   ImageRGBA image;
   image.width = spec.width;
@@ -520,9 +532,12 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
             ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
                              spec.z + 1, 0, nch, readAs, target)
             : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, spec.z, 0, nch, readAs, target);
-    // libjpeg fills a truncated file's missing rows with grey and only leaves a message: stop at
-    // the first band it had to make up, rather than making up the whole of a claimed size.
-    if (!read || (in->has_error() && soundsTruncated(in->geterror(false)))) return false;
+    // libjpeg fills a truncated file's missing rows with grey and libtiff skips a strip it cannot
+    // read, each only leaving a message: stop at the first band they had to make up, rather than
+    // making up the whole of a claimed size.
+    if (!read || (in->has_error() &&
+                  (soundsTruncated(in->geterror(false)) || soundsFailed(in->geterror(false)))))
+      return false;
     constexpr size_t kConvertValues = size_t(1) << 24;  // convert_pixel_values counts in int
     for (size_t at = 0; convert && at < values; at += kConvertValues)
       OIIO::convert_pixel_values(spec.format, native.data() + at * spec.format.size(), type,

@@ -20,7 +20,7 @@ namespace aspect::compress {
 
 // Raised whenever the bake or the reconstruction it calls gives different pixels for the same
 // input, so that older caches read as stale.
-inline constexpr int kBakeVersion = 2;
+inline constexpr int kBakeVersion = 3;
 
 // The key of a bake of `project` with `options` (storage format aside: any stored form of the
 // same bake answers).
