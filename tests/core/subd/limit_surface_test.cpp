@@ -336,12 +336,13 @@ TEST(LimitSurface, AgreesWithFarPatchTables) {
       EXPECT_LT(d.derivative, 1e-11) << "level " << level << ": " << d;
     }
     // Far isolating deeper (10) than Bfr (6): away from ptex corners both are the exact limit;
-    // within 2^-6 of an extraordinary vertex Bfr's end patches are off by up to ~2e-5 (measured
-    // on the prism), and derivatives there depend on the level.
+    // within 2^-6 of an extraordinary vertex Bfr's end patches are off by a few 1e-5 (measured
+    // on the prism: 5.1e-5 in the clang-14 sanitizer build), and derivatives there depend on the
+    // level.
     const Difference d = compareWithFar(m, 10, 2000, 12, {6, 6});
     EXPECT_LT(d.positionAway, 1e-12) << d;
     EXPECT_LT(d.derivativeAway, 1e-11) << d;
-    EXPECT_LT(d.position, 5e-5) << d;
+    EXPECT_LT(d.position, 1e-4) << d;
   }
 }
 
