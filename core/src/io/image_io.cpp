@@ -507,10 +507,18 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   const size_t width = size_t(spec.width);
   const size_t total = width * size_t(spec.height) * 4;
   const int tileRows = spec.tile_width > 0 ? std::max(1, spec.tile_height) : 1;
-  const int bandRows =
-      int(std::clamp<size_t>(kBandValues / (width * size_t(nch)) / size_t(tileRows), 1,
-                             std::min(kMaxBandRows, size_t(spec.height)))) *
-      tileRows;
+  int bandRows = int(std::clamp<size_t>(kBandValues / (width * size_t(nch)) / size_t(tileRows), 1,
+                                        std::min(kMaxBandRows, size_t(spec.height)))) *
+                 tileRows;
+  // OpenImageIO's TIFF reader, asked for rows from one strip boundary to another, allocates whole
+  // strips from RowsPerStrip x width x channels (counted in int) before it reads one: a 1 KB TIFF
+  // 65,523 x 12 whose strip claimed 64,523 rows made it ask for 5.6 PB (found by fuzzing). Strips
+  // taller than a band are legal (writers put the image height, or 2^32 - 1, for "one strip"), so
+  // such files are read a row at a time, through libtiff's scanline reader and its bounded buffer.
+  if (std::string_view(format->reader) == "tiff" && spec.tile_width <= 0) {
+    const int rowsPerStrip = spec.get_int_attribute("tiff:RowsPerStrip", 0);  // 0: not told
+    if (rowsPerStrip <= 0 || rowsPerStrip > bandRows) bandRows = 1;
+  }
   ImageRGBA image;
   image.width = spec.width;
   image.height = spec.height;

@@ -516,6 +516,66 @@ TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
                 "in all)");
 }
 
+// Sets the RowsPerStrip entry of a little-endian TIFF's first directory (as a LONG when the value
+// needs it; a one-value entry holds its value in place).
+void setRowsPerStrip(std::string& tiff, uint32_t rows) {
+  ASSERT_EQ(tiff.substr(0, 4), std::string("II*\0", 4));
+  uint32_t directory = 0;
+  std::memcpy(&directory, tiff.data() + 4, 4);
+  uint16_t entries = 0;
+  std::memcpy(&entries, tiff.data() + directory, 2);
+  for (uint16_t i = 0; i < entries; ++i) {
+    char* entry = tiff.data() + directory + 2 + 12 * size_t(i);
+    uint16_t tag = 0;
+    std::memcpy(&tag, entry, 2);
+    if (tag != 278) continue;
+    const uint16_t type = rows > 0xffff ? 4 : 3;  // LONG or SHORT
+    std::memcpy(entry + 2, &type, 2);
+    std::memset(entry + 8, 0, 4);
+    if (type == 4) {
+      std::memcpy(entry + 8, &rows, 4);
+    } else {
+      const uint16_t shortRows = uint16_t(rows);
+      std::memcpy(entry + 8, &shortRows, 2);
+    }
+    return;
+  }
+  FAIL() << "no RowsPerStrip entry";
+}
+
+// A strip may claim more rows than the image has (writers put 2^32 - 1 for "one strip"). Read from
+// a strip boundary, OpenImageIO's TIFF reader allocates whole strips from that claim before reading
+// one: the fuzz input tests/fuzz/regressions/image/tiff-strip-asks-5.6pb (65,523 x 12, a strip of
+// 64,523 rows) made it ask for 5.6 PB. Such files read as what they hold, at the image's own cost.
+TEST_F(ImageIoTest, TiffStripsTallerThanTheImageReadAsTheyAre) {
+  struct Case {
+    int width, height;
+    uint32_t rowsPerStrip;
+  };
+  // Written with one strip (the writer puts at least 12 rows in a strip); only the claim changes.
+  for (const Case& c : {Case{300, 12, 13}, Case{300, 12, 65535}, Case{300, 12, 0xffffffffu},
+                        Case{65523, 12, 64523}}) {
+    SCOPED_TRACE(std::to_string(c.width) + " x " + std::to_string(c.height) + ", " +
+                 std::to_string(c.rowsPerStrip) + " rows per strip");
+    ASSERT_TRUE(writeImage(randomImage(c.width, c.height, 7, false), file("strip.tif")).ok());
+    auto plain = readImage(file("strip.tif"));
+    ASSERT_TRUE(plain.ok()) << plain.error().message;
+    std::ifstream in(file("strip.tif"), std::ios::binary);
+    std::string tiff((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    setRowsPerStrip(tiff, c.rowsPerStrip);
+    writeBytes(file("tall-strip.tif"), tiff);
+    auto tall = readImage(file("tall-strip.tif"));
+    ASSERT_TRUE(tall.ok()) << tall.error().message;
+    EXPECT_EQ(tall->width, c.width);
+    EXPECT_EQ(tall->height, c.height);
+    EXPECT_TRUE(tall->pixels == plain->pixels);
+  }
+  struct rusage usage {};
+  ASSERT_EQ(::getrusage(RUSAGE_SELF, &usage), 0);
+  EXPECT_LT(usage.ru_maxrss, 1L << 20) << "peak KiB";
+}
+
 // OpenImageIO read /dev/zero for minutes and would wait for a FIFO's writer forever; a file past
 // the limit is refused before it is decoded (a sparse file holds no data).
 TEST_F(ImageIoTest, DevicesFifosAndHugeFilesAreRefusedBeforeDecoding) {
