@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <new>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -417,7 +418,9 @@ Status writeImage(const ImageRGBA& image, const fs::path& path, const WriteOptio
   });
 }
 
-Expected<ImageRGBA> readImage(const fs::path& path) {
+namespace {
+
+Expected<ImageRGBA> readImageUnguarded(const fs::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -627,6 +630,20 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
   }
   in->close();
   return image;
+}
+
+}  // namespace
+
+Expected<ImageRGBA> readImage(const fs::path& path) {
+  // The checks above keep every reader within what its file can hold, as far as fuzzing has found;
+  // a decoder that still asks for more than there is refuses the file rather than ending Aspect.
+  try {
+    return readImageUnguarded(path);
+  } catch (const std::bad_alloc&) {
+    return Error{path.string() +
+                 ": cannot read image: decoding it asks for more memory than there is (a damaged "
+                 "file?)"};
+  }
 }
 
 }  // namespace aspect::io

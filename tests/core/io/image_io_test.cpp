@@ -10,6 +10,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -574,6 +576,44 @@ TEST_F(ImageIoTest, TiffStripsTallerThanTheImageReadAsTheyAre) {
   struct rusage usage {};
   ASSERT_EQ(::getrusage(RUSAGE_SELF, &usage), 0);
   EXPECT_LT(usage.ru_maxrss, 1L << 20) << "peak KiB";
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+#define ASPECT_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ASPECT_TEST_UNDER_ASAN 1
+#endif
+#endif
+
+// A decoder that runs out of memory refuses the file by name rather than ending the program. The
+// process is held to 768 MiB of address space, and the image (a sparse PPM, 8192 x 8192) needs
+// 1 GiB as RGBA floats.
+TEST_F(ImageIoTest, AReadThatRunsOutOfMemoryIsRefusedByName) {
+#ifdef ASPECT_TEST_UNDER_ASAN
+  GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space; no limit can be set";
+#else
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // the child is a fresh process, not a fork
+  const fs::path ppmPath = file("big.ppm");
+  {
+    std::ofstream out(ppmPath, std::ios::binary);
+    out << "P6\n8192 8192\n255\n";
+  }
+  fs::resize_file(ppmPath, fs::file_size(ppmPath) + size_t(8192) * 8192 * 3);  // zeros, sparse
+  EXPECT_EXIT(
+      {
+        struct rlimit limit {};
+        ::getrlimit(RLIMIT_AS, &limit);
+        limit.rlim_cur = rlim_t(768) << 20;
+        ::setrlimit(RLIMIT_AS, &limit);
+        auto out = readImage(ppmPath);
+        std::fprintf(stderr, "%s\n", out.ok() ? "read" : out.error().message.c_str());
+        std::fflush(stderr);
+        std::_Exit(out.ok() ? 1 : 0);
+      },
+      ::testing::ExitedWithCode(0),
+      "big.ppm: cannot read image: decoding it asks for more memory than there is");
+#endif
 }
 
 // OpenImageIO read /dev/zero for minutes and would wait for a FIFO's writer forever; a file past
