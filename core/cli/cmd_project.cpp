@@ -276,9 +276,10 @@ void addBake(CLI::App& app) {
         bakeOptions(reconstructOptions(args->reconstruct, s.project.settings()), args->layout);
     store.key = compress::bakeKey(s.project, options);
     const std::filesystem::path layout = compress::cachedLayoutPath(s.manifestPath);
-    compress::tidyCache(s.manifestPath);  // what a killed bake left
+    compress::tidyCache(s.manifestPath);                    // what a killed bake left
+    std::optional<compress::ImageRepresentation> previous;  // a stale bake to keep charts from
     if (!args->force) {
-      const compress::CacheLookup cached =
+      compress::CacheLookup cached =
           compress::lookUpCachedRepresentation(s.manifestPath, store.key, *s.surface.atlas);
       if (cached.representation && cached.info.format == store.format &&
           (store.format != compress::PixelFormat::Jpeg ||
@@ -289,20 +290,25 @@ void addBake(CLI::App& app) {
       }
       if (cached.reason != "none" && !cached.representation)
         std::printf("%s: baking again: %s\n", layout.string().c_str(), cached.reason.c_str());
+      if (cached.stale && cached.info.format == store.format) previous = std::move(cached.stale);
     }
     const reconstruct::Reconstructor reconstructor(*s.store);
     compress::BakeStats stats;
-    auto rep = compress::ImageRepresentation::bake(reconstructor, options, printProgress("baking"),
-                                                   &stats);
+    auto rep = previous ? compress::ImageRepresentation::update(*previous, reconstructor, options,
+                                                                printProgress("baking"), &stats)
+                        : compress::ImageRepresentation::bake(reconstructor, options,
+                                                              printProgress("baking"), &stats);
     if (!rep) throw BadInput{"cancelled"};
     orBadInput(compress::storeCachedRepresentation(*rep, s.manifestPath, store));
     const auto info = orBadInput(compress::readImageRepresentationInfo(layout));
     std::printf(
         "%s: %ld pixels (%ld from samples, %ld reconstructed, %ld empty cells), %d pages, "
-        "%.1f MB as %s (%.1f MB as floats), baked in %.2f s\n",
+        "%.1f MB as %s (%.1f MB as floats), baked in %.2f s (%d charts baked, %d kept from the "
+        "previous bake)\n",
         layout.string().c_str(), stats.pixels, stats.projectedPixels, stats.reconstructedPixels,
         stats.emptyCells, rep->pageCount(), double(info.bytes) / 1e6,
-        compress::extensionOf(store.format), double(rep->floatBytes()) / 1e6, stats.seconds);
+        compress::extensionOf(store.format), double(rep->floatBytes()) / 1e6, stats.seconds,
+        stats.bakedCharts, stats.keptCharts);
   });
 }
 

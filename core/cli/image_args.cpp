@@ -96,14 +96,18 @@ compress::ImageRepresentation representationFor(const ProjectSession& session,
     std::printf("image representation: the project's bake is not used: %s\n",
                 cached.reason.c_str());
   compress::BakeStats stats;
-  auto rep =
-      compress::ImageRepresentation::bake(reconstructor, options, printProgress("baking"), &stats);
+  auto rep = cached.stale
+                 ? compress::ImageRepresentation::update(*cached.stale, reconstructor, options,
+                                                         printProgress("baking"), &stats)
+                 : compress::ImageRepresentation::bake(reconstructor, options,
+                                                       printProgress("baking"), &stats);
   if (!rep) throw BadInput{"cancelled"};
   std::printf(
       "image representation: baked %ld pixels (%ld from samples, %ld reconstructed, %ld empty "
-      "cells) in %.2f s; `aspect bake` keeps it in the project\n",
+      "cells) in %.2f s (%d charts baked, %d kept from the project's stale bake); `aspect bake` "
+      "keeps it in the project\n",
       stats.pixels, stats.projectedPixels, stats.reconstructedPixels, stats.emptyCells,
-      stats.seconds);
+      stats.seconds, stats.bakedCharts, stats.keptCharts);
   return std::move(*rep);
 }
 

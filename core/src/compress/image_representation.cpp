@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -67,7 +68,7 @@ Vec2 project(const manifold::Frame& frame, const Vec3& d, bool* ok) {
   return *ok ? Vec2(Vec2(l.x(), l.z()) / (1.0 + l.y())) : Vec2::Zero();
 }
 
-// n and m of one chart from its samples (see the header), before the budget.
+// n and m of one chart from its samples (see the header).
 ChartLayout chooseLayout(const samples::ChartBins& cb, const manifold::Atlas& atlas, int chart,
                          const ImageLayoutOptions& o) {
   ChartLayout layout;
@@ -113,6 +114,14 @@ ChartLayout chooseLayout(const samples::ChartBins& cb, const manifold::Atlas& at
                           ? o.fixedDirections
                           : std::clamp(int(std::ceil(std::sqrt(distinctBins * 4.0 / kPi))),
                                        o.minDirections, o.maxDirections);
+  // The budget, per chart: at most maxPixelsPerSample pixels per sample of its own. Per chart,
+  // so that a chart's layout depends on its samples alone and a change elsewhere (a brush dab,
+  // one more view) leaves it, and its tile, as they were (update()).
+  if (o.fixedCells <= 0) {
+    const double side = std::sqrt(o.maxPixelsPerSample * double(cb.samples.size()));
+    layout.cells = std::clamp(std::min(layout.cells, int(std::floor(side / layout.directions))),
+                              o.minCells, o.maxCells);
+  }
   return layout;
 }
 
@@ -185,7 +194,45 @@ std::vector<std::pair<int, int>> pack(std::vector<ChartLayout>& charts, int size
   return pages;
 }
 
+uint64_t mix64(uint64_t h) {  // splitmix64's finaliser
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebull;
+  return h ^ (h >> 31);
+}
+
+uint64_t hashText(const std::string& text) {  // FNV-1a
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+// A chart's key (ImageRepresentation::chartKey): what its tile is a function of.
+uint64_t keyOfChart(const samples::SampleStore& store, int chart, uint64_t optionsHash) {
+  const samples::ChartBins& cb = store.chart(chart);
+  uint64_t h = mix64(optionsHash ^ mix64(cb.contentHash + cb.samples.size()));
+  for (samples::SourceId source : cb.sources)
+    h = mix64(h ^ ((uint64_t(source) << 32) | std::bit_cast<uint32_t>(store.sourceWeight(source))));
+  return h == 0 ? 1 : h;
+}
+
 }  // namespace
+
+std::string bakeOptionsText(const BakeOptions& options) {
+  const reconstruct::ReconstructOptions& r = options.reconstruct;
+  const ImageLayoutOptions& l = options.layout;
+  return "bake " + std::to_string(kBakeVersion) + "; k " + std::to_string(r.samplesPerDirection) +
+         " n " + std::to_string(r.directionBins) + " fit " + std::to_string(int(r.fit)) + " yiq " +
+         std::to_string(r.yiq) + " chroma " + std::to_string(r.chromaSamples) + "; cells " +
+         std::to_string(l.minCells) + "-" + std::to_string(l.maxCells) + "/" +
+         std::to_string(l.fixedCells) + " directions " + std::to_string(l.minDirections) + "-" +
+         std::to_string(l.maxDirections) + "/" + std::to_string(l.fixedDirections) + " spacing " +
+         std::to_string(l.cellsPerSampleSpacing) + " budget " +
+         std::to_string(l.maxPixelsPerSample) + " page " + std::to_string(l.pageSize) + "; fit " +
+         std::to_string(options.fitSamples) + " " + std::to_string(options.fitStiffness) + " " +
+         std::to_string(options.fitIterations);
+}
 
 Vec2 gridFromChart(const manifold::Atlas& atlas, int chart, const Vec2& st) {
   if (isFullDiamond(atlas, chart))
@@ -318,45 +365,67 @@ std::pair<std::pair<double, double>, std::pair<double, double>> ImageRepresentat
 std::optional<ImageRepresentation> ImageRepresentation::bake(
     const reconstruct::Reconstructor& reconstructor, const BakeOptions& options,
     const ProgressCallback& progress, BakeStats* stats) {
+  return bakeFrom(nullptr, reconstructor, options, progress, stats);
+}
+
+std::optional<ImageRepresentation> ImageRepresentation::update(
+    const ImageRepresentation& previous, const reconstruct::Reconstructor& reconstructor,
+    const BakeOptions& options, const ProgressCallback& progress, BakeStats* stats) {
+  return bakeFrom(&previous, reconstructor, options, progress, stats);
+}
+
+std::optional<ImageRepresentation> ImageRepresentation::bakeFrom(
+    const ImageRepresentation* previous, const reconstruct::Reconstructor& reconstructor,
+    const BakeOptions& options, const ProgressCallback& progress, BakeStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   const samples::SampleStore& store = reconstructor.store();
   const manifold::Atlas& atlas = store.atlas();
-  const int chartCount = atlas.chartCount();
+  const int chartCount = std::max(0, atlas.chartCount());
   const ImageLayoutOptions& lo = options.layout;
+  if (previous && (previous->atlas_ != &atlas || int(previous->chartKeys_.size()) != chartCount))
+    previous = nullptr;
 
   ImageRepresentation rep;
   rep.atlas_ = &atlas;
   rep.charts_.resize(size_t(chartCount));
-  tbb::parallel_for(0, chartCount,
-                    [&](int c) { rep.charts_[c] = chooseLayout(store.chart(c), atlas, c, lo); });
-  // The budget: shrink every chart's cells alike until the total fits.
-  const double budget = lo.maxPixelsPerSample * double(store.sampleCount());
-  auto total = [&] {
-    double sum = 0.0;
-    for (const ChartLayout& L : rep.charts_) sum += double(L.tileSize()) * L.tileSize();
-    return sum;
-  };
-  for (int round = 0; round < 8 && lo.fixedCells <= 0 && total() > budget; ++round) {
-    const double scale = std::sqrt(budget / total());
-    for (ChartLayout& L : rep.charts_)
-      if (L.cells > 0)
-        L.cells = std::clamp(int(std::floor(L.cells * scale)), lo.minCells, lo.maxCells);
-  }
+  rep.chartKeys_.resize(size_t(chartCount));
+  // kept[c]: the chart's key is previous's, so its layout and tile are too.
+  std::vector<uint8_t> kept(size_t(chartCount), 0);
+  const uint64_t optionsHash = hashText(bakeOptionsText(options));
+  tbb::parallel_for(0, chartCount, [&](int c) {
+    rep.chartKeys_[c] = keyOfChart(store, c, optionsHash);
+    ChartLayout& L = rep.charts_[c];
+    kept[c] = previous && previous->chartKeys_[c] == rep.chartKeys_[c];
+    if (kept[c]) {
+      L.cells = previous->charts_[c].cells;
+      L.directions = previous->charts_[c].directions;
+    } else {
+      L = chooseLayout(store.chart(c), atlas, c, lo);
+    }
+  });
   std::vector<std::vector<Cell>> cells(static_cast<size_t>(chartCount));
   tbb::parallel_for(0, chartCount, [&](int c) {
     ChartLayout& L = rep.charts_[c];
     if (L.cells == 0) return;
+    if (kept[c]) {
+      L.radius = previous->charts_[c].radius;
+      return;
+    }
     cells[c] = cellsOf(atlas, c, L.cells);
     L.radius = chooseRadius(store.chart(c), atlas, c, L.cells, cells[c]);
   });
   rep.pageSizes_ = pack(rep.charts_, lo.pageSize);
   for (const auto& [w, h] : rep.pageSizes_) rep.pages_.emplace_back(size_t(w) * h * 3, 0.0f);
-  rep.computeFrames();
+  rep.computeFrames(previous, &kept);
 
   std::atomic<bool> cancelled{false};
   std::atomic<long> projected{0}, reconstructed{0}, emptyCells{0};
   std::atomic<size_t> donePixels{0};
-  const double allPixels = std::max(1.0, total());
+  std::atomic<int> bakedCharts{0}, keptCharts{0};
+  double pixelsToBake = 0.0;
+  for (int c = 0; c < chartCount; ++c)
+    if (!kept[c]) pixelsToBake += double(rep.charts_[c].tileSize()) * rep.charts_[c].tileSize();
+  const double allPixels = std::max(1.0, pixelsToBake);
   std::mutex progressMutex, residualMutex;
   double lastReported = -1.0;
   std::pair<double, double> residualBefore{0.0, 0.0}, residualAfter{0.0, 0.0};
@@ -365,8 +434,21 @@ std::optional<ImageRepresentation> ImageRepresentation::bake(
       [&](int c) {
         const ChartLayout& L = rep.charts_[c];
         if (L.cells == 0 || cancelled.load(std::memory_order_relaxed)) return;
-        const samples::ChartBins& cb = store.chart(c);
         const int n = L.cells, m = L.directions, t = L.tileSize();
+        if (kept[c]) {
+          const ChartLayout& B = previous->charts_[c];
+          const float* from = previous->pages_[B.page].data();
+          const int fromWidth = previous->pageSizes_[B.page].first;
+          float* to = rep.pages_[L.page].data();
+          const int toWidth = rep.pageSizes_[L.page].first;
+          for (int row = 0; row < t; ++row)
+            std::copy_n(from + (size_t(B.y + row) * fromWidth + B.x) * 3, size_t(t) * 3,
+                        to + (size_t(L.y + row) * toWidth + L.x) * 3);
+          keptCharts.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
+        bakedCharts.fetch_add(1, std::memory_order_relaxed);
+        const samples::ChartBins& cb = store.chart(c);
         const double r = L.radius;
         std::vector<Vec3> sum(size_t(t) * t, Vec3::Zero());
         std::vector<int> count(size_t(t) * t, 0);
@@ -469,6 +551,8 @@ std::optional<ImageRepresentation> ImageRepresentation::bake(
     stats->projectedPixels = projected;
     stats->reconstructedPixels = reconstructed;
     stats->emptyCells = emptyCells;
+    stats->bakedCharts = bakedCharts;
+    stats->keptCharts = keptCharts;
     stats->rmsBeforeFit = std::sqrt(residualBefore.first / std::max(residualBefore.second, 1.0));
     stats->rmsAfterFit = std::sqrt(residualAfter.first / std::max(residualAfter.second, 1.0));
     stats->seconds =
@@ -480,12 +564,15 @@ std::optional<ImageRepresentation> ImageRepresentation::bake(
 Expected<ImageRepresentation> ImageRepresentation::assemble(
     const manifold::Atlas& atlas, std::vector<ChartLayout> charts,
     std::vector<std::pair<int, int>> pageSizes, std::vector<std::vector<float>> pages,
-    std::vector<std::vector<uint32_t>> emptyCells) {
+    std::vector<std::vector<uint32_t>> emptyCells, std::vector<uint64_t> chartKeys) {
   if (int(charts.size()) != atlas.chartCount())
     return Error{"the layout has " + std::to_string(charts.size()) + " charts, the mesh " +
                  std::to_string(atlas.chartCount())};
   if (pages.size() != pageSizes.size() || emptyCells.size() != charts.size())
     return Error{"the layout's pages or empty cells do not match its charts"};
+  if (chartKeys.empty()) chartKeys.resize(charts.size());
+  if (chartKeys.size() != charts.size())
+    return Error{"the layout's chart keys do not match its charts"};
   for (size_t p = 0; p < pages.size(); ++p)
     if (pageSizes[p].first <= 0 || pageSizes[p].second <= 0 ||
         pages[p].size() != size_t(pageSizes[p].first) * pageSizes[p].second * 3)
@@ -519,13 +606,15 @@ Expected<ImageRepresentation> ImageRepresentation::assemble(
   rep.charts_ = std::move(charts);
   rep.pageSizes_ = std::move(pageSizes);
   rep.pages_ = std::move(pages);
+  rep.chartKeys_ = std::move(chartKeys);
   rep.computeFrames();
   for (size_t c = 0; c < rep.charts_.size(); ++c)
     for (uint32_t e : emptyCells[c]) rep.empty_[rep.cellOffset_[c] + e] = 1;
   return rep;
 }
 
-void ImageRepresentation::computeFrames() {
+void ImageRepresentation::computeFrames(const ImageRepresentation* previous,
+                                        const std::vector<uint8_t>* kept) {
   cellOffset_.assign(charts_.size() + 1, 0);
   for (size_t c = 0; c < charts_.size(); ++c)
     cellOffset_[c + 1] = cellOffset_[c] + size_t(charts_[c].cells) * charts_[c].cells;
@@ -534,6 +623,14 @@ void ImageRepresentation::computeFrames() {
   tbb::parallel_for(0, int(charts_.size()), [&](int c) {
     const int n = charts_[c].cells;
     if (n == 0) return;
+    if (previous && kept && (*kept)[c]) {
+      const size_t from = previous->cellOffset_[c], count = size_t(n) * n;
+      std::copy_n(previous->frames_.begin() + long(from), count,
+                  frames_.begin() + long(cellOffset_[c]));
+      std::copy_n(previous->empty_.begin() + long(from), count,
+                  empty_.begin() + long(cellOffset_[c]));
+      return;
+    }
     const std::vector<Cell> cells = cellsOf(*atlas_, c, n);
     for (size_t i = 0; i < cells.size(); ++i) {
       frames_[cellOffset_[c] + i] = cells[i].frame;

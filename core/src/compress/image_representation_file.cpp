@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "aspect/io/image_io.h"
 #include "aspect/project/project.h"
@@ -79,10 +80,11 @@ Status writeImageRepresentation(const ImageRepresentation& rep, const fs::path& 
     if (ec) return Error{written.string() + ": cannot rename: " + ec.message()};
     pages.push_back({{"file", name}, {"width", w}, {"height", h}, {"hash", hash}});
   }
-  json tiles = json::array(), empty = json::array();
+  json tiles = json::array(), empty = json::array(), keys = json::array();
   for (int c = 0; c < rep.chartCount(); ++c) {
     const ChartLayout& L = rep.chart(c);
     tiles.push_back({L.cells, L.directions, L.radius, L.page, L.x, L.y});
+    keys.push_back(project::hashHex(rep.chartKey(c)));
     if (L.cells == 0) continue;
     const std::vector<uint32_t> cells = rep.emptyCells(c);
     if (cells.empty()) continue;
@@ -98,7 +100,8 @@ Status writeImageRepresentation(const ImageRepresentation& rep, const fs::path& 
                  {"quality", options.format == PixelFormat::Jpeg ? options.jpegQuality : 100},
                  {"pages", std::move(pages)},
                  {"tiles", std::move(tiles)},
-                 {"empty_cells", std::move(empty)}};
+                 {"empty_cells", std::move(empty)},
+                 {"chart_keys", std::move(keys)}};
   return writeFileAtomically(layoutPath, layout.dump() + "\n");
 }
 
@@ -112,7 +115,20 @@ struct ParsedLayout {
   std::vector<std::string> pageHashes;
   std::vector<ChartLayout> tiles;
   std::vector<std::vector<uint32_t>> emptyCells;
+  std::vector<uint64_t> chartKeys;  // empty when the layout has none
 };
+
+// 16 hex digits, as project::hashHex writes them.
+std::optional<uint64_t> parseHashHex(const std::string& text) {
+  if (text.size() != 16) return std::nullopt;
+  uint64_t value = 0;
+  for (char c : text) {
+    const int digit = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+    if (digit < 0) return std::nullopt;
+    value = value << 4 | uint64_t(digit);
+  }
+  return value;
+}
 
 // nlohmann's get<int>() converts a fraction or an out-of-range number with undefined behaviour
 // (the layout fuzzer found 1e56 as a tile's number), so every number is checked first.
@@ -151,7 +167,7 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
     for (const auto& [key, value] : j.items())
       if (key != "format" && key != "version" && key != "key" && key != "charts" &&
           key != "pixel_format" && key != "quality" && key != "pages" && key != "tiles" &&
-          key != "empty_cells")
+          key != "empty_cells" && key != "chart_keys")
         return Error{name + ": unknown field \"" + key + "\""};
     const int version = integer<int>(j.at("version"), "\"version\"");
     if (version > kVersion)
@@ -206,6 +222,17 @@ Expected<ParsedLayout> parseLayout(const fs::path& layoutPath) {
       for (size_t i = 1; i < row.size(); ++i)
         out.emptyCells[chart].push_back(integer<uint32_t>(row[i], "an empty cell"));
     }
+    if (j.contains("chart_keys")) {
+      const json& keys = j.at("chart_keys");
+      if (!keys.is_array() || int(keys.size()) != out.charts)
+        return Error{name + ": \"chart_keys\" must list each of its " + std::to_string(out.charts) +
+                     " charts"};
+      for (const json& k : keys) {
+        const auto key = k.is_string() ? parseHashHex(k.get<std::string>()) : std::nullopt;
+        if (!key) return Error{name + ": a chart key must be 16 hex digits"};
+        out.chartKeys.push_back(*key);
+      }
+    }
   } catch (const json::exception& e) {
     return Error{name + ": malformed layout (" + e.what() + ")"};
   } catch (const BadNumber& e) {
@@ -249,9 +276,9 @@ Expected<ImageRepresentation> readImageRepresentation(const fs::path& layoutPath
       for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image->pixels[i * 4 + c];
     pages.push_back(std::move(rgb));
   }
-  auto rep =
-      ImageRepresentation::assemble(atlas, std::move(parsed->tiles), std::move(parsed->pageSizes),
-                                    std::move(pages), std::move(parsed->emptyCells));
+  auto rep = ImageRepresentation::assemble(
+      atlas, std::move(parsed->tiles), std::move(parsed->pageSizes), std::move(pages),
+      std::move(parsed->emptyCells), std::move(parsed->chartKeys));
   if (!rep.ok()) return Error{name + ": " + rep.error().message};
   return rep;
 }

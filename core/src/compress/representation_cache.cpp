@@ -29,18 +29,7 @@ std::string bakeKey(const project::Project& project, const BakeOptions& options)
     text += "; view " + std::to_string(v->source) + " weight " + std::to_string(v->weight) +
             " samples " + project::hashHex(project::contentHash(bytes));
   }
-  const reconstruct::ReconstructOptions& r = options.reconstruct;
-  const ImageLayoutOptions& l = options.layout;
-  text += "; k " + std::to_string(r.samplesPerDirection) + " n " + std::to_string(r.directionBins) +
-          " fit " + std::to_string(int(r.fit)) + " yiq " + std::to_string(r.yiq) + " chroma " +
-          std::to_string(r.chromaSamples);
-  text += "; cells " + std::to_string(l.minCells) + "-" + std::to_string(l.maxCells) + "/" +
-          std::to_string(l.fixedCells) + " directions " + std::to_string(l.minDirections) + "-" +
-          std::to_string(l.maxDirections) + "/" + std::to_string(l.fixedDirections) + " spacing " +
-          std::to_string(l.cellsPerSampleSpacing) + " budget " +
-          std::to_string(l.maxPixelsPerSample) + " page " + std::to_string(l.pageSize);
-  text += "; fit " + std::to_string(options.fitSamples) + " " +
-          std::to_string(options.fitStiffness) + " " + std::to_string(options.fitIterations);
+  text += "; " + bakeOptionsText(options);
   return "bake-" + std::to_string(kBakeVersion) + "-" +
          project::hashHex(project::contentHash(text));
 }
@@ -66,6 +55,8 @@ CacheLookup lookUpCachedRepresentation(const fs::path& manifestPath, const std::
   result.info = *info;
   if (info->key != key) {
     result.reason = "stale (baked from other samples or settings)";
+    if (info->format != PixelFormat::Jpeg)
+      if (auto rep = readImageRepresentation(layout, atlas)) result.stale = std::move(*rep);
     return result;
   }
   auto rep = readImageRepresentation(layout, atlas);

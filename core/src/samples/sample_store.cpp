@@ -4,10 +4,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <tuple>
 
 #include "aspect/util/check.h"
 
@@ -99,7 +102,8 @@ std::span<const BinEntry> ChartBins::cell(int x, int y) const {
 }
 size_t ChartBins::memoryBytes() const {
   return samples.capacity() * sizeof(BinnedSample) + cellStart.capacity() * sizeof(uint32_t) +
-         entries.capacity() * sizeof(BinEntry) + fillRefs.capacity() * sizeof(uint32_t);
+         entries.capacity() * sizeof(BinEntry) + fillRefs.capacity() * sizeof(uint32_t) +
+         sources.capacity() * sizeof(SourceId);
 }
 
 SampleStore::SampleStore(const manifold::Atlas& atlas, const BinningOptions& options)
@@ -109,6 +113,26 @@ SampleStore::SampleStore(const manifold::Atlas& atlas, const BinningOptions& opt
       charts_(atlas.chartCount()) {}
 
 namespace {
+
+// A 64-bit hash of the samples' bytes, eight at a time (FNV-1a's multiply on words, finished by
+// a splitmix64 step): BinnedSample has no padding, so equal samples hash equally.
+uint64_t hashSamples(const std::vector<BinnedSample>& samples) {
+  static_assert(sizeof(BinnedSample) % sizeof(uint64_t) == 0);
+  uint64_t h = 0xcbf29ce484222325ull ^ samples.size();
+  const size_t words = samples.size() * sizeof(BinnedSample) / sizeof(uint64_t);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(samples.data());
+  for (size_t i = 0; i < words; ++i) {
+    uint64_t w;
+    std::memcpy(&w, bytes + i * sizeof w, sizeof w);
+    h = (h ^ w) * 0x100000001b3ull;
+    h ^= h >> 29;
+  }
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebull;
+  return h ^ (h >> 31);
+}
 
 // Bins one chart's samples: sorts them by (cell, bin), builds the per-cell entries, then fills
 // empty (cell, bin) pairs near samples of that bin (seed section 5.1).
@@ -123,14 +147,26 @@ ChartBins binChart(const manifold::Atlas& atlas, int chart, std::vector<BinnedSa
   out.cellSize = grid.cellSize;
   out.quantizer = grid.quantizer;
 
-  // Sort by (cell, bin); within a pair, keep a stable order (by source, then capture order) so
-  // rebuilding the same samples gives the same store.
+  // Sort by (cell, bin), then by the samples' own content, so the same samples make the same
+  // store whatever order their sources came in: a bake updated chart by chart is then the bake
+  // from scratch, bit for bit (samples equal in every field are interchangeable).
   std::vector<std::pair<uint64_t, uint32_t>> order(samples.size());
   for (uint32_t i = 0; i < samples.size(); ++i)
     order[i] = {uint64_t(grid.cell(samples[i])) * binCount + samples[i].bin, i};
-  std::sort(order.begin(), order.end());
+  auto content = [](const BinnedSample& b) {
+    return std::tuple(b.source, b.s, b.t, b.direction, std::bit_cast<uint32_t>(b.rgb[0]),
+                      std::bit_cast<uint32_t>(b.rgb[1]), std::bit_cast<uint32_t>(b.rgb[2]));
+  };
+  std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return content(samples[a.second]) < content(samples[b.second]);
+  });
   out.samples.resize(samples.size());
   for (size_t i = 0; i < order.size(); ++i) out.samples[i] = samples[order[i].second];
+  out.contentHash = hashSamples(out.samples);
+  for (const BinnedSample& b : out.samples) out.sources.push_back(b.source);
+  std::sort(out.sources.begin(), out.sources.end());
+  out.sources.erase(std::unique(out.sources.begin(), out.sources.end()), out.sources.end());
 
   // Direct entries, grouped per cell.
   const int cells = n * n;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <optional>
 #include <random>
+#include <tuple>
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_metrics.h"
@@ -217,6 +220,126 @@ TEST(ImageRepresentation, ABakeCanBeCancelled) {
   EXPECT_GE(calls, 2);
 }
 
+// The same bake: layouts, pages, empty cells and chart keys, bit for bit.
+void expectSameBake(const ImageRepresentation& a, const ImageRepresentation& b) {
+  ASSERT_EQ(a.chartCount(), b.chartCount());
+  for (int c = 0; c < a.chartCount(); ++c) {
+    const ChartLayout &la = a.chart(c), &lb = b.chart(c);
+    ASSERT_EQ(std::tie(la.cells, la.directions, la.radius, la.page, la.x, la.y),
+              std::tie(lb.cells, lb.directions, lb.radius, lb.page, lb.x, lb.y))
+        << "chart " << c;
+    EXPECT_EQ(a.chartKey(c), b.chartKey(c)) << "chart " << c;
+    EXPECT_EQ(a.emptyCells(c), b.emptyCells(c)) << "chart " << c;
+  }
+  ASSERT_EQ(a.pageCount(), b.pageCount());
+  for (int p = 0; p < a.pageCount(); ++p) {
+    ASSERT_EQ(a.pageWidth(p), b.pageWidth(p));
+    ASSERT_EQ(a.pageHeight(p), b.pageHeight(p));
+    EXPECT_TRUE(a.page(p) == b.page(p)) << "page " << p << " differs";
+  }
+}
+
+// Adding, replacing, hiding and removing a view, and a brush dab, each updated from the bake
+// before: the same as a bake from scratch of a store filled in another order, with only the
+// charts whose samples changed baked again.
+TEST(ImageRepresentation, AnUpdateBakesOnlyTheChangedChartsAndEqualsABakeFromScratch) {
+  test::SurfaceScene s("fish.obj");
+  std::vector<camera::Camera> cams;
+  // The fourth beside the first, so that both put samples in the same direction bins.
+  for (double azimuth : {0.0, 120.0, 240.0, 5.0})
+    cams.push_back(orbitCamera(s, azimuth, 15, 160, 120));
+  struct View {
+    int camera, pattern;
+    float weight = 1.0f;
+  };
+  std::map<samples::SourceId, View> views;  // what the store holds, by source
+  samples::SampleStore store(*s.atlas);
+  auto apply = [&](samples::SourceId source, std::optional<View> view) {
+    if (view) {
+      addView(store, s, cams[size_t(view->camera)], patternImage(160, 120, view->pattern), source);
+      store.setSourceWeight(source, view->weight);
+      views[source] = *view;
+    } else {
+      store.removeSource(source);
+      views.erase(source);
+    }
+  };
+  apply(1, View{0, 1});
+  apply(2, View{1, 2});
+  apply(4, View{3, 4});
+  std::optional<ImageRepresentation> rep;
+  {
+    const reconstruct::Reconstructor lwr(store);
+    rep = ImageRepresentation::bake(lwr);
+    ASSERT_TRUE(rep);
+  }
+  int charts = 0;
+  for (int c = 0; c < rep->chartCount(); ++c) charts += rep->chart(c).cells > 0;
+  auto updateAndCompare = [&](const char* what) -> BakeStats {
+    SCOPED_TRACE(what);
+    const reconstruct::Reconstructor lwr(store);
+    BakeStats stats;
+    auto updated = ImageRepresentation::update(*rep, lwr, {}, {}, &stats);
+    EXPECT_TRUE(updated);
+    if (!updated) return stats;
+    // From scratch, the views added in the opposite order.
+    samples::SampleStore fresh(*s.atlas);
+    for (auto it = views.rbegin(); it != views.rend(); ++it) {
+      addView(fresh, s, cams[size_t(it->second.camera)], patternImage(160, 120, it->second.pattern),
+              it->first);
+      fresh.setSourceWeight(it->first, it->second.weight);
+    }
+    const reconstruct::Reconstructor freshLwr(fresh);
+    const auto scratch = ImageRepresentation::bake(freshLwr);
+    EXPECT_TRUE(scratch);
+    if (scratch) expectSameBake(*updated, *scratch);
+    EXPECT_EQ(stats.bakedCharts + stats.keptCharts, [&] {
+      int n = 0;
+      for (int c = 0; c < updated->chartCount(); ++c) n += updated->chart(c).cells > 0;
+      return n;
+    }());
+    rep = std::move(updated);
+    return stats;
+  };
+
+  apply(3, View{2, 3});
+  const BakeStats added = updateAndCompare("a view added");
+  EXPECT_GT(added.keptCharts, 0);
+  EXPECT_GT(added.bakedCharts, 0);
+  apply(1, View{0, 7});
+  const BakeStats replaced = updateAndCompare("a view replaced");
+  EXPECT_GT(replaced.keptCharts, 0);
+  apply(2, View{1, 2, 0.0f});
+  updateAndCompare("a view hidden");
+  apply(3, std::nullopt);
+  const BakeStats removed = updateAndCompare("a view removed");
+  EXPECT_GT(removed.keptCharts, 0);
+  // A dab: a disc 64 pixels across painted in a 640 x 480 view, as its own source.
+  {
+    io::ImageRGBA dab(640, 480);
+    for (int y = 0; y < 480; ++y)
+      for (int x = 0; x < 640; ++x) {
+        float* p = dab.at(x, y);
+        const bool inside = (x - 320) * (x - 320) + (y - 240) * (y - 240) <= 32 * 32;
+        p[0] = 0.9f, p[1] = 0.2f, p[2] = 0.1f, p[3] = inside ? 1.0f : 0.0f;
+      }
+    addView(store, s, orbitCamera(s, 60, 15, 640, 480), dab, 9);
+  }
+  {
+    SCOPED_TRACE("a dab");
+    const reconstruct::Reconstructor lwr(store);
+    BakeStats stats;
+    const auto updated = ImageRepresentation::update(*rep, lwr, {}, {}, &stats);
+    ASSERT_TRUE(updated);
+    EXPECT_GT(stats.bakedCharts, 0);
+    EXPECT_LT(stats.bakedCharts, charts / 20) << "of " << charts << " charts";
+    std::printf("a dab: %d of %d charts baked again\n", stats.bakedCharts, charts);
+    const auto scratch = ImageRepresentation::bake(lwr);
+    ASSERT_TRUE(scratch);
+    expectSameBake(*updated, *scratch);
+  }
+}
+
 // Quality: one sample per direction at the imported views reproduces them (the least-squares fit
 // is what makes it sharp: without it a lookup averages and interpolates twice), and with four
 // samples per direction the views between them keep the look of LWR's blend.
@@ -248,7 +371,9 @@ TEST(ImageRepresentation, ReproducesImportedViewsAndFollowsLwrBetweenThem) {
     }
     if (fit) {
       EXPECT_GE(worst, 35.0);
-      EXPECT_LT(stats.rmsAfterFit, 0.6 * stats.rmsBeforeFit);
+      // Measured: 0.0318 before the fit, 0.0221 after (with the per-chart pixel budget; 0.6 of
+      // it under the global budget, which gave the well-sampled charts fewer cells).
+      EXPECT_LT(stats.rmsAfterFit, 0.75 * stats.rmsBeforeFit);
     } else {
       EXPECT_LT(worst, 33.0) << "the fit is what reaches the threshold";
     }

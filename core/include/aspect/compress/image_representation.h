@@ -14,7 +14,7 @@
 //     45 degrees and scaled onto the square (the seed's "affine projection") so no cell is wasted.
 //   * n follows the spatial density of the chart's samples (about one cell per pixel of the views
 //     that saw it) and m the spread of their directions, each between bounds; a pixel budget
-//     relative to the number of samples caps the total.
+//     relative to the chart's own number of samples caps its tile.
 //
 // Filling (bake). Every sample is projected into its cell's square; a pixel that receives samples
 // holds their mean. The other pixels take the reconstruction (LWR at the given samples per
@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "aspect/manifold/atlas.h"
@@ -40,7 +41,7 @@ struct ImageLayoutOptions {
   int minDirections = 6, maxDirections = 8;  // m, direction pixels along each axis of a cell
   // Cells per pixel of the views, along each axis: 1 matches the samples' own spacing.
   double cellsPerSampleSpacing = 1.0;
-  // The total pixel count is kept at or below this many pixels per sample.
+  // A chart's tile is kept at or below this many pixels per sample of the chart (minCells aside).
   double maxPixelsPerSample = 64.0;
   // When > 0, every chart with samples uses exactly this n (or m), bounds and budget aside.
   int fixedCells = 0, fixedDirections = 0;
@@ -58,6 +59,10 @@ struct ChartLayout {
 // Where a chart's domain point lies on its cell grid: [0, 1]^2 over the grid.
 Vec2 gridFromChart(const manifold::Atlas& atlas, int chart, const Vec2& st);
 Vec2 chartFromGrid(const manifold::Atlas& atlas, int chart, const Vec2& g);
+
+// Raised whenever the bake or the reconstruction it calls gives different pixels for the same
+// input, so that older caches (and each chart's key, ImageRepresentation::chartKey) read as stale.
+inline constexpr int kBakeVersion = 4;
 
 struct BakeOptions {
   ImageLayoutOptions layout;
@@ -78,7 +83,13 @@ struct BakeStats {
   // RMS over the samples of (lookup - sample colour), before and after the fit.
   double rmsBeforeFit = 0.0, rmsAfterFit = 0.0;
   double seconds = 0.0;
+  // Charts baked, and charts whose tile was kept from the previous bake (update() only); the
+  // pixel counts above are of the charts baked.
+  int bakedCharts = 0, keptCharts = 0;
 };
+
+// The options as text, every field: part of each chart's key and of a project's cache key.
+std::string bakeOptionsText(const BakeOptions& options);
 
 class ImageRepresentation {
  public:
@@ -88,14 +99,26 @@ class ImageRepresentation {
                                                  const BakeOptions& options = {},
                                                  const ProgressCallback& progress = {},
                                                  BakeStats* stats = nullptr);
+  // The bake of the reconstructor's store, keeping from `previous` (a bake over the same atlas)
+  // every chart whose key and layout are unchanged and baking the others: the same pixels as
+  // bake() gives, bit for bit, at the cost of the charts whose samples changed. A chart's tile
+  // depends on nothing outside the chart (its samples, its layout, the reconstruction there, the
+  // fit over its own pixels), so the unit kept or baked again is the chart.
+  static std::optional<ImageRepresentation> update(const ImageRepresentation& previous,
+                                                   const reconstruct::Reconstructor& reconstructor,
+                                                   const BakeOptions& options = {},
+                                                   const ProgressCallback& progress = {},
+                                                   BakeStats* stats = nullptr);
   // An representation from stored parts (see image_representation_file.h): layouts, page sizes,
-  // pixels (RGB, linear) and each chart's empty cells. Checks that they fit the atlas and each
-  // other; the atlas must outlive the result.
+  // pixels (RGB, linear), each chart's empty cells and, optionally (empty: unknown), each
+  // chart's key. Checks that they fit the atlas and each other; the atlas must outlive the
+  // result.
   static Expected<ImageRepresentation> assemble(const manifold::Atlas& atlas,
                                                 std::vector<ChartLayout> charts,
                                                 std::vector<std::pair<int, int>> pageSizes,
                                                 std::vector<std::vector<float>> pages,
-                                                std::vector<std::vector<uint32_t>> emptyCells);
+                                                std::vector<std::vector<uint32_t>> emptyCells,
+                                                std::vector<uint64_t> chartKeys = {});
 
   // The colour of surface point `p` toward `outgoing` (unit, surface to eye), blended over the
   // charts there; nullopt where no chart has data.
@@ -116,6 +139,9 @@ class ImageRepresentation {
   const manifold::Atlas& atlas() const { return *atlas_; }
   int chartCount() const { return int(charts_.size()); }
   const ChartLayout& chart(int c) const { return charts_[c]; }
+  // What the chart's tile was baked from: its samples (their bytes), their sources' weights, the
+  // bake options and kBakeVersion, hashed; 0 when unknown (never matches).
+  uint64_t chartKey(int c) const { return chartKeys_[c]; }
   // A cell's frame (at its centre) and whether it is empty.
   const manifold::Frame& cellFrame(int chart, int cx, int cy) const;
   bool cellEmpty(int chart, int cx, int cy) const;
@@ -135,13 +161,20 @@ class ImageRepresentation {
 
  private:
   ImageRepresentation() = default;
-  void computeFrames();
+  static std::optional<ImageRepresentation> bakeFrom(
+      const ImageRepresentation* previous, const reconstruct::Reconstructor& reconstructor,
+      const BakeOptions& options, const ProgressCallback& progress, BakeStats* stats);
+  // Every cell's frame and validity; a chart marked in `kept` copies frames and empty flags
+  // from `previous` instead.
+  void computeFrames(const ImageRepresentation* previous = nullptr,
+                     const std::vector<uint8_t>* kept = nullptr);
   static std::pair<std::pair<double, double>, std::pair<double, double>> fitTile(
       ImageRepresentation& rep, int chart, const samples::SampleStore& store,
       const BakeOptions& options);
 
   const manifold::Atlas* atlas_ = nullptr;
   std::vector<ChartLayout> charts_;
+  std::vector<uint64_t> chartKeys_;  // per chart
   std::vector<std::pair<int, int>> pageSizes_;
   std::vector<std::vector<float>> pages_;
   std::vector<size_t> cellOffset_;       // per chart: its first cell in frames_ and empty_

@@ -9,7 +9,9 @@
 //                            "hash": "<contentHash, 16 hex digits>"}],
 //                 "tiles": [[cells, directions, radius, page, x, y] per chart ([0, 0, 1, 0, 0, 0]
 //                           for a chart without samples)],
-//                 "empty_cells": [[chart, cell, cell, ...], ...]}
+//                 "empty_cells": [[chart, cell, cell, ...], ...],
+//                 "chart_keys": ["<ImageRepresentation::chartKey, 16 hex digits>" per chart]
+//                               (optional: without it a later bake keeps no tile)}
 //   NAME-<hash>.ext  the pages, named by their content's hash: linear half-float EXR (keeps high
 //                dynamic range), or 8-bit sRGB PNG or JPEG (values above 1 are clipped; JPEG at
 //                the given quality). The same pixels make the same bytes.

@@ -18,10 +18,6 @@
 
 namespace aspect::compress {
 
-// Raised whenever the bake or the reconstruction it calls gives different pixels for the same
-// input, so that older caches read as stale.
-inline constexpr int kBakeVersion = 3;
-
 // The key of a bake of `project` with `options` (storage format aside: any stored form of the
 // same bake answers).
 std::string bakeKey(const project::Project& project, const BakeOptions& options);
@@ -33,6 +29,10 @@ struct CacheLookup {
   std::optional<ImageRepresentation> representation;  // when fresh and sound
   std::string reason;  // otherwise why not: "none", "stale (...)", or the reader's refusal
   StoredInfo info;     // of the stored one, when it was read
+  // A stale bake read back whole, for ImageRepresentation::update to keep its unchanged charts
+  // from: only EXR and PNG pages, which read back as the values they were written from
+  // (kept tiles then store as the bake from scratch would; JPEG would compress them again).
+  std::optional<ImageRepresentation> stale;
 };
 
 // The cached representation when its key is `key` and it reads back whole.

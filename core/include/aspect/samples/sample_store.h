@@ -5,8 +5,9 @@
 // closest on the domain, within a fifth of the domain, so a query finds samples pointing the
 // right way even where the surface point itself was not seen from there.
 //
-// Samples are kept once, sorted by (chart, cell, bin), with their source, so a source can be
-// replaced or removed by rebuilding only the charts it touches.
+// Samples are kept once, sorted by (chart, cell, bin) and then by content, with their source, so
+// a source can be replaced or removed by rebuilding only the charts it touches, and the same
+// samples make the same store in whatever order they were added.
 
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,10 @@ struct ChartBins {
   std::vector<uint32_t> cellStart;    // N * N + 1 offsets into entries
   std::vector<BinEntry> entries;      // per cell, sorted by bin
   std::vector<uint32_t> fillRefs;
+  // Of `samples`, which decide everything above: a hash of their bytes, and their sources
+  // (ascending). An image representation's chart is baked again only when these change.
+  uint64_t contentHash = 0;
+  std::vector<SourceId> sources;
 
   // The cell containing st (clamped into the grid).
   int cellX(double s) const;
