@@ -944,4 +944,45 @@ TEST_F(ProjectCli, ABakeIsUsedUntilItsSamplesChangeAndNeverWhenDamaged) {
   EXPECT_TRUE(fs::is_regular_file(layout));  // a reader leaves the cache alone
 }
 
+// A bake after a new view keeps the charts the view did not touch from the stale cache, and
+// stores exactly what a bake from scratch (--force) stores, for each lossless page format.
+TEST_F(ProjectCli, ABakeAfterANewViewKeepsTheChartsItDidNotTouch) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront), side = write("side.json", kSide);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + front + " --image " +
+                image("front.png", noise(kWidth, kHeight, 1)))
+                .status,
+            0);
+  const fs::path cache = fs::path(sidecars) / "cache";
+  // "(B charts baked, K kept from the previous bake)"
+  auto chartsOf = [](const std::string& out) {
+    std::smatch m;
+    const std::regex counts(R"(\((\d+) charts baked, (\d+) kept from the previous bake\))");
+    EXPECT_TRUE(std::regex_search(out, m, counts)) << out;
+    return m.size() == 3 ? std::pair(std::stoi(m[1]), std::stoi(m[2])) : std::pair(-1, -1);
+  };
+  for (const char* format : {"exr", "png"}) {
+    SCOPED_TRACE(format);
+    const std::string bake = "bake " + project + " --format " + std::string(format);
+    CliRun first = run(bake + " --force");
+    ASSERT_EQ(first.status, 0) << first.err;
+    EXPECT_EQ(chartsOf(first.out).second, 0) << first.out;
+    const std::string view = std::string("side-") + format;
+    ASSERT_EQ(run("add-view " + project + " --name " + view + " --camera " + side + " --image " +
+                  image(view + ".png", noise(kWidth, kHeight, format[0] == 'e' ? 2 : 3)))
+                  .status,
+              0);
+    CliRun updated = run(bake);
+    ASSERT_EQ(updated.status, 0) << updated.err;
+    const auto [baked, kept] = chartsOf(updated.out);
+    EXPECT_GT(kept, 0) << updated.out;
+    EXPECT_GT(baked, 0) << updated.out;
+    const Tree incremental = snapshotTree(cache);
+    CliRun scratch = run(bake + " --force");
+    ASSERT_EQ(scratch.status, 0) << scratch.err;
+    EXPECT_EQ(chartsOf(scratch.out).second, 0) << scratch.out;
+    EXPECT_TRUE(snapshotTree(cache) == incremental) << "the cache differs from a bake from scratch";
+  }
+}
+
 }  // namespace
