@@ -1,7 +1,8 @@
 // aspect bench image: the image representation and the fast path on the fish and its nine
 // drawings, each figure beside its baseline in the same run: LWR queries against image lookups,
 // the bake, the stored sizes against the report's Table 2, quality at the imported views, the
-// per-eye slice's refill and the OpenGL frame times (slice and full shader).
+// per-eye slice's refill, the OpenGL frame times (slice and full shader), and incremental updates
+// (one view, brush dabs) against the bake from scratch.
 
 #include <tbb/parallel_for.h>
 
@@ -252,6 +253,81 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
       }
       figures[std::string("gpu_largest_size_at_30_fps_") + name] = largest;
     }
+  }
+
+  // Incremental updates, what the editor runs after each edit, each checked against the bake
+  // from scratch (bake_seconds is the baseline): the last view removed and added back, then
+  // brush dabs, discs 64 pixels across painted from the nine views in turn (the capture of a
+  // dab's pixels is timed apart from the update it feeds: rebinning and baking the charts).
+  {
+    auto sameBake = [](const compress::ImageRepresentation& a,
+                       const compress::ImageRepresentation& b) {
+      if (a.pageCount() != b.pageCount() || a.chartCount() != b.chartCount()) return false;
+      for (int c = 0; c < a.chartCount(); ++c)
+        if (a.chartKey(c) != b.chartKey(c) || a.emptyCells(c) != b.emptyCells(c)) return false;
+      for (int p = 0; p < a.pageCount(); ++p)
+        if (a.page(p) != b.page(p)) return false;
+      return true;
+    };
+    const samples::SourceId last = samples::SourceId(cams.size());
+    const auto lastSamples = orBadInput(
+        capture::captureSnapshot(*s.atlas, scene, cams.back(), drawings.back(), last, "last"));
+    store.removeSource(last);
+    compress::BakeStats stats;
+    const auto without = compress::ImageRepresentation::update(*rep, lwr, bake, {}, &stats);
+    if (!without) throw BadInput{"update cancelled"};
+    start = std::chrono::steady_clock::now();
+    store.setSource(last, lastSamples);
+    auto current = compress::ImageRepresentation::update(*without, lwr, bake, {}, &stats);
+    if (!current) throw BadInput{"update cancelled"};
+    figures["rebake_one_view_seconds"] = secondsSince(start);
+    figures["rebake_one_view_charts_baked"] = stats.bakedCharts;
+    figures["rebake_one_view_charts_kept"] = stats.keptCharts;
+    figures["rebake_one_view_identical_to_bake"] = sameBake(*current, *rep);
+
+    std::vector<double> update, capture, baked;
+    const int dabs = options.quick ? 3 : 18;
+    for (int d = 0; d < dabs; ++d) {
+      const size_t v = size_t(d) % cams.size();
+      const io::ImageRGBA& drawing = drawings[v];
+      io::ImageRGBA dab(drawing.width, drawing.height);
+      // A disc around a pixel that sees the surface, a different one each turn.
+      std::vector<std::pair<int, int>> seen;
+      for (int y = 32; y < drawing.height - 32; y += 16)
+        for (int x = 32; x < drawing.width - 32; x += 16)
+          if (const camera::CameraRay r = cams[v].ray(x + 0.5, y + 0.5);
+              scene.intersect({r.origin, r.direction}))
+            seen.push_back({x, y});
+      if (seen.empty()) continue;
+      const auto [cx, cy] = seen[(size_t(d) * 7919) % seen.size()];
+      for (int y = 0; y < dab.height; ++y)
+        for (int x = 0; x < dab.width; ++x) {
+          float* p = dab.at(x, y);
+          p[0] = 0.8f, p[1] = 0.3f, p[2] = 0.1f;
+          p[3] = (x - cx) * (x - cx) + (y - cy) * (y - cy) <= 32 * 32 ? 1.0f : 0.0f;
+        }
+      const samples::SourceId source = samples::SourceId(100 + d);
+      start = std::chrono::steady_clock::now();
+      const auto dabSamples =
+          orBadInput(capture::captureSnapshot(*s.atlas, scene, cams[v], dab, source, "dab"));
+      capture.push_back(1e3 * secondsSince(start));
+      start = std::chrono::steady_clock::now();
+      store.setSource(source, dabSamples);
+      auto next = compress::ImageRepresentation::update(*current, lwr, bake, {}, &stats);
+      if (!next) throw BadInput{"update cancelled"};
+      update.push_back(1e3 * secondsSince(start));
+      baked.push_back(stats.bakedCharts);
+      current = std::move(next);
+    }
+    figures["dab_update_ms"] = median(update);
+    figures["dab_update_ms_worst"] =
+        update.empty() ? 0.0 : *std::max_element(update.begin(), update.end());
+    figures["dab_capture_ms"] = median(capture);
+    figures["dab_charts_baked"] = median(baked);
+    const auto scratch = compress::ImageRepresentation::bake(lwr, bake);
+    if (!scratch) throw BadInput{"bake cancelled"};
+    figures["dab_updates_identical_to_bake"] = sameBake(*current, *scratch);
+    for (int d = 0; d < dabs; ++d) store.removeSource(samples::SourceId(100 + d));
   }
 
   return {{"benchmark", "image"},
