@@ -2,7 +2,9 @@
 # The main job: sets up, builds, and runs Aspect headlessly on the fish (report section 8.3):
 # a project on examples/fish.obj, the nine drawings in examples/fish-views imported as views,
 # and renders with one and with four samples per direction at the imported views and between
-# them. Also draws the chart pictures of every bundled example. Says where the pictures are.
+# them; bakes the image representation and draws it between the views on the CPU and by OpenGL
+# (EGL, headless). Also draws the chart pictures of every bundled example. Says where the
+# pictures are.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -40,6 +42,20 @@ for camera in "$views"/between/*.camera.json; do
   done
 done
 
+echo "== The image representation (report section 7.2): baked once, drawn on the CPU and by OpenGL"
+mkdir -p "$out/image"
+"$aspect" bake "$out/fish.aspect"
+for camera in "$views"/between/*.camera.json; do
+  name="$(basename "$camera" .camera.json)"
+  "$aspect" render "$out/fish.aspect" --camera "$camera" --method image \
+    -o "$out/image/$name-cpu.png"
+  if "$aspect" render "$out/fish.aspect" --camera "$camera" --gpu \
+    -o "$out/image/$name-gpu.png"; then
+    printf '%s, OpenGL against the CPU: ' "$name"
+    "$aspect" eval "$out/image/$name-gpu.png" "$out/image/$name-cpu.png" --margin 1
+  fi
+done
+
 echo "== Chart pictures of the bundled examples"
 charts="$root/out/examples"
 mkdir -p "$charts"
@@ -52,4 +68,5 @@ echo
 echo "The fish project is $out/fish.aspect (open it again with aspect render)."
 echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
 echo "Renders between them (the report's Figure 19): $out/between/"
+echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
 echo "Chart pictures of the examples: $charts/"
