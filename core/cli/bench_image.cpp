@@ -233,8 +233,10 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
     orBadInput(renderer->uploadRepresentation(*rep));
     renderer->uploadSlice(slice, {});
     const std::pair<int, int> sizes[] = {{640, 400}, {960, 600}, {1280, 800}, {1920, 1200}};
-    for (auto [shading, name] :
+    for (const auto& [mode, name] :
          {std::pair{gpu::Shading::Slice, "slice"}, std::pair{gpu::Shading::Full, "full"}}) {
+      const gpu::Shading shading =
+          mode;  // a lambda below uses it (clang 14 cannot capture a binding)
       std::string largest = "none";
       for (auto [w, h] : sizes) {
         const camera::Camera cam = orbitCamera(bounds, 0, w, h);

@@ -226,7 +226,7 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
     figures["render_512_seconds_k" + std::to_string(k)] = t;
     figures["render_512_holes_k" + std::to_string(k)] = renderStats.holes;
   }
-  double worst = std::numeric_limits<double>::infinity(), sum = 0;
+  double worst = std::numeric_limits<double>::infinity();
   int finite = 0;
   for (size_t i = 0; i < cams.size(); ++i) {
     const auto image = render::renderReconstruction(reconstructor, scene, cams[i]);
@@ -234,10 +234,7 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
     compare.silhouetteMargin = 2;
     const io::ImageComparison c = orBadInput(io::compareImages(*image, images[i], compare));
     worst = std::min(worst, c.psnr);
-    if (std::isfinite(c.psnr)) {
-      sum += c.psnr;
-      ++finite;
-    }
+    if (std::isfinite(c.psnr)) ++finite;
   }
   // PSNR is infinite where the reproduction is exact; JSON has no infinity, so say so in words.
   figures["psnr_imported_views_k1_min"] =
