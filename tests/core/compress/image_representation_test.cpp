@@ -247,7 +247,7 @@ TEST(ImageRepresentation, AnUpdateBakesOnlyTheChangedChartsAndEqualsABakeFromScr
   std::vector<camera::Camera> cams;
   // The fourth beside the first, so that both put samples in the same direction bins.
   for (double azimuth : {0.0, 120.0, 240.0, 5.0})
-    cams.push_back(orbitCamera(s, azimuth, 15, 160, 120));
+    cams.push_back(orbitCamera(s, azimuth, 15, 96, 72));
   struct View {
     int camera, pattern;
     float weight = 1.0f;
@@ -256,7 +256,7 @@ TEST(ImageRepresentation, AnUpdateBakesOnlyTheChangedChartsAndEqualsABakeFromScr
   samples::SampleStore store(*s.atlas);
   auto apply = [&](samples::SourceId source, std::optional<View> view) {
     if (view) {
-      addView(store, s, cams[size_t(view->camera)], patternImage(160, 120, view->pattern), source);
+      addView(store, s, cams[size_t(view->camera)], patternImage(96, 72, view->pattern), source);
       store.setSourceWeight(source, view->weight);
       views[source] = *view;
     } else {
@@ -285,7 +285,7 @@ TEST(ImageRepresentation, AnUpdateBakesOnlyTheChangedChartsAndEqualsABakeFromScr
     // From scratch, the views added in the opposite order.
     samples::SampleStore fresh(*s.atlas);
     for (auto it = views.rbegin(); it != views.rend(); ++it) {
-      addView(fresh, s, cams[size_t(it->second.camera)], patternImage(160, 120, it->second.pattern),
+      addView(fresh, s, cams[size_t(it->second.camera)], patternImage(96, 72, it->second.pattern),
               it->first);
       fresh.setSourceWeight(it->first, it->second.weight);
     }
