@@ -288,9 +288,10 @@ void addBake(CLI::App& app) {
                     double(cached.info.bytes) / 1e6);
         return;
       }
-      if (cached.reason != "none" && !cached.representation)
-        std::printf("%s: baking again: %s\n", layout.string().c_str(), cached.reason.c_str());
       if (cached.stale && cached.info.format == store.format) previous = std::move(cached.stale);
+      if (cached.reason != "none" && !cached.representation)
+        std::printf("%s: baking again: %s%s\n", layout.string().c_str(), cached.reason.c_str(),
+                    previous ? "; the charts whose samples did not change are kept" : "");
     }
     const reconstruct::Reconstructor reconstructor(*s.store);
     compress::BakeStats stats;
