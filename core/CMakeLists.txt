@@ -143,11 +143,15 @@ aspect_module(scene
   DEPS aspect::render aspect::capture
   PRIVATE_DEPS embree TBB::tbb)
 
+aspect_module(workspace
+  SOURCES src/workspace/workspace.cpp
+  DEPS aspect::project aspect::raycast aspect::samples aspect::compress)
+
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
   aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io aspect::compress
   aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
-  aspect::render aspect::scene aspect::drawable aspect::gpu)
+  aspect::render aspect::scene aspect::drawable aspect::gpu aspect::workspace)
 
 add_subdirectory(cli)

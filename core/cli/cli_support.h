@@ -11,6 +11,7 @@
 #include "aspect/manifold/atlas.h"
 #include "aspect/mesh/control_mesh.h"
 #include "aspect/subd/limit_surface.h"
+#include "aspect/workspace/workspace.h"
 
 namespace aspect::cli {
 
@@ -22,13 +23,8 @@ struct BadInput {
   std::string message;
 };
 
-// A mesh with its limit surface and atlas, loaded and validated together. The limit surface owns
-// the mesh and lives on the heap, so the atlas's reference to it survives moves of this struct.
-struct LoadedSurface {
-  std::unique_ptr<subd::LimitSurface> limit;
-  std::unique_ptr<manifold::Atlas> atlas;
-  const mesh::ControlMesh& mesh() const { return limit->mesh(); }
-};
+// A mesh with its limit surface and atlas (the core's, shared with the editor).
+using LoadedSurface = workspace::Surface;
 
 // Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.
 LoadedSurface loadSurface(const std::filesystem::path& meshPath);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "aspect/compress/representation_cache.h"
+#include "aspect/workspace/workspace.h"
 
 namespace aspect::cli {
 
@@ -29,7 +30,7 @@ void addReconstructOptions(CLI::App& cmd, ReconstructArgs& args) {
 
 reconstruct::ReconstructOptions reconstructOptions(const ReconstructArgs& args,
                                                    const project::Settings& settings) {
-  reconstruct::ReconstructOptions options;
+  reconstruct::ReconstructOptions options = workspace::reconstructOptions(settings);
   const int k = args.k > 0 ? args.k : settings.samplesPerDirection;
   const bool binsGiven = args.binsOption && args.binsOption->count() > 0;
   if (binsGiven && args.bins < k)

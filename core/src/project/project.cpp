@@ -680,6 +680,55 @@ bool Project::removeView(const std::string& name) {
   return std::erase_if(views_, [&](const View& v) { return v.name == name; }) > 0;
 }
 
+std::optional<size_t> Project::indexOf(const std::string& name) const {
+  for (size_t i = 0; i < views_.size(); ++i)
+    if (views_[i].name == name) return i;
+  return std::nullopt;
+}
+
+std::optional<View> Project::takeView(const std::string& name) {
+  const auto index = indexOf(name);
+  if (!index) return std::nullopt;
+  View view = std::move(views_[*index]);
+  views_.erase(views_.begin() + std::ptrdiff_t(*index));
+  return view;
+}
+
+Status Project::insertView(size_t index, View view) {
+  if (!isValidViewName(view.name))
+    return Error{"view name " + inQuotes(view.name) +
+                 " must be 1 to 64 characters from A-Z a-z 0-9 _ . -"};
+  if (findView(view.name)) return Error{"a view named " + inQuotes(view.name) + " already exists"};
+  if (view.source == 0) return Error{"view " + inQuotes(view.name) + " has no source id"};
+  for (const View& v : views_)
+    if (v.source == view.source)
+      return Error{"view " + inQuotes(view.name) + ": source " + std::to_string(view.source) +
+                   " is in use by view " + inQuotes(v.name)};
+  index = std::min(index, views_.size());
+  views_.insert(views_.begin() + std::ptrdiff_t(index), std::move(view));
+  return {};
+}
+
+bool Project::moveView(const std::string& name, size_t index) {
+  auto view = takeView(name);
+  if (!view) return false;
+  index = std::min(index, views_.size());
+  views_.insert(views_.begin() + std::ptrdiff_t(index), std::move(*view));
+  return true;
+}
+
+Status Project::renameView(const std::string& from, const std::string& to) {
+  View* view = findView(from);
+  if (!view) return Error{"no view named " + inQuotes(from)};
+  if (from == to) return {};
+  if (!isValidViewName(to))
+    return Error{"view name " + inQuotes(to) +
+                 " must be 1 to 64 characters from A-Z a-z 0-9 _ . -"};
+  if (findView(to)) return Error{"a view named " + inQuotes(to) + " already exists"};
+  view->name = to;
+  return {};
+}
+
 Expected<Project> Project::load(const fs::path& manifestPath) {
   const std::string display = manifestPath.string();
   auto text = readInputFile(manifestPath, kManifestFileLimit);

@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -301,6 +302,66 @@ TEST_F(ProjectTest, AddViewTakesTheSmallestFreeIdWhenTheTopIsUsed) {
   p.addView("b", lookAtCamera()).value()->source = 1;  // 1 + 65535 does not fit
   EXPECT_EQ(p.findView("b")->source, 1);
   EXPECT_EQ(p.addView("c", lookAtCamera()).value()->source, 2);
+}
+
+TEST_F(ProjectTest, AViewTakenOutGoesBackAsItWas) {
+  Project p = Project::create(meshSource).value();
+  for (const char* name : {"a", "b", "c"}) ASSERT_TRUE(p.addView(name, lookAtCamera()).ok());
+  p.findView("b")->weight = 0.25f;
+  EXPECT_FALSE(p.takeView("missing"));
+  std::optional<View> b = p.takeView("b");
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->source, 2);
+  EXPECT_EQ(p.views().size(), 2u);
+  EXPECT_EQ(p.indexOf("c"), 1u);
+
+  // Another view holding its source id keeps it from going back.
+  View clash = *b;
+  clash.name = "b2";
+  ASSERT_TRUE(p.insertView(0, clash).ok());
+  const Status twice = p.insertView(1, *b);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("in use by view \"b2\""), std::string::npos)
+      << twice.error().message;
+  ASSERT_TRUE(p.takeView("b2"));
+
+  ASSERT_TRUE(p.insertView(1, *b).ok());
+  ASSERT_EQ(p.views().size(), 3u);
+  EXPECT_EQ(p.views()[1].name, "b");
+  EXPECT_EQ(p.views()[1].source, 2);
+  EXPECT_EQ(p.views()[1].weight, 0.25f);
+  EXPECT_FALSE(p.insertView(0, *b).ok());  // the name is taken now
+  View unsourced = *b;
+  unsourced.name = "d";
+  unsourced.source = 0;
+  EXPECT_FALSE(p.insertView(0, unsourced).ok());
+  View badName = *b;
+  badName.name = "two words";
+  badName.source = 9;
+  EXPECT_FALSE(p.insertView(0, badName).ok());
+  ASSERT_TRUE(p.insertView(99, View{"e", 9, lookAtCamera(), std::nullopt, 1.0f, {}}).ok());
+  EXPECT_EQ(p.views().back().name, "e");  // past the end is the end
+}
+
+TEST_F(ProjectTest, ViewsMoveAndRename) {
+  Project p = Project::create(meshSource).value();
+  for (const char* name : {"a", "b", "c"}) ASSERT_TRUE(p.addView(name, lookAtCamera()).ok());
+  EXPECT_TRUE(p.moveView("c", 0));
+  EXPECT_TRUE(p.moveView("a", 99));
+  EXPECT_FALSE(p.moveView("missing", 0));
+  std::vector<std::string> order;
+  for (const View& v : p.views()) order.push_back(v.name);
+  EXPECT_EQ(order, (std::vector<std::string>{"c", "b", "a"}));
+
+  ASSERT_TRUE(p.renameView("b", "side").ok());
+  EXPECT_EQ(p.views()[1].name, "side");
+  EXPECT_EQ(p.views()[1].source, 2);
+  EXPECT_TRUE(p.renameView("side", "side").ok());
+  EXPECT_FALSE(p.renameView("side", "a").ok());  // taken
+  EXPECT_FALSE(p.renameView("side", "no good").ok());
+  const Status missing = p.renameView("b", "x");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "no view named \"b\"");
 }
 
 // ---- Save and load -----------------------------------------------------------------------------

@@ -123,6 +123,15 @@ class Project {
   // when all 65535 are taken. The pointer is valid until the next addView or removeView.
   Expected<View*> addView(const std::string& name, const camera::Camera& camera);
   bool removeView(const std::string& name);
+  // What an editor's undo needs: a view taken out whole, with its source id, so that undo can
+  // put it back as it was; put back at an index; moved; renamed. insertView fails on a bad or
+  // duplicate name and on a source id that is 0 or in use; indices past the end mean the end.
+  std::optional<View> takeView(const std::string& name);
+  Status insertView(size_t index, View view);
+  bool moveView(const std::string& name, size_t index);  // false: no such view
+  Status renameView(const std::string& from, const std::string& to);
+  // The view's position in views(), or nothing.
+  std::optional<size_t> indexOf(const std::string& name) const;
 
  private:
   Project() = default;
