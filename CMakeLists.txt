@@ -11,6 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ASPECT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ASPECT_BUILD_EDITOR "Build the Qt 6 editor (aspect-editor)" ON)
 option(ASPECT_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 set(ASPECT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 # The libFuzzer programs (tests/fuzz, run by scripts/fuzz.sh): clang only, always with the
@@ -40,6 +41,9 @@ if(ASPECT_SANITIZE)
 endif()
 
 add_subdirectory(core)
+if(ASPECT_BUILD_EDITOR)
+  add_subdirectory(editor)
+endif()
 add_subdirectory(examples)
 
 if(ASPECT_BUILD_TESTS)

@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   clang-14 libclang-rt-14-dev  # the sanitize preset and the fuzz targets (libFuzzer)
+  qt6-base-dev libqt6opengl6-dev  # the editor (Qt 6 Widgets, QOpenGLWidget)
+  xvfb xauth  # an X server for the editor's GUI tests (xvfb-run)
 )
 
 missing=()

@@ -112,3 +112,29 @@ if(ASPECT_FUZZ)
     target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
+
+# The editor: the document and its commands without a window (any machine), and the window
+# itself under an X server (tests/editor/window; .ci/run gives them Xvfb).
+if(ASPECT_BUILD_EDITOR)
+  find_package(Qt6 REQUIRED COMPONENTS Test)
+  aspect_add_test(editor_tests
+    LABEL editor
+    SOURCES editor/document/project_document_test.cpp editor/viewport/orbit_camera_test.cpp
+    DEPS aspect_editor_lib Qt6::Test)
+endif()
+if(ASPECT_BUILD_EDITOR)
+  # One ctest entry for the window tests, run under Xvfb when xvfb-run is there (they skip
+  # themselves without a display). Its own main: QApplication needs the display first.
+  add_executable(editor_window_tests editor/window/main_window_test.cpp)
+  target_link_libraries(editor_window_tests PRIVATE aspect_editor_lib aspect_test_support
+                                                    GTest::gtest aspect_warnings)
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    add_test(NAME editor_window_tests
+             COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:editor_window_tests>)
+  else()
+    add_test(NAME editor_window_tests COMMAND editor_window_tests)
+  endif()
+  set_tests_properties(editor_window_tests PROPERTIES LABELS "editor;gui" TIMEOUT 900
+                       ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+endif()

@@ -1,0 +1,26 @@
+# The editor: `aspect_editor_lib` holds all of it (documents, commands, the viewport, docks and
+# the main window), so the tests drive the same code; `aspect-editor` is main.cpp alone.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Concurrent)
+
+set(CMAKE_AUTOMOC ON)
+
+add_library(aspect_editor_lib STATIC
+  document/project_document.cpp
+  document/commands.cpp
+  document/image_import.cpp
+  preview/preview_engine.cpp
+  viewport/orbit_camera.cpp
+  viewport/viewport.cpp
+  docks/views_dock.cpp
+  docks/blend_dock.cpp
+  window/main_window.cpp)
+target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aspect_editor_lib
+  PUBLIC aspect::core Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
+  PRIVATE aspect_warnings TBB::tbb)
+# Qt's headers use `emit`, `signals` and `slots` as macros only in the editor's own code.
+target_compile_definitions(aspect_editor_lib PUBLIC QT_NO_KEYWORDS
+                                                    ASPECT_VERSION="${PROJECT_VERSION}")
+
+add_executable(aspect-editor main.cpp)
+target_link_libraries(aspect-editor PRIVATE aspect_editor_lib aspect_warnings)

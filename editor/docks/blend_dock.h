@@ -1,0 +1,42 @@
+#pragma once
+// How the preview blends the views: samples per direction (1 switches crisply from one view's
+// colour to the next, 4 to 6 blend neighbours), the direction bins samples are sorted into, and
+// YIQ (intensity from the samples facing the right way, colour from those nearest on the
+// surface). Each change is one undo step (a slider drag merges into one) and the preview bakes
+// again in the background.
+
+#include <QDockWidget>
+
+#include "document/project_document.h"
+
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QSlider;
+
+namespace aspect::editor {
+
+class BlendDock : public QDockWidget {
+  Q_OBJECT
+
+ public:
+  explicit BlendDock(ProjectDocument& document, QWidget* parent = nullptr);
+  QSlider* samplesSlider() const { return samples_; }
+  QCheckBox* yiqBox() const { return yiq_; }
+
+ Q_SIGNALS:
+  void errorOccurred(const QString& message);
+
+ private:
+  void showSettings();
+  void apply(const project::Settings& settings);
+
+  ProjectDocument& document_;
+  QSlider* samples_;
+  QLabel* samplesValue_;
+  QComboBox* bins_;
+  QCheckBox* yiq_;
+  bool showing_ = false;
+};
+
+}  // namespace aspect::editor

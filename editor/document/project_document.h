@@ -1,0 +1,116 @@
+#pragma once
+// The project an editor window works on (Tiled's shape, DESIGN.md section 2): it owns the core
+// workspace (project, surface, ray scene, binned samples) and the undo stack. Every edit is a
+// QUndoCommand (document/commands.h) that calls one of the apply* functions below, which keep
+// the project and the sample store in step and emit changed(). The command line makes the same
+// core calls, so an editing session and a batch run mean the same thing.
+//
+// The document holds the project's lock exclusively while it is open: another program's save
+// would remove sidecars this one's manifest names.
+
+#include <QObject>
+#include <QUndoStack>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aspect/project/project_lock.h"
+#include "aspect/workspace/workspace.h"
+
+namespace aspect::editor {
+
+struct ChangeEvent {
+  enum class Kind {
+    ViewAdded,    // view: its name
+    ViewRemoved,  // view: the name it had
+    ViewRenamed,  // view: the new name, previousName: the old
+    ViewMoved,    // the order of the views changed
+    ViewSamples,  // a view's image, samples or weight changed
+    Settings,     // samples per direction, YIQ, direction bins
+    Saved,        // path() or the clean state changed
+  };
+  Kind kind;
+  std::string view;
+  std::string previousName;
+};
+
+// A view's image and the samples captured from it (both empty: a camera only).
+struct ViewImage {
+  std::optional<std::filesystem::path> image;
+  std::vector<samples::Sample> samples;
+};
+
+class ProjectDocument : public QObject {
+  Q_OBJECT
+
+ public:
+  // Opens a saved project (waiting up to `lockWait` for another program using it). The error
+  // names the file and the problem.
+  static Expected<std::unique_ptr<ProjectDocument>> open(
+      const std::filesystem::path& manifestPath,
+      std::chrono::milliseconds lockWait = std::chrono::milliseconds(2000));
+  // A new, unsaved project on a mesh (OBJ); refused when the mesh does not load.
+  static Expected<std::unique_ptr<ProjectDocument>> create(const std::filesystem::path& meshPath);
+  ~ProjectDocument() override;
+
+  const workspace::Workspace& workspace() const { return workspace_; }
+  const project::Project& project() const { return workspace_.project; }
+  const samples::SampleStore& store() const { return *workspace_.store; }
+  // The manifest, or empty while the project has never been saved.
+  const std::filesystem::path& path() const { return workspace_.manifestPath; }
+  QUndoStack& undoStack() { return undoStack_; }
+  bool isModified() const { return !undoStack_.isClean(); }
+  // Grows at every change of samples, weights or settings: what a preview must redraw for.
+  uint64_t samplesRevision() const { return samplesRevision_; }
+
+  // Saves (atomically: project/project.h) to path(), or to a new path (save as: the lock moves
+  // to it). On failure nothing on disk or in memory changes.
+  Status save();
+  Status saveAs(const std::filesystem::path& manifestPath);
+
+  // ---- Edits: each checks its input, then pushes one undo command that applies it. ----------
+  Status addView(const std::string& name, const camera::Camera& camera);
+  Status removeView(const std::string& name);
+  Status renameView(const std::string& from, const std::string& to);
+  Status moveView(const std::string& name, size_t index);
+  // Weight 0 hides the view's samples from the blend without removing them.
+  Status setViewWeight(const std::string& name, float weight);
+  // Replaces the view's image and samples (captured by document/image_import.h).
+  Status setViewImage(const std::string& name, ViewImage image, const QString& actionText);
+  // Consecutive changes of the same setting merge into one undo step (a slider's drag).
+  Status setSettings(const project::Settings& settings);
+
+  // A name for a new view: `stem`, else stem-2, stem-3, ...
+  std::string freeViewName(const std::string& stem) const;
+
+  // ---- Applied by the undo commands; each emits changed(). -----------------------------------
+  void applyInsertView(size_t index, project::View view);
+  project::View applyTakeView(const std::string& name);
+  void applyRename(const std::string& from, const std::string& to);
+  void applyMove(const std::string& name, size_t index);
+  void applyWeight(const std::string& name, float weight);
+  // Returns what the view had.
+  ViewImage applyViewImage(const std::string& name, ViewImage image);
+  void applySettings(const project::Settings& settings);
+
+ Q_SIGNALS:
+  void changed(const aspect::editor::ChangeEvent& event);
+
+ private:
+  ProjectDocument(workspace::Workspace workspace, std::optional<project::ProjectLock> lock);
+  project::View& view(const std::string& name);
+  void notify(ChangeEvent event);
+
+  workspace::Workspace workspace_;
+  std::optional<project::ProjectLock> lock_;
+  QUndoStack undoStack_;
+  uint64_t samplesRevision_ = 0;
+};
+
+}  // namespace aspect::editor
+
+Q_DECLARE_METATYPE(aspect::editor::ChangeEvent)

@@ -1,0 +1,76 @@
+// aspect-editor [PROJECT.aspect | MESH.obj] [--screenshot OUT.png]: the editor's window on a
+// project, a new project on a mesh, or nothing.
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QSurfaceFormat>
+#include <QTimer>
+
+#include <cstdio>
+
+#include "preview/preview_engine.h"
+#include "viewport/viewport.h"
+#include "window/main_window.h"
+
+namespace {
+
+// Saves the window once the preview has converged (or after `timeoutMs`), then quits: the
+// README's screenshots and a quick look at a project without a session.
+void screenshotWhenReady(aspect::editor::MainWindow& window, const QString& path, int timeoutMs) {
+  auto* poll = new QTimer(&window);
+  auto* clock = new QElapsedTimer;
+  clock->start();
+  QObject::connect(poll, &QTimer::timeout, &window, [&window, path, poll, clock, timeoutMs] {
+    const bool ready =
+        !window.viewport() || (window.viewport()->converged() && !window.previewEngine()->baking());
+    if (!ready && clock->elapsed() < timeoutMs) return;
+    poll->stop();
+    const bool saved = window.grab().save(path);
+    std::fprintf(stderr, "%s: %s%s\n", path.toLocal8Bit().constData(),
+                 saved ? "saved" : "cannot be written",
+                 ready ? "" : " (before the preview was ready)");
+    delete clock;
+    QApplication::exit(saved ? 0 : 1);
+  });
+  poll->start(100);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // The renderer needs OpenGL 3.3 core (llvmpipe gives 4.5 on machines without a GPU).
+  QSurfaceFormat format;
+  format.setVersion(3, 3);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  format.setDepthBufferSize(24);
+  QSurfaceFormat::setDefaultFormat(format);
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("Aspect");
+  QApplication::setApplicationName("Aspect");
+  QApplication::setApplicationVersion(ASPECT_VERSION);
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      "Aspect: paint and import view-dependent textures onto a model from chosen views.");
+  parser.addHelpOption();
+  parser.addVersionOption();
+  parser.addPositionalArgument("file",
+                               "A project (.aspect) to open, or a mesh (.obj) to start "
+                               "a new project on");
+  QCommandLineOption screenshot(
+      "screenshot", "Save a picture of the window to FILE once the preview is ready, and quit",
+      "FILE");
+  parser.addOption(screenshot);
+  parser.process(app);
+
+  aspect::editor::MainWindow window;
+  window.show();
+  const QStringList files = parser.positionalArguments();
+  if (!files.isEmpty() && !window.openFile(files.front().toStdString()) && parser.isSet(screenshot))
+    return 2;
+  if (parser.isSet(screenshot)) {
+    window.setProperty("quietErrors", true);
+    screenshotWhenReady(window, parser.value(screenshot), 120000);
+  }
+  return QApplication::exec();
+}

@@ -1,0 +1,143 @@
+#include "preview/preview_engine.h"
+
+#include <QtConcurrent/QtConcurrentRun>
+
+#include <chrono>
+#include <cmath>
+
+#include "aspect/compress/representation_cache.h"
+#include "aspect/reconstruct/reconstructor.h"
+
+namespace aspect::editor {
+namespace {
+
+// What one bake reads: copies, so edits can go on while it runs.
+struct BakeInput {
+  samples::SampleStore store;
+  compress::BakeOptions options;
+  std::shared_ptr<const compress::ImageRepresentation> previous;
+  std::filesystem::path manifest;  // empty: no project bake to look up
+  std::string key;
+  uint64_t revision = 0;
+};
+
+std::shared_ptr<Preview> bakePreview(BakeInput input, std::shared_ptr<std::atomic<bool>> cancel,
+                                     ProgressCallback progress) {
+  auto preview = std::make_shared<Preview>();
+  preview->revision = input.revision;
+  const manifold::Atlas& atlas = input.store.atlas();
+  if (!input.manifest.empty()) {
+    compress::CacheLookup cached =
+        compress::lookUpCachedRepresentation(input.manifest, input.key, atlas);
+    if (cached.representation) {
+      preview->representation =
+          std::make_shared<compress::ImageRepresentation>(std::move(*cached.representation));
+      preview->fromProjectBake = true;
+    } else if (cached.stale && !input.previous) {
+      input.previous = std::make_shared<compress::ImageRepresentation>(std::move(*cached.stale));
+    }
+  }
+  if (!preview->representation) {
+    const reconstruct::Reconstructor reconstructor(input.store);
+    auto keepGoing = [&](double fraction) { return !*cancel && progress(fraction); };
+    auto rep = input.previous
+                   ? compress::ImageRepresentation::update(
+                         *input.previous, reconstructor, input.options, keepGoing, &preview->stats)
+                   : compress::ImageRepresentation::bake(reconstructor, input.options, keepGoing,
+                                                         &preview->stats);
+    if (!rep) return nullptr;
+    preview->representation = std::make_shared<compress::ImageRepresentation>(std::move(*rep));
+  }
+  if (*cancel) return nullptr;
+  const compress::ImageRepresentation& rep = *preview->representation;
+  preview->mesh =
+      drawable::ChartMesh::buildForDisplay(atlas, [&](int c) { return rep.chart(c).cells > 0; });
+  preview->slice = std::make_unique<drawable::EyeSlice>(rep);
+  return preview;
+}
+
+}  // namespace
+
+PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
+    : QObject(parent), document_(document) {
+  delay_.setSingleShot(true);
+  delay_.setInterval(400);
+  connect(&delay_, &QTimer::timeout, this, &PreviewEngine::start);
+  connect(&watcher_, &QFutureWatcher<std::shared_ptr<Preview>>::finished, this,
+          &PreviewEngine::finished);
+  connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent&) {
+    if (!upToDate()) schedule();
+  });
+  QTimer::singleShot(0, this, &PreviewEngine::start);
+}
+
+PreviewEngine::~PreviewEngine() {
+  if (cancel_) *cancel_ = true;
+  watcher_.waitForFinished();
+}
+
+bool PreviewEngine::upToDate() const {
+  if (document_.store().sampleCount() == 0) return !preview_;
+  return preview_ && preview_->revision == document_.samplesRevision();
+}
+
+void PreviewEngine::schedule() {
+  if (cancel_ && watcher_.isRunning()) *cancel_ = true;  // its result is out of date already
+  delay_.start();
+}
+
+void PreviewEngine::start() {
+  if (watcher_.isRunning()) return;  // finished() starts the next one
+  if (document_.store().sampleCount() == 0) {
+    if (preview_) {
+      preview_.reset();
+      Q_EMIT previewReady();
+    }
+    Q_EMIT statusChanged(tr("No samples yet: import an image into a view"));
+    return;
+  }
+  if (upToDate()) return;
+  BakeInput input{document_.store(),
+                  workspace::bakeOptions(document_.project().settings()),
+                  preview_ ? preview_->representation : nullptr,
+                  {},
+                  {},
+                  document_.samplesRevision()};
+  // The project's bake can only be current before the first edit.
+  if (firstBake_ && !document_.path().empty() && !document_.isModified()) {
+    input.manifest = document_.path();
+    input.key = compress::bakeKey(document_.project(), input.options);
+  }
+  firstBake_ = false;
+  cancel_ = std::make_shared<std::atomic<bool>>(false);
+  // Progress is reported to the UI thread at each whole percent.
+  auto lastPercent = std::make_shared<std::atomic<int>>(-1);
+  ProgressCallback progress = [this, lastPercent](double fraction) {
+    const int percent = int(std::floor(fraction * 100.0));
+    if (lastPercent->exchange(percent) != percent)
+      QMetaObject::invokeMethod(
+          this, [this, fraction] { Q_EMIT progressChanged(fraction); }, Qt::QueuedConnection);
+    return true;
+  };
+  Q_EMIT statusChanged(tr("Baking the preview\u2026"));
+  Q_EMIT progressChanged(0.0);
+  watcher_.setFuture(QtConcurrent::run(bakePreview, std::move(input), cancel_, progress));
+}
+
+void PreviewEngine::finished() {
+  std::shared_ptr<Preview> result = watcher_.result();
+  if (result) {
+    preview_ = std::move(result);
+    Q_EMIT progressChanged(1.0);
+    const QString how = preview_->fromProjectBake ? tr("the project's bake")
+                                                  : tr("%1 charts baked, %2 kept, %3 s")
+                                                        .arg(preview_->stats.bakedCharts)
+                                                        .arg(preview_->stats.keptCharts)
+                                                        .arg(preview_->stats.seconds, 0, 'f', 1);
+    Q_EMIT statusChanged(tr("Preview ready (%1)").arg(how));
+    Q_EMIT previewReady();
+  }
+  if (!upToDate()) delay_.start();
+}
+
+}  // namespace aspect::editor

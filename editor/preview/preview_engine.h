@@ -1,0 +1,66 @@
+#pragma once
+// Keeps the preview's image representation in step with the document, off the UI thread: at
+// open it takes the project's bake when it is fresh (aspect bake, or the editor's last save);
+// after each edit (gathered for a moment, so a slider drag bakes once) it bakes again from a
+// copy of the samples, keeping every chart whose samples did not change
+// (compress::ImageRepresentation::update). A newer edit cancels a bake under way. The result is
+// a Preview: the representation, the chart triangles to draw it with and the per-eye slice.
+
+#include <QFutureWatcher>
+#include <QObject>
+#include <QTimer>
+
+#include <atomic>
+#include <memory>
+
+#include "aspect/compress/image_representation.h"
+#include "aspect/drawable/chart_mesh.h"
+#include "aspect/drawable/eye_slice.h"
+#include "document/project_document.h"
+
+namespace aspect::editor {
+
+struct Preview {
+  std::shared_ptr<const compress::ImageRepresentation> representation;
+  drawable::ChartMesh mesh;  // the charts with data
+  std::unique_ptr<drawable::EyeSlice> slice;
+  uint64_t revision = 0;  // the document's samplesRevision() it shows
+  compress::BakeStats stats;
+  bool fromProjectBake = false;  // read from the project's cache, not baked here
+};
+
+class PreviewEngine : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit PreviewEngine(ProjectDocument& document, QObject* parent = nullptr);
+  ~PreviewEngine() override;  // cancels a bake under way and waits for it
+
+  // The latest finished preview (nullptr before the first, or when there are no samples). Its
+  // slice is the viewport's to refill; the engine only reads the representation.
+  const std::shared_ptr<Preview>& preview() const { return preview_; }
+  bool baking() const { return watcher_.isRunning(); }
+  // True when the preview shows the document's current samples and settings.
+  bool upToDate() const;
+  // Milliseconds the document waits after an edit before baking (0 in tests).
+  void setDelay(int milliseconds) { delay_.setInterval(milliseconds); }
+
+ Q_SIGNALS:
+  void previewReady();                    // preview() is new
+  void progressChanged(double fraction);  // while baking, 0 to 1
+  void statusChanged(const QString& text);
+
+ private:
+  void schedule();
+  void start();
+  void finished();
+
+  ProjectDocument& document_;
+  QTimer delay_;
+  QFutureWatcher<std::shared_ptr<Preview>> watcher_;
+  std::shared_ptr<std::atomic<bool>> cancel_;
+  std::shared_ptr<Preview> preview_;
+  bool firstBake_ = true;
+};
+
+}  // namespace aspect::editor

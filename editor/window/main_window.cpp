@@ -1,0 +1,437 @@
+#include "window/main_window.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QInputDialog>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QSettings>
+#include <QStatusBar>
+#include <QtConcurrent/QtConcurrentRun>
+
+#include "docks/blend_dock.h"
+#include "docks/views_dock.h"
+#include "preview/preview_engine.h"
+#include "viewport/viewport.h"
+
+namespace aspect::editor {
+namespace {
+
+constexpr int kMaxRecent = 8;
+constexpr char kRecentKey[] = "recentFiles";
+
+QString display(const std::filesystem::path& path) {
+  return QString::fromStdString(path.filename().string());
+}
+
+bool isMesh(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".obj";
+}
+
+}  // namespace
+
+MainWindow::MainWindow() {
+  setObjectName("mainWindow");
+  setAcceptDrops(true);
+  setDockNestingEnabled(true);
+  resize(1280, 800);
+  buildMenus();
+  samplesLabel_ = new QLabel(this);
+  workLabel_ = new QLabel(this);
+  progress_ = new QProgressBar(this);
+  progress_->setRange(0, 100);
+  progress_->setMaximumWidth(160);
+  progress_->setTextVisible(true);
+  progress_->hide();
+  statusBar()->addWidget(samplesLabel_);
+  statusBar()->addPermanentWidget(workLabel_);
+  statusBar()->addPermanentWidget(progress_);
+  connect(&import_, &QFutureWatcher<std::shared_ptr<Expected<ImageImport>>>::finished, this,
+          [this] {
+            if (!importing_) return;  // the document it was for is gone
+            std::shared_ptr<Expected<ImageImport>> result = import_.result();
+            importing_ = false;
+            progress_->hide();
+            workLabel_->setText(previewStatus_);
+            if (!document_) return;
+            if (!result->ok()) return showError(QString::fromStdString(result->error().message));
+            ImageImport& imported = **result;
+            const QString name = display(*imported.image.image);
+            const Status s = document_->setViewImage(
+                importView_, std::move(imported.image),
+                tr("Import %1 into %2").arg(name, QString::fromStdString(importView_)));
+            if (!s.ok()) showError(QString::fromStdString(s.error().message));
+            statusBar()->showMessage(tr("%1: %2 samples from %3 of %4 pixels")
+                                         .arg(name)
+                                         .arg(imported.stats.samples)
+                                         .arg(imported.stats.hitPixels)
+                                         .arg(imported.stats.pixels),
+                                     8000);
+          });
+  auto* hint = new QLabel(tr("Open a project (.aspect) or a mesh (.obj) with File \u2192 Open, or "
+                             "drop one here."),
+                          this);
+  hint->setAlignment(Qt::AlignCenter);
+  setCentralWidget(hint);
+  updateTitle();
+  updateStatus();
+}
+
+MainWindow::~MainWindow() {
+  if (importCancel_) *importCancel_ = true;
+  import_.waitForFinished();
+  // The viewport and docks refer to the document and the engine: they go first.
+  delete viewport_;
+  delete viewsDock_;
+  delete blendDock_;
+  engine_.reset();
+  document_.reset();
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = file->addAction(tr("&Open\u2026"), this, &MainWindow::chooseAndOpen);
+  open->setShortcut(QKeySequence::Open);
+  open->setToolTip(tr("Open a project, or start one on a mesh (OBJ)"));
+  recentMenu_ = file->addMenu(tr("Open &Recent"));
+  rebuildRecentMenu();
+  file->addSeparator();
+  QAction* saveAction = file->addAction(tr("&Save"), this, [this] { save(); });
+  saveAction->setShortcut(QKeySequence::Save);
+  QAction* saveAsAction = file->addAction(tr("Save &As\u2026"), this, &MainWindow::chooseAndSaveAs);
+  saveAsAction->setShortcut(QKeySequence::SaveAs);
+  file->addSeparator();
+  QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+  quit->setShortcut(QKeySequence::Quit);
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  undo_ = edit->addAction(tr("&Undo"));
+  undo_->setShortcut(QKeySequence::Undo);
+  redo_ = edit->addAction(tr("&Redo"));
+  redo_->setShortcuts({QKeySequence::Redo, QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z)});
+  connect(undo_, &QAction::triggered, this, [this] {
+    if (document_) document_->undoStack().undo();
+  });
+  connect(redo_, &QAction::triggered, this, [this] {
+    if (document_) document_->undoStack().redo();
+  });
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  QAction* frame = view->addAction(tr("&Frame All"), this, [this] {
+    if (viewport_) viewport_->frameAll();
+  });
+  frame->setShortcut(Qt::Key_F);
+  view->addSeparator();
+  struct AxisAction {
+    const char* text;
+    Axis axis;
+    QKeySequence key;
+  };
+  const AxisAction axes[] = {
+      {"Front", Axis::Front, QKeySequence(Qt::KeypadModifier | Qt::Key_1)},
+      {"Back", Axis::Back, QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_1)},
+      {"Right", Axis::Right, QKeySequence(Qt::KeypadModifier | Qt::Key_3)},
+      {"Left", Axis::Left, QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_3)},
+      {"Top", Axis::Top, QKeySequence(Qt::KeypadModifier | Qt::Key_7)},
+      {"Bottom", Axis::Bottom, QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_7)},
+  };
+  for (const AxisAction& a : axes) {
+    QAction* action =
+        view->addAction(tr("Look from the %1").arg(tr(a.text)), this, [this, axis = a.axis] {
+          if (viewport_) viewport_->lookAlong(axis);
+        });
+    action->setShortcut(a.key);
+  }
+  view->addSeparator();
+  view->setObjectName("viewMenu");
+
+  QMenu* views = menuBar()->addMenu(tr("View&s"));
+  views->addAction(tr("&Add View From the Viewport\u2026"), this, &MainWindow::askAndAddView);
+  views->addAction(tr("&Import Image Into the Selected View\u2026"), this, [this] {
+    if (viewsDock_ && !viewsDock_->selectedView().empty())
+      chooseAndImport(viewsDock_->selectedView());
+  });
+}
+
+void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
+  if (importCancel_) *importCancel_ = true;
+  import_.waitForFinished();
+  importing_ = false;
+  progress_->hide();
+  delete viewport_;
+  delete viewsDock_;
+  delete blendDock_;
+  viewport_ = nullptr;
+  viewsDock_ = nullptr;
+  blendDock_ = nullptr;
+  engine_.reset();
+  document_ = std::move(document);
+  if (!document_) return;
+
+  engine_ = std::make_unique<PreviewEngine>(*document_);
+  viewport_ = new Viewport(*document_, *engine_, this);
+  setCentralWidget(viewport_);
+  viewsDock_ = new ViewsDock(*document_, this);
+  blendDock_ = new BlendDock(*document_, this);
+  addDockWidget(Qt::RightDockWidgetArea, viewsDock_);
+  addDockWidget(Qt::RightDockWidgetArea, blendDock_);
+  if (QMenu* viewMenu = menuBar()->findChild<QMenu*>("viewMenu")) {
+    for (QAction* a : viewMenu->actions())
+      if (a->property("dockToggle").toBool()) viewMenu->removeAction(a);
+    for (QDockWidget* dock :
+         {static_cast<QDockWidget*>(viewsDock_), static_cast<QDockWidget*>(blendDock_)}) {
+      QAction* toggle = dock->toggleViewAction();
+      toggle->setProperty("dockToggle", true);
+      viewMenu->addAction(toggle);
+    }
+  }
+
+  QUndoStack& stack = document_->undoStack();
+  connect(&stack, &QUndoStack::canUndoChanged, undo_, &QAction::setEnabled);
+  connect(&stack, &QUndoStack::canRedoChanged, redo_, &QAction::setEnabled);
+  connect(&stack, &QUndoStack::undoTextChanged, this,
+          [this](const QString& text) { undo_->setText(tr("&Undo %1").arg(text)); });
+  connect(&stack, &QUndoStack::redoTextChanged, this,
+          [this](const QString& text) { redo_->setText(tr("&Redo %1").arg(text)); });
+  undo_->setEnabled(false);
+  redo_->setEnabled(false);
+  undo_->setText(tr("&Undo"));
+  redo_->setText(tr("&Redo"));
+  connect(document_.get(), &ProjectDocument::changed, this, [this] {
+    updateTitle();
+    updateStatus();
+  });
+  connect(engine_.get(), &PreviewEngine::statusChanged, this, [this](const QString& text) {
+    previewStatus_ = text;
+    if (!import_.isRunning()) workLabel_->setText(text);
+  });
+  connect(engine_.get(), &PreviewEngine::progressChanged, this, [this](double fraction) {
+    if (import_.isRunning()) return;
+    progress_->setVisible(fraction < 1.0);
+    progress_->setValue(int(fraction * 100.0));
+  });
+  connect(viewsDock_, &ViewsDock::goToViewRequested, this, [this](const std::string& name) {
+    if (const project::View* v = document_->project().findView(name))
+      viewport_->goToView(v->camera);
+  });
+  connect(viewsDock_, &ViewsDock::addViewRequested, this, &MainWindow::askAndAddView);
+  connect(viewsDock_, &ViewsDock::importImageRequested, this, &MainWindow::chooseAndImport);
+  connect(viewsDock_, &ViewsDock::errorOccurred, this, &MainWindow::showError);
+  connect(blendDock_, &BlendDock::errorOccurred, this, &MainWindow::showError);
+  updateTitle();
+  updateStatus();
+  viewport_->setFocus();
+}
+
+bool MainWindow::openFile(const std::filesystem::path& path) {
+  if (!maybeSave()) return false;
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  auto document = isMesh(path) ? ProjectDocument::create(path) : ProjectDocument::open(path);
+  QApplication::restoreOverrideCursor();
+  if (!document) {
+    showError(QString::fromStdString(document.error().message));
+    return false;
+  }
+  setDocument(std::move(*document));
+  if (!isMesh(path)) addRecent(std::filesystem::absolute(path));
+  return true;
+}
+
+bool MainWindow::save() {
+  if (!document_) return false;
+  if (document_->path().empty()) {
+    chooseAndSaveAs();
+    return !document_->isModified();
+  }
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  const Status s = document_->save();
+  QApplication::restoreOverrideCursor();
+  if (!s.ok()) {
+    showError(QString::fromStdString(s.error().message));
+    return false;
+  }
+  statusBar()->showMessage(tr("Saved %1").arg(display(document_->path())), 4000);
+  return true;
+}
+
+bool MainWindow::saveAs(const std::filesystem::path& path) {
+  if (!document_) return false;
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  const Status s = document_->saveAs(path);
+  QApplication::restoreOverrideCursor();
+  if (!s.ok()) {
+    showError(QString::fromStdString(s.error().message));
+    return false;
+  }
+  addRecent(std::filesystem::absolute(path));
+  statusBar()->showMessage(tr("Saved %1").arg(display(path)), 4000);
+  return true;
+}
+
+void MainWindow::importImage(const std::string& view, const std::filesystem::path& image) {
+  if (!document_ || importing_) return;
+  const project::View* v = document_->project().findView(view);
+  if (!v) return;
+  importView_ = view;
+  importing_ = true;
+  importCancel_ = std::make_shared<std::atomic<bool>>(false);
+  auto cancel = importCancel_;
+  const workspace::Workspace* workspace = &document_->workspace();
+  project::View target = *v;
+  target.samples.clear();
+  workLabel_->setText(
+      tr("Importing %1 into %2\u2026").arg(display(image), QString::fromStdString(view)));
+  progress_->setValue(0);
+  progress_->show();
+  QPointer<QProgressBar> bar = progress_;
+  import_.setFuture(QtConcurrent::run([workspace, target, image, cancel, bar] {
+    auto keepGoing = [&](double fraction) {
+      QMetaObject::invokeMethod(
+          bar,
+          [bar, fraction] {
+            if (bar) bar->setValue(int(fraction * 100));
+          },
+          Qt::QueuedConnection);
+      return !*cancel;
+    };
+    return std::make_shared<Expected<ImageImport>>(
+        editor::importImage(*workspace, target, image, keepGoing));
+  }));
+}
+
+void MainWindow::addViewFromViewport(const std::string& name) {
+  if (!document_ || !viewport_) return;
+  // The view's image size: the viewport's aspect at 640 pixels wide, as the fish's views are.
+  const camera::Camera now = viewport_->camera();
+  const int width = 640;
+  const int height = std::clamp(int(std::lround(640.0 * now.height() / now.width())), 1, 16384);
+  const Status s = document_->addView(name, now.resized(width, height));
+  if (!s.ok()) return showError(QString::fromStdString(s.error().message));
+  viewsDock_->select(name);
+}
+
+void MainWindow::askAndAddView() {
+  if (!document_) return;
+  bool ok = false;
+  const QString name = QInputDialog::getText(
+      this, tr("Add View"), tr("Name (letters, digits, '_', '.', '-'):"), QLineEdit::Normal,
+      QString::fromStdString(document_->freeViewName("view")), &ok);
+  if (ok) addViewFromViewport(name.trimmed().toStdString());
+}
+
+void MainWindow::chooseAndOpen() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Open"), QString(), tr("Projects and meshes (*.aspect *.obj);;All files (*)"));
+  if (!path.isEmpty()) openFile(path.toStdString());
+}
+
+void MainWindow::chooseAndSaveAs() {
+  if (!document_) return;
+  QString path =
+      QFileDialog::getSaveFileName(this, tr("Save As"), QString(), tr("Projects (*.aspect)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(".aspect")) path += ".aspect";
+  saveAs(path.toStdString());
+}
+
+void MainWindow::chooseAndImport(const std::string& view) {
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Import Image Into %1").arg(QString::fromStdString(view)), QString(),
+      tr("Images (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.hdr *.bmp *.ppm *.pgm *.pnm);;All "
+         "files (*)"));
+  if (!path.isEmpty()) importImage(view, path.toStdString());
+}
+
+bool MainWindow::maybeSave() {
+  if (!document_ || !document_->isModified()) return true;
+  const auto answer = QMessageBox::question(
+      this, tr("Unsaved Changes"),
+      tr("Save the changes to %1?")
+          .arg(document_->path().empty() ? tr("the new project") : display(document_->path())),
+      QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+  if (answer == QMessageBox::Save) return save();
+  return answer == QMessageBox::Discard;
+}
+
+void MainWindow::showError(const QString& message) {
+  statusBar()->showMessage(message, 10000);
+  if (isVisible() && !property("quietErrors").toBool())
+    QMessageBox::warning(this, tr("Aspect"), message);
+}
+
+void MainWindow::updateTitle() {
+  if (!document_) return setWindowTitle(tr("Aspect"));
+  const QString name = document_->path().empty() ? tr("New project") : display(document_->path());
+  setWindowTitle(tr("%1%2 \u2014 Aspect").arg(name, document_->isModified() ? "*" : ""));
+}
+
+void MainWindow::updateStatus() {
+  if (!document_) return samplesLabel_->setText(tr("No project"));
+  const project::Project& p = document_->project();
+  samplesLabel_->setText(tr("%1 views, %2 samples, %3 per direction%4")
+                             .arg(p.views().size())
+                             .arg(document_->store().sampleCount())
+                             .arg(p.settings().samplesPerDirection)
+                             .arg(p.settings().yiq ? tr(", YIQ") : QString()));
+}
+
+void MainWindow::addRecent(const std::filesystem::path& path) {
+  QSettings settings;
+  QStringList recent = settings.value(kRecentKey).toStringList();
+  const QString entry = QString::fromStdString(path.string());
+  recent.removeAll(entry);
+  recent.prepend(entry);
+  while (recent.size() > kMaxRecent) recent.removeLast();
+  settings.setValue(kRecentKey, recent);
+  rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+  recentMenu_->clear();
+  const QStringList recent = QSettings().value(kRecentKey).toStringList();
+  for (const QString& path : recent)
+    recentMenu_
+        ->addAction(QFileInfo(path).fileName(), this,
+                    [this, path] { openFile(path.toStdString()); })
+        ->setToolTip(path);
+  recentMenu_->setEnabled(!recent.isEmpty());
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  if (maybeSave())
+    event->accept();
+  else
+    event->ignore();
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls()) event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+  const QList<QUrl> urls = event->mimeData()->urls();
+  if (urls.isEmpty() || !urls.front().isLocalFile()) return;
+  const std::filesystem::path path = urls.front().toLocalFile().toStdString();
+  const std::string ext = path.extension().string();
+  if (ext == ".aspect" || isMesh(path)) {
+    openFile(path);
+  } else if (viewsDock_ && !viewsDock_->selectedView().empty()) {
+    importImage(viewsDock_->selectedView(), path);  // an image: into the selected view
+  } else {
+    showError(tr("%1: drop a project or a mesh, or select a view to import an image into")
+                  .arg(display(path)));
+  }
+  event->acceptProposedAction();
+}
+
+}  // namespace aspect::editor

@@ -1,0 +1,89 @@
+#pragma once
+// The editor's window: the viewport in the middle, the views and blend docks beside it, the
+// menus (File, Edit, View, Views) with the usual shortcuts, and a status bar with the sample
+// count and the background work under way. One project per window; opening another replaces it
+// (after asking to save changes).
+
+#include <QFutureWatcher>
+#include <QMainWindow>
+
+#include <filesystem>
+#include <memory>
+
+#include "document/image_import.h"
+#include "document/project_document.h"
+
+class QLabel;
+class QMenu;
+class QProgressBar;
+
+namespace aspect::editor {
+
+class BlendDock;
+class PreviewEngine;
+class ViewsDock;
+class Viewport;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  MainWindow();
+  ~MainWindow() override;
+
+  // Opens a project (.aspect) or starts a new one on a mesh (.obj); false (after telling the
+  // user) when it cannot be opened.
+  bool openFile(const std::filesystem::path& path);
+  bool save();
+  bool saveAs(const std::filesystem::path& path);
+  // Imports an image into a view in the background; the edit lands when the capture is done.
+  void importImage(const std::string& view, const std::filesystem::path& image);
+  void addViewFromViewport(const std::string& name);
+
+  ProjectDocument* document() const { return document_.get(); }
+  PreviewEngine* previewEngine() const { return engine_.get(); }
+  Viewport* viewport() const { return viewport_; }
+  ViewsDock* viewsDock() const { return viewsDock_; }
+  BlendDock* blendDock() const { return blendDock_; }
+  // True from importImage() until its edit has landed (or failed).
+  bool importing() const { return importing_; }
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+
+ private:
+  void setDocument(std::unique_ptr<ProjectDocument> document);
+  bool maybeSave();
+  void showError(const QString& message);
+  void updateTitle();
+  void updateStatus();
+  void addRecent(const std::filesystem::path& path);
+  void rebuildRecentMenu();
+  void chooseAndOpen();
+  void chooseAndSaveAs();
+  void chooseAndImport(const std::string& view);
+  void askAndAddView();
+  void buildMenus();
+
+  std::unique_ptr<ProjectDocument> document_;
+  std::unique_ptr<PreviewEngine> engine_;
+  Viewport* viewport_ = nullptr;
+  ViewsDock* viewsDock_ = nullptr;
+  BlendDock* blendDock_ = nullptr;
+
+  QMenu* recentMenu_ = nullptr;
+  QAction *undo_ = nullptr, *redo_ = nullptr;
+  QLabel* samplesLabel_ = nullptr;
+  QLabel* workLabel_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QString previewStatus_;
+
+  QFutureWatcher<std::shared_ptr<Expected<ImageImport>>> import_;
+  std::string importView_;
+  bool importing_ = false;
+  std::shared_ptr<std::atomic<bool>> importCancel_;
+};
+
+}  // namespace aspect::editor

@@ -1,0 +1,225 @@
+// The editor's window under an X server (.ci/run gives it Xvfb; without a display every test
+// skips itself): opening the fish, the preview against the core's CPU renderer, edits through
+// the docks, import, save and reopen.
+#include "window/main_window.h"
+
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QListWidget>
+#include <QSlider>
+#include <QSurfaceFormat>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <memory>
+
+#include <unistd.h>
+
+#include "aspect/io/image_metrics.h"
+#include "aspect/render/reconstruction_render.h"
+#include "docks/blend_dock.h"
+#include "docks/views_dock.h"
+#include "document/image_import.h"
+#include "preview/preview_engine.h"
+#include "test_meshes.h"
+#include "viewport/viewport.h"
+
+namespace aspect::editor {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs the event loop until `done` or `seconds` pass; false on timeout.
+bool waitFor(const std::function<bool()>& done, double seconds) {
+  QElapsedTimer clock;
+  clock.start();
+  while (!done()) {
+    if (clock.elapsed() > seconds * 1000.0) return false;
+    QApplication::processEvents(QEventLoop::AllEvents, 50);
+    ::usleep(10000);
+  }
+  return true;
+}
+
+class MainWindowTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!qApp) return;
+    dir = new fs::path(fs::temp_directory_path() /
+                       ("aspect-window-test-" + std::to_string(::getpid())));
+    fs::remove_all(*dir);
+    fs::create_directories(*dir);
+    // The fish with two of its drawings, made by the same calls the window makes.
+    auto doc = ProjectDocument::create(test::examplePath("fish.obj")).value();
+    for (const char* name : {"left", "top"}) {
+      const fs::path views = test::examplePath("fish-views");
+      auto cam = camera::Camera::load(views / (std::string(name) + ".camera.json")).value();
+      ASSERT_TRUE(doc->addView(name, cam).ok());
+      auto imported = importImage(doc->workspace(), *doc->project().findView(name),
+                                  views / (std::string(name) + ".png"));
+      ASSERT_TRUE(imported.ok()) << imported.error().message;
+      ASSERT_TRUE(doc->setViewImage(name, std::move(imported->image), "import").ok());
+    }
+    ASSERT_TRUE(doc->saveAs(*dir / "fish.aspect").ok());
+  }
+  static void TearDownTestSuite() {
+    if (dir) fs::remove_all(*dir);
+    delete dir;
+    dir = nullptr;
+  }
+  void SetUp() override {
+    if (!qApp) GTEST_SKIP() << "no X display (run under xvfb-run)";
+    window = std::make_unique<MainWindow>();
+    window->setProperty("quietErrors", true);
+    window->resize(1100, 700);
+    window->show();
+    if (!waitFor([&] { return window->isVisible(); }, 10)) GTEST_SKIP() << "no window";
+  }
+  void TearDown() override {
+    if (window && window->document()) window->document()->undoStack().setClean();  // no prompt
+    window.reset();
+  }
+
+  bool openAndConverge(const fs::path& project) {
+    if (!window->openFile(project)) return false;
+    return waitFor(
+        [&] {
+          return window->previewEngine()->upToDate() && window->previewEngine()->preview() &&
+                 window->viewport()->converged();
+        },
+        300);
+  }
+
+  static fs::path* dir;
+  std::unique_ptr<MainWindow> window;
+};
+fs::path* MainWindowTest::dir = nullptr;
+
+io::ImageRGBA linearOf(const QImage& grabbed) {
+  const QImage rgb = grabbed.convertToFormat(QImage::Format_RGB888);
+  io::ImageRGBA image(rgb.width(), rgb.height());
+  for (int y = 0; y < rgb.height(); ++y) {
+    const uchar* row = rgb.constScanLine(y);
+    for (int x = 0; x < rgb.width(); ++x) {
+      float* p = image.at(x, y);
+      for (int c = 0; c < 3; ++c) p[c] = io::srgbToLinear(row[3 * x + c] / 255.0f);
+      p[3] = 1.0f;
+    }
+  }
+  return image;
+}
+
+TEST_F(MainWindowTest, ThePreviewShowsWhatTheCoreRendersFromTheSameCamera) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  Viewport* viewport = window->viewport();
+  // Looking through the left view, then orbiting a little off it: a novel view.
+  viewport->goToView(window->document()->project().findView("left")->camera, false);
+  OrbitCamera orbit = viewport->orbitCamera();
+  orbit.orbit(0.15, 0.1);
+  viewport->setOrbitCamera(orbit);
+  ASSERT_TRUE(waitFor([&] { return viewport->converged(); }, 120));
+  const QImage grabbed = viewport->grabFramebuffer();
+  const camera::Camera cam = viewport->camera();
+  ASSERT_EQ(grabbed.width(), cam.width());
+  ASSERT_EQ(grabbed.height(), cam.height());
+
+  // The core's ray-cast render of the same representation (aspect render --method image).
+  const auto& rep = *window->previewEngine()->preview()->representation;
+  render::ReconstructionRenderOptions options;
+  options.holeColour = Viewport::kUnpainted;
+  render::ReconstructionRenderStats stats;
+  const auto cpu = render::renderRadiance(
+      [&](const subd::PtexCoord& p, const Vec3& d) { return rep.radiance(p, d); },
+      *window->document()->workspace().scene, cam, options, {}, &stats);
+  ASSERT_TRUE(cpu);
+  ASSERT_GT(stats.hits, 20000);
+  io::CompareOptions compare;
+  compare.silhouetteMargin = 2;
+  const auto result = io::compareImages(linearOf(grabbed), *cpu, compare);
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  EXPECT_GT(result->pixels, 20000);
+  EXPECT_GT(result->psnr, 35.0) << result->pixels << " pixels compared";
+  std::printf("preview against the CPU render: %.2f dB over %ld pixels\n", result->psnr,
+              result->pixels);
+}
+
+TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
+  ASSERT_TRUE(fs::copy_file(*dir / "fish.aspect", *dir / "edit.aspect"));
+  fs::copy(*dir / "fish.aspect.d", *dir / "edit.aspect.d", fs::copy_options::recursive);
+  fs::remove(*dir / "edit.aspect.d" / ".lock");
+  ASSERT_TRUE(openAndConverge(*dir / "edit.aspect"));
+  ProjectDocument& doc = *window->document();
+
+  // The slider is the setting; one drag is one undo step.
+  QSlider* slider = window->blendDock()->samplesSlider();
+  for (int k = 2; k <= 4; ++k) slider->setValue(k);
+  EXPECT_EQ(doc.project().settings().samplesPerDirection, 4);
+  doc.undoStack().undo();
+  EXPECT_EQ(doc.project().settings().samplesPerDirection, 1);
+  EXPECT_EQ(slider->value(), 1);
+  doc.undoStack().redo();
+  EXPECT_EQ(slider->value(), 4);
+
+  // A new view from the viewport's camera, and an image imported into it in the background.
+  window->viewport()->goToView(
+      camera::Camera::load(test::examplePath("fish-views/right.camera.json")).value(), false);
+  window->addViewFromViewport("right");
+  ASSERT_NE(doc.project().findView("right"), nullptr);
+  EXPECT_EQ(window->viewsDock()->selectedView(), "right");
+  // The viewport's camera has the viewport's aspect; the drawing's own camera replaces it.
+  ASSERT_TRUE(doc.removeView("right").ok());
+  ASSERT_TRUE(
+      doc.addView("right",
+                  camera::Camera::load(test::examplePath("fish-views/right.camera.json")).value())
+          .ok());
+  window->importImage("right", test::examplePath("fish-views/right.png"));
+  ASSERT_TRUE(waitFor([&] { return !window->importing(); }, 60));
+  ASSERT_NE(doc.project().findView("right"), nullptr);
+  ASSERT_GT(doc.project().findView("right")->samples.size(), 10000u);
+  EXPECT_EQ(window->viewsDock()->list()->count(), 3);
+
+  // The preview follows: it bakes the changed charts again and converges.
+  ASSERT_TRUE(waitFor(
+      [&] { return window->previewEngine()->upToDate() && window->viewport()->converged(); }, 300));
+
+  ASSERT_TRUE(window->save());
+  const std::string views = [&] {
+    std::string s;
+    for (const project::View& v : doc.project().views())
+      s += v.name + ":" + std::to_string(v.samples.size()) + ";";
+    return s;
+  }();
+  window.reset();
+  auto reopened = ProjectDocument::open(*dir / "edit.aspect");
+  ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+  std::string again;
+  for (const project::View& v : (*reopened)->project().views())
+    again += v.name + ":" + std::to_string(v.samples.size()) + ";";
+  EXPECT_EQ(again, views);
+  EXPECT_EQ((*reopened)->project().settings().samplesPerDirection, 4);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  QSurfaceFormat format;
+  format.setVersion(3, 3);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  format.setDepthBufferSize(24);
+  QSurfaceFormat::setDefaultFormat(format);
+  // Without an X display QApplication would abort: the tests then skip themselves.
+  std::unique_ptr<QApplication> app;
+  if (std::getenv("DISPLAY")) {
+    ::setenv("QT_QPA_PLATFORM", "xcb", 0);
+    app = std::make_unique<QApplication>(argc, argv);
+    QApplication::setOrganizationName("AspectTests");
+    QApplication::setApplicationName("AspectTests");
+  }
+  return RUN_ALL_TESTS();
+}
