@@ -8,6 +8,7 @@ add_library(aspect_editor_lib STATIC
   document/project_document.cpp
   document/commands.cpp
   document/image_import.cpp
+  document/autosave.cpp
   preview/preview_engine.cpp
   viewport/orbit_camera.cpp
   viewport/viewport.cpp
@@ -17,7 +18,7 @@ add_library(aspect_editor_lib STATIC
 target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aspect_editor_lib
   PUBLIC aspect::core Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
-  PRIVATE aspect_warnings TBB::tbb)
+  PRIVATE aspect_warnings TBB::tbb nlohmann_json::nlohmann_json)
 # Qt's headers use `emit`, `signals` and `slots` as macros only in the editor's own code.
 target_compile_definitions(aspect_editor_lib PUBLIC QT_NO_KEYWORDS
                                                     ASPECT_VERSION="${PROJECT_VERSION}")

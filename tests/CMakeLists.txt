@@ -119,7 +119,8 @@ if(ASPECT_BUILD_EDITOR)
   find_package(Qt6 REQUIRED COMPONENTS Test)
   aspect_add_test(editor_tests
     LABEL editor
-    SOURCES editor/document/project_document_test.cpp editor/viewport/orbit_camera_test.cpp
+    SOURCES editor/document/project_document_test.cpp editor/document/autosave_test.cpp
+            editor/viewport/orbit_camera_test.cpp editor/editor_test_main.cpp
     DEPS aspect_editor_lib Qt6::Test)
 endif()
 if(ASPECT_BUILD_EDITOR)

@@ -50,9 +50,28 @@ Expected<std::unique_ptr<ProjectDocument>> ProjectDocument::create(
   return std::unique_ptr<ProjectDocument>(new ProjectDocument(std::move(*workspace), std::nullopt));
 }
 
+Expected<std::unique_ptr<ProjectDocument>> ProjectDocument::recover(
+    const std::filesystem::path& autosaveManifest, const std::filesystem::path& original) {
+  std::optional<project::ProjectLock> lock;
+  if (!original.empty()) {
+    auto held = project::ProjectLock::acquire(original, project::ProjectLock::Mode::Exclusive,
+                                              std::chrono::milliseconds(2000), kLockHolder);
+    if (!held) return held.error();
+    lock = std::move(*held);
+  }
+  auto workspace = workspace::Workspace::open(autosaveManifest);
+  if (!workspace) return workspace.error();
+  workspace->manifestPath = original;
+  auto document =
+      std::unique_ptr<ProjectDocument>(new ProjectDocument(std::move(*workspace), std::move(lock)));
+  document->recovered_ = true;
+  return document;
+}
+
 Status ProjectDocument::save() {
   if (path().empty()) return Error{"the project has not been saved yet: choose where (save as)"};
   if (Status s = workspace_.project.save(path()); !s.ok()) return s;
+  recovered_ = false;
   undoStack_.setClean();
   notify({ChangeEvent::Kind::Saved, {}, {}});
   return {};
@@ -68,6 +87,7 @@ Status ProjectDocument::saveAs(const std::filesystem::path& manifestPath) {
   if (Status s = workspace_.project.save(manifestPath); !s.ok()) return s;
   workspace_.manifestPath = manifestPath;
   lock_ = std::move(*lock);
+  recovered_ = false;
   undoStack_.setClean();
   notify({ChangeEvent::Kind::Saved, {}, {}});
   return {};
@@ -169,6 +189,7 @@ void ProjectDocument::notify(ChangeEvent event) {
   if (event.kind == ChangeEvent::Kind::ViewAdded || event.kind == ChangeEvent::Kind::ViewRemoved ||
       event.kind == ChangeEvent::Kind::ViewSamples || event.kind == ChangeEvent::Kind::Settings)
     ++samplesRevision_;
+  if (event.kind != ChangeEvent::Kind::Saved) ++editRevision_;
   Q_EMIT changed(event);
 }
 

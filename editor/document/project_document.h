@@ -55,6 +55,11 @@ class ProjectDocument : public QObject {
       std::chrono::milliseconds lockWait = std::chrono::milliseconds(2000));
   // A new, unsaved project on a mesh (OBJ); refused when the mesh does not load.
   static Expected<std::unique_ptr<ProjectDocument>> create(const std::filesystem::path& meshPath);
+  // A project recovered from an autosave (document/autosave.h): loaded from `autosaveManifest`,
+  // to be saved to `original` (empty: a project never saved, saved with save as). It counts as
+  // modified until then.
+  static Expected<std::unique_ptr<ProjectDocument>> recover(
+      const std::filesystem::path& autosaveManifest, const std::filesystem::path& original);
   ~ProjectDocument() override;
 
   const workspace::Workspace& workspace() const { return workspace_; }
@@ -63,9 +68,11 @@ class ProjectDocument : public QObject {
   // The manifest, or empty while the project has never been saved.
   const std::filesystem::path& path() const { return workspace_.manifestPath; }
   QUndoStack& undoStack() { return undoStack_; }
-  bool isModified() const { return !undoStack_.isClean(); }
+  bool isModified() const { return !undoStack_.isClean() || recovered_; }
   // Grows at every change of samples, weights or settings: what a preview must redraw for.
   uint64_t samplesRevision() const { return samplesRevision_; }
+  // Grows at every change of the project (what an autosave must save again for).
+  uint64_t editRevision() const { return editRevision_; }
 
   // Saves (atomically: project/project.h) to path(), or to a new path (save as: the lock moves
   // to it). On failure nothing on disk or in memory changes.
@@ -109,6 +116,8 @@ class ProjectDocument : public QObject {
   std::optional<project::ProjectLock> lock_;
   QUndoStack undoStack_;
   uint64_t samplesRevision_ = 0;
+  uint64_t editRevision_ = 0;
+  bool recovered_ = false;  // loaded from an autosave and not saved since
 };
 
 }  // namespace aspect::editor

@@ -13,12 +13,14 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QPushButton>
 #include <QSettings>
 #include <QStatusBar>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include "docks/blend_dock.h"
 #include "docks/views_dock.h"
+#include "document/autosave.h"
 #include "preview/preview_engine.h"
 #include "viewport/viewport.h"
 
@@ -26,6 +28,7 @@ namespace aspect::editor {
 namespace {
 
 constexpr int kMaxRecent = 8;
+constexpr int kDefaultAutosaveSeconds = 60;
 constexpr char kRecentKey[] = "recentFiles";
 
 QString display(const std::filesystem::path& path) {
@@ -95,6 +98,7 @@ MainWindow::~MainWindow() {
   delete viewsDock_;
   delete blendDock_;
   engine_.reset();
+  autosaver_.reset();
   document_.reset();
 }
 
@@ -175,8 +179,20 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   viewsDock_ = nullptr;
   blendDock_ = nullptr;
   engine_.reset();
+  autosaver_.reset();
   document_ = std::move(document);
   if (!document_) return;
+
+  const int seconds = QSettings().value("autosaveSeconds", kDefaultAutosaveSeconds).toInt();
+  autosaver_ = std::make_unique<Autosaver>(
+      *document_, autosaveRoot_.empty() ? defaultAutosaveRoot() : autosaveRoot_, seconds);
+  connect(autosaver_.get(), &Autosaver::saved, this, [this] {
+    statusBar()->showMessage(
+        tr("Autosaved at %1").arg(autosaver_->lastSaved().toString("HH:mm:ss")), 3000);
+  });
+  connect(autosaver_.get(), &Autosaver::failed, this, [this](const QString& message) {
+    statusBar()->showMessage(tr("Autosave failed: %1").arg(message), 10000);
+  });
 
   engine_ = std::make_unique<PreviewEngine>(*document_);
   viewport_ = new Viewport(*document_, *engine_, this);
@@ -245,6 +261,43 @@ bool MainWindow::openFile(const std::filesystem::path& path) {
   setDocument(std::move(*document));
   if (!isMesh(path)) addRecent(std::filesystem::absolute(path));
   return true;
+}
+
+bool MainWindow::offerRecovery() {
+  std::vector<OrphanedAutosave> orphans =
+      findOrphanedAutosaves(autosaveRoot_.empty() ? defaultAutosaveRoot() : autosaveRoot_);
+  for (OrphanedAutosave& orphan : orphans) {
+    const Autosave& a = orphan.autosave;
+    const QString name = a.original.empty() ? tr("a new project") : display(a.original);
+    QMessageBox box(QMessageBox::Question, tr("Recover Unsaved Changes"),
+                    tr("Aspect did not close normally while %1 had unsaved changes. Recover the "
+                       "changes autosaved at %2?")
+                        .arg(name, a.savedAt.toString("HH:mm:ss, d MMM")),
+                    QMessageBox::NoButton, this);
+    QPushButton* recover = box.addButton(tr("Recover"), QMessageBox::AcceptRole);
+    QPushButton* discard = box.addButton(tr("Discard"), QMessageBox::DestructiveRole);
+    box.addButton(tr("Later"), QMessageBox::RejectRole);
+    box.setDefaultButton(recover);
+    box.exec();
+    if (box.clickedButton() == discard) {
+      discardAutosave(a);
+      continue;
+    }
+    if (box.clickedButton() != recover) continue;
+    auto document = ProjectDocument::recover(a.manifest, a.original);
+    if (!document) {
+      showError(tr("Cannot recover the autosave: %1")
+                    .arg(QString::fromStdString(document.error().message)));
+      continue;
+    }
+    setDocument(std::move(*document));
+    // This session's own autosave first; the old one is removed when the project is saved.
+    const Status s = autosaver_->saveNow();
+    if (!s.ok()) showError(QString::fromStdString(s.error().message));
+    autosaver_->adopt(std::move(orphan));
+    return true;
+  }
+  return false;
 }
 
 bool MainWindow::save() {

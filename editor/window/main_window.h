@@ -19,6 +19,7 @@ class QProgressBar;
 
 namespace aspect::editor {
 
+class Autosaver;
 class BlendDock;
 class PreviewEngine;
 class ViewsDock;
@@ -40,7 +41,14 @@ class MainWindow : public QMainWindow {
   void importImage(const std::string& view, const std::filesystem::path& image);
   void addViewFromViewport(const std::string& name);
 
+  // Offers to recover what an editor that did not close normally autosaved; true when a project
+  // was recovered (it is then the window's document).
+  bool offerRecovery();
+  // Where autosaves go (defaultAutosaveRoot() unless set, before a document is opened).
+  void setAutosaveRoot(const std::filesystem::path& root) { autosaveRoot_ = root; }
+
   ProjectDocument* document() const { return document_.get(); }
+  Autosaver* autosaver() const { return autosaver_.get(); }
   PreviewEngine* previewEngine() const { return engine_.get(); }
   Viewport* viewport() const { return viewport_; }
   ViewsDock* viewsDock() const { return viewsDock_; }
@@ -68,6 +76,8 @@ class MainWindow : public QMainWindow {
   void buildMenus();
 
   std::unique_ptr<ProjectDocument> document_;
+  std::unique_ptr<Autosaver> autosaver_;
+  std::filesystem::path autosaveRoot_;
   std::unique_ptr<PreviewEngine> engine_;
   Viewport* viewport_ = nullptr;
   ViewsDock* viewsDock_ = nullptr;
