@@ -143,15 +143,21 @@ aspect_module(scene
   DEPS aspect::render aspect::capture
   PRIVATE_DEPS embree TBB::tbb)
 
+aspect_module(paint PARSES
+  SOURCES src/paint/brush.cpp
+  DEPS aspect::io
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 aspect_module(workspace
   SOURCES src/workspace/workspace.cpp
-  DEPS aspect::project aspect::raycast aspect::samples aspect::compress)
+  DEPS aspect::project aspect::raycast aspect::samples aspect::compress aspect::capture
+       aspect::paint)
 
 add_library(aspect_core INTERFACE)
 add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
   aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io aspect::compress
   aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
-  aspect::render aspect::scene aspect::drawable aspect::gpu aspect::workspace)
+  aspect::render aspect::scene aspect::drawable aspect::gpu aspect::paint aspect::workspace)
 
 add_subdirectory(cli)

@@ -80,6 +80,9 @@ aspect_add_test(scene_quality_tests
 aspect_add_test(project_tests
   SOURCES core/project/project_test.cpp core/project/project_lock_test.cpp
   DEPS aspect::project)
+aspect_add_test(paint_tests
+  SOURCES core/paint/brush_test.cpp
+  DEPS aspect::paint)
 aspect_add_test(drawable_tests
   SOURCES core/drawable/chart_mesh_test.cpp core/drawable/eye_slice_test.cpp
   DEPS aspect::drawable aspect::capture)

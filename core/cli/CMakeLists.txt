@@ -6,6 +6,7 @@ add_executable(aspect
   cmd_charts.cpp
   cmd_bench.cpp
   cmd_project.cpp
+  cmd_edit.cpp
   image_args.cpp
   project_session.cpp
   cmd_eval.cpp

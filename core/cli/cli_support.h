@@ -60,7 +60,8 @@ inline void orBadInput(const Status& s) {
 void addInfoCommand(CLI::App& app);
 void addChartsCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
-void addProjectCommands(CLI::App& app);  // new, add-view, render
+void addProjectCommands(CLI::App& app);  // new, add-view, render, bake
+void addEditCommands(CLI::App& app);     // show, remove-view, rename-view, set, paint
 void addEvalCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
 void addRepairCommand(CLI::App& app);

@@ -349,7 +349,7 @@ std::string sidecarExtension(const fs::path& original) {
 // Names save() creates: mesh-<hash>[.ext], image-<hash>[.ext], samples-<hash>.bin. Only these are
 // ever removed from a sidecar folder.
 bool isSidecarName(std::string_view name) {
-  for (std::string_view prefix : {"mesh-", "image-", "samples-"}) {
+  for (std::string_view prefix : {"mesh-", "image-", "paint-", "samples-"}) {
     if (!name.starts_with(prefix)) continue;
     std::string_view rest = name.substr(prefix.size());
     if (rest.size() < 16 || !isHex16(rest.substr(0, 16))) return false;
@@ -487,14 +487,19 @@ std::string jsonReason(const json::exception& e) {
 struct ViewEntry {
   View view;
   std::optional<std::pair<std::string, uint64_t>> image;  // file, hash
+  std::optional<std::pair<std::string, uint64_t>> paint;
   std::optional<SamplesRef> samples;
 };
 
-Expected<ViewEntry> readView(const json& j, const std::string& display, size_t index) {
+Expected<ViewEntry> readView(const json& j, const std::string& display, size_t index, int version) {
   const std::string where = "views[" + std::to_string(index) + "]";
   if (!j.is_object()) return Error{display + ": field " + inQuotes(where) + " must be an object"};
   const ObjectReader in(j, display, where);
-  if (auto s = in.onlyFields({"name", "source", "camera", "weight", "image", "samples"}); !s)
+  if (auto s = version >= 2
+                   ? in.onlyFields({"name", "source", "camera", "weight", "image", "image_visible",
+                                    "paint", "paint_visible", "samples"})
+                   : in.onlyFields({"name", "source", "camera", "weight", "image", "samples"});
+      !s)
     return s.error();
   auto name = in.string("name");
   if (!name) return name.error();
@@ -515,18 +520,36 @@ Expected<ViewEntry> readView(const json& j, const std::string& display, size_t i
     return in.error("weight",
                     "must be a number from 0 to 3.4e38, the largest float (got " + w.dump() + ")");
 
-  ViewEntry entry{View{*name, SourceId(*source), *camera, std::nullopt, float(w.get<double>()), {}},
-                  std::nullopt, std::nullopt};
-  auto image = in.object("image", true);
-  if (!image) return image.error();
-  if (*image) {
-    const ObjectReader& im = **image;
+  ViewEntry entry{
+      View{*name, SourceId(*source), *camera, std::nullopt, float(w.get<double>()), {}, {}},
+      std::nullopt, std::nullopt, std::nullopt};
+  // {"file": ..., "hash": ...} or null.
+  auto fileRef =
+      [&](const char* field) -> Expected<std::optional<std::pair<std::string, uint64_t>>> {
+    auto object = in.object(field, true);
+    if (!object) return object.error();
+    if (!*object) return std::optional<std::pair<std::string, uint64_t>>();
+    const ObjectReader& im = **object;
     if (auto s = im.onlyFields({"file", "hash"}); !s) return s.error();
     auto file = im.fileName("file");
     if (!file) return file.error();
     auto hash = im.hash("hash");
     if (!hash) return hash.error();
-    entry.image = std::make_pair(*file, *hash);
+    return std::optional(std::make_pair(*file, *hash));
+  };
+  auto image = fileRef("image");
+  if (!image) return image.error();
+  entry.image = *image;
+  if (version >= 2) {
+    auto imageVisible = in.boolean("image_visible");
+    if (!imageVisible) return imageVisible.error();
+    auto paint = fileRef("paint");
+    if (!paint) return paint.error();
+    auto paintVisible = in.boolean("paint_visible");
+    if (!paintVisible) return paintVisible.error();
+    entry.paint = *paint;
+    entry.view.imageVisible = *imageVisible;
+    entry.view.paintVisible = *paintVisible;
   }
   auto samples = in.object("samples", true);
   if (!samples) return samples.error();
@@ -672,7 +695,7 @@ Expected<View*> Project::addView(const std::string& name, const camera::Camera& 
       return Error{"cannot add view " + inQuotes(name) + ": all " + std::to_string(kMaxSource) +
                    " source ids are in use"};
   }
-  views_.push_back(View{name, SourceId(source), camera, std::nullopt, 1.0f, {}});
+  views_.push_back(View{name, SourceId(source), camera, std::nullopt, 1.0f, {}, {}});
   return &views_.back();
 }
 
@@ -792,7 +815,7 @@ Expected<Project> Project::load(const fs::path& manifestPath) {
   std::map<std::string, size_t> names;
   std::map<SourceId, std::string> sources;
   for (size_t i = 0; i < (*viewsJson)->size(); ++i) {
-    auto entry = readView((**viewsJson)[i], display, i);
+    auto entry = readView((**viewsJson)[i], display, i, int(version.get<int64_t>()));
     if (!entry) return entry.error();
     const View& v = entry->view;
     if (!names.emplace(v.name, i).second)
@@ -832,6 +855,11 @@ Expected<Project> Project::load(const fs::path& manifestPath) {
       auto image = verifyFile(e.image->first, e.image->second, where + ".image");
       if (!image) return image.error();
       e.view.image = *image;
+    }
+    if (e.paint) {
+      auto paint = verifyFile(e.paint->first, e.paint->second, where + ".paint");
+      if (!paint) return paint.error();
+      e.view.paint = *paint;
     }
     if (e.samples) {
       const fs::path path = folder / e.samples->file;
@@ -991,7 +1019,7 @@ Status Project::save(const fs::path& manifestPath) {
   if (!mesh) return refuse(mesh.error().message);
 
   ordered_json viewsJson = ordered_json::array();
-  std::vector<std::optional<fs::path>> imagePaths;
+  std::vector<std::optional<fs::path>> imagePaths, paintPaths;
   for (const View& v : views_) {
     ordered_json view;
     view["name"] = v.name;
@@ -1007,6 +1035,17 @@ Status Project::save(const fs::path& manifestPath) {
       view["image"] = nullptr;
       imagePaths.push_back(std::nullopt);
     }
+    view["image_visible"] = v.imageVisible;
+    if (v.paint) {
+      auto paint = storeFile(*v.paint, "paint-");
+      if (!paint) return refuse(paint.error().message);
+      view["paint"] = {{"file", paint->file}, {"hash", hashHex(paint->hash)}};
+      paintPaths.push_back(paint->path);
+    } else {
+      view["paint"] = nullptr;
+      paintPaths.push_back(std::nullopt);
+    }
+    view["paint_visible"] = v.paintVisible;
     if (v.samples.empty()) {
       view["samples"] = nullptr;
     } else {
@@ -1047,7 +1086,10 @@ Status Project::save(const fs::path& manifestPath) {
   rollback.commit();
 
   meshPath_ = mesh->path;
-  for (size_t i = 0; i < views_.size(); ++i) views_[i].image = imagePaths[i];
+  for (size_t i = 0; i < views_.size(); ++i) {
+    views_[i].image = imagePaths[i];
+    views_[i].paint = paintPaths[i];
+  }
   knownFiles_ = std::move(known);
   removeUnreferenced(folder, referenced);
   removeManifestTemporaries(manifestFile);

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <string>
 
+#include "aspect/capture/snapshot.h"
+#include "aspect/paint/brush.h"
+
 namespace aspect::workspace {
 
 Expected<Surface> Surface::load(const std::filesystem::path& meshPath) {
@@ -46,6 +49,48 @@ Expected<Workspace> Workspace::of(project::Project project,
     w.store->setSourceWeight(v.source, v.weight);
   }
   return w;
+}
+
+Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
+                                                   const raycast::RayScene& scene,
+                                                   const project::View& view,
+                                                   const io::ImageRGBA* paintLayer,
+                                                   const ProgressCallback& progress) {
+  std::optional<io::ImageRGBA> image, paint;
+  if (view.image && view.imageVisible) {
+    auto read = io::readImage(*view.image);
+    if (!read) return read.error();
+    image = std::move(*read);
+  }
+  if (view.paintVisible) {
+    if (paintLayer) {
+      paint = *paintLayer;
+    } else if (view.paint) {
+      auto read = io::readImage(*view.paint);
+      if (!read) return read.error();
+      paint = std::move(*read);
+    }
+  }
+  if (!image && !paint) return std::vector<samples::Sample>();
+  std::string name = image ? view.image->string() : std::string();
+  if (paint) {
+    const std::string paintName = view.paint ? view.paint->string() : "the paint layer";
+    if (paint->width != view.camera.width() || paint->height != view.camera.height())
+      return Error{paintName + ": the paint layer is " + std::to_string(paint->width) + "x" +
+                   std::to_string(paint->height) + " but the camera of view \"" + view.name +
+                   "\" is " + std::to_string(view.camera.width()) + "x" +
+                   std::to_string(view.camera.height())};
+    if (image && (image->width != paint->width || image->height != paint->height))
+      return Error{name + ": the image is " + std::to_string(image->width) + "x" +
+                   std::to_string(image->height) + " but the camera is " +
+                   std::to_string(view.camera.width()) + "x" +
+                   std::to_string(view.camera.height())};
+    name = image ? name + " with its paint" : paintName;
+  }
+  const io::ImageRGBA composite =
+      paint::composite(image ? &*image : nullptr, paint ? &*paint : nullptr);
+  return capture::captureSnapshot(atlas, scene, view.camera, composite, view.source, name, {},
+                                  progress);
 }
 
 reconstruct::ReconstructOptions reconstructOptions(const project::Settings& settings) {

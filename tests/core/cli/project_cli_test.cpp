@@ -986,3 +986,64 @@ TEST_F(ProjectCli, ABakeAfterANewViewKeepsTheChartsItDidNotTouch) {
 }
 
 }  // namespace
+
+// The editor's command-line twins: show, paint, set, rename-view, remove-view.
+TEST_F(ProjectCli, PaintedStrokesBecomeTheViewsSamplesAndLayersHideAndShow) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("front.json", kFront);
+  ImageRGBA grey(kWidth, kHeight);
+  for (size_t i = 0; i < grey.pixels.size(); i += 4) {
+    grey.pixels[i] = grey.pixels[i + 1] = grey.pixels[i + 2] = 0.2f;
+    grey.pixels[i + 3] = 1.0f;
+  }
+  const std::string png = image("grey.png", grey);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + cam + " --image " + png).status,
+            0);
+  // A red stroke across the middle of the view (where the cube is).
+  const std::string strokes = write("strokes.json", R"([{"colour": [1, 0, 0], "radius": 4,
+      "hardness": 1, "points": [[20, 24], [44, 24]]}])");
+  CliRun painted = run("paint " + project + " --view front --strokes " + strokes);
+  ASSERT_EQ(painted.status, 0) << painted.err;
+  EXPECT_TRUE(contains(painted.out, "1 strokes painted")) << painted.out;
+
+  CliRun shown = run("show " + project + " --json");
+  ASSERT_EQ(shown.status, 0) << shown.err;
+  const json j = json::parse(shown.out);
+  EXPECT_EQ(j["views"][0]["paint"], true);
+  EXPECT_EQ(j["views"][0]["paint_visible"], true);
+  EXPECT_GT(j["samples"].get<long>(), 0);
+  const std::string paintFile = manifest()["views"][0]["paint"]["file"].get<std::string>();
+  EXPECT_EQ(paintFile.rfind("paint-", 0), 0u);
+  EXPECT_TRUE(fs::is_regular_file(fs::path(sidecars) / paintFile));
+
+  // k = 1 at the view: red along the stroke, the image's grey beside it.
+  auto renderAt = [&](const std::string& name) {
+    const std::string out = (dir / name).string();
+    CliRun r = run("render " + project + " --camera " + cam + " -k 1 -o " + out);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return aspect::io::readImage(out).value();
+  };
+  const ImageRGBA withPaint = renderAt("painted.png");
+  EXPECT_GT(withPaint.at(32, 24)[0], 0.9f);
+  EXPECT_LT(withPaint.at(32, 24)[1], 0.05f);
+  EXPECT_NEAR(withPaint.at(32, 34)[0], 0.2f, 0.02f);
+
+  // Hidden, the paint stays in the project but leaves the samples; shown again, it is back.
+  ASSERT_EQ(run("set " + project + " --view front --paint hidden").status, 0);
+  EXPECT_EQ(manifest()["views"][0]["paint_visible"], false);
+  EXPECT_EQ(manifest()["views"][0]["paint"]["file"], paintFile);
+  EXPECT_NEAR(renderAt("hidden.png").at(32, 24)[0], 0.2f, 0.02f);
+  ASSERT_EQ(run("set " + project + " --view front --paint shown -k 3 --yiq on").status, 0);
+  EXPECT_EQ(manifest()["settings"]["samples_per_direction"], 3);
+  EXPECT_EQ(manifest()["settings"]["yiq"], true);
+  EXPECT_GT(renderAt("again.png").at(32, 24)[0], 0.9f);
+
+  ASSERT_EQ(run("rename-view " + project + " --name front --to face").status, 0);
+  EXPECT_EQ(manifest()["views"][0]["name"], "face");
+  expectRefused("rename-view " + project + " --name front --to x", project, {"no view named"});
+  expectRefused("paint " + project + " --view face --strokes " + write("bad.json", "[{}]"),
+                "bad.json", {"stroke 0"});
+  ASSERT_EQ(run("remove-view " + project + " --name face").status, 0);
+  EXPECT_EQ(manifest()["views"].size(), 0u);
+  EXPECT_FALSE(fs::exists(fs::path(sidecars) / paintFile));  // no manifest names it now
+}

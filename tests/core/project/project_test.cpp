@@ -163,6 +163,8 @@ class ProjectTest : public ::testing::Test {
     View* side = p.addView("side-2", kRtCamera()).value();
     side->image = other;
     side->weight = 2.5f;
+    side->paint = writeInput("strokes.png", std::string("\x89PNG\r\n\x1a\n\0\0 paint", 16));
+    side->imageVisible = false;
     side->samples = makeSamples(side->source, 77, 2);
 
     View* ortho = p.addView("ortho_1.a", orthographicCamera()).value();
@@ -170,7 +172,7 @@ class ProjectTest : public ::testing::Test {
     ortho->weight = 0.0f;
     ortho->samples = makeSamples(ortho->source, 3, 3);
 
-    p.addView("P", pCamera()).value();  // a camera to paint from later
+    p.addView("P", pCamera()).value()->paintVisible = false;  // a camera to paint from later
     p.addView("orthoK", orthographicKRtCamera()).value()->weight = 0.1f;
     return p;
   }
@@ -339,7 +341,7 @@ TEST_F(ProjectTest, AViewTakenOutGoesBackAsItWas) {
   badName.name = "two words";
   badName.source = 9;
   EXPECT_FALSE(p.insertView(0, badName).ok());
-  ASSERT_TRUE(p.insertView(99, View{"e", 9, lookAtCamera(), std::nullopt, 1.0f, {}}).ok());
+  ASSERT_TRUE(p.insertView(99, View{"e", 9, lookAtCamera(), std::nullopt, 1.0f, {}, {}}).ok());
   EXPECT_EQ(p.views().back().name, "e");  // past the end is the end
 }
 
@@ -400,6 +402,14 @@ TEST_F(ProjectTest, RoundTripKeepsEverything) {
       EXPECT_EQ(slurp(*b.image), imageBytes[i]);
       EXPECT_EQ(*a.image, *b.image);  // save() moved the original on to the sidecar copy
     }
+    ASSERT_EQ(a.paint.has_value(), b.paint.has_value());
+    if (b.paint) {
+      EXPECT_EQ(b.paint->parent_path(), sidecars);
+      EXPECT_EQ(slurp(*b.paint), std::string("\x89PNG\r\n\x1a\n\0\0 paint", 16));
+      EXPECT_EQ(*a.paint, *b.paint);
+    }
+    EXPECT_EQ(a.imageVisible, b.imageVisible);
+    EXPECT_EQ(a.paintVisible, b.paintVisible);
     ASSERT_EQ(a.samples.size(), b.samples.size());
     EXPECT_EQ(bytesOf(a.samples), bytesOf(b.samples));  // bit for bit
   }
@@ -411,7 +421,7 @@ TEST_F(ProjectTest, ManifestAndSidecarsHaveTheDocumentedLayout) {
   Project p = sampleProject();
   ASSERT_TRUE(p.save(manifest).ok());
   const std::string text = slurp(manifest);
-  EXPECT_NE(text.find("\n  \"version\": 1,\n"), std::string::npos) << "pretty-printed";
+  EXPECT_NE(text.find("\n  \"version\": 2,\n"), std::string::npos) << "pretty-printed";
 
   const auto m = nlohmann::ordered_json::parse(text);
   std::vector<std::string> keys;
@@ -429,12 +439,18 @@ TEST_F(ProjectTest, ManifestAndSidecarsHaveTheDocumentedLayout) {
   const auto& top = m["views"][0];
   keys.clear();
   for (const auto& [key, value] : top.items()) keys.push_back(key);
-  EXPECT_EQ(keys,
-            (std::vector<std::string>{"name", "source", "camera", "weight", "image", "samples"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"name", "source", "camera", "weight", "image",
+                                            "image_visible", "paint", "paint_visible", "samples"}));
   const std::string imageHash = hashHex(contentHash(slurp(p.views()[0].image.value())));
   EXPECT_EQ(top["image"]["file"], "image-" + imageHash + ".png");
   EXPECT_EQ(m["views"][2]["image"]["file"], top["image"]["file"]);  // shared picture, one copy
   EXPECT_TRUE(m["views"][3]["image"].is_null());
+  EXPECT_TRUE(top["paint"].is_null());
+  EXPECT_EQ(top["image_visible"], true);
+  EXPECT_EQ(m["views"][1]["image_visible"], false);
+  EXPECT_EQ(m["views"][3]["paint_visible"], false);
+  const std::string paintHash = hashHex(contentHash(slurp(p.views()[1].paint.value())));
+  EXPECT_EQ(m["views"][1]["paint"]["file"], "paint-" + paintHash + ".png");
   EXPECT_TRUE(m["views"][3]["samples"].is_null());
 
   // Samples: magic, version, record size, count, records, checksum of the records.
@@ -458,8 +474,9 @@ TEST_F(ProjectTest, ManifestAndSidecarsHaveTheDocumentedLayout) {
   EXPECT_EQ(bytes.substr(24, 500 * 32), bytesOf(v.samples));
   EXPECT_EQ(hashHex(trailer), checksum);
 
-  // Exactly the referenced files: 1 mesh, 2 images, 3 samples files, no temporaries.
-  EXPECT_EQ(filesIn(sidecars).size(), 6u);
+  // Exactly the referenced files: 1 mesh, 2 images, 1 paint layer, 3 samples files, no
+  // temporaries.
+  EXPECT_EQ(filesIn(sidecars).size(), 7u);
   EXPECT_EQ(filesIn(dir), (std::set<std::string>{"fish.aspect", "fish.aspect.d", "input"}));
 }
 
@@ -815,7 +832,55 @@ TEST_F(ProjectTest, RefusesAnotherFormat) {
 
 TEST_F(ProjectTest, RefusesANewerVersion) {
   expectRefusedAfter([&] { editManifest([](json& j) { j["version"] = 7; }); }, inManifest(),
-                     {"format version 7 is newer than this Aspect supports (1)"});
+                     {"format version 7 is newer than this Aspect supports (2)"});
+}
+
+TEST_F(ProjectTest, AVersion1ProjectLoadsWithVisibleImagesAndNoPaint) {
+  ASSERT_TRUE(sampleProject().save(manifest).ok());
+  editManifest([](json& j) {
+    j["version"] = 1;
+    for (json& v : j["views"]) {
+      v.erase("image_visible");
+      v.erase("paint");
+      v.erase("paint_visible");
+    }
+  });
+  auto loaded = Project::load(manifest);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  for (const View& v : loaded->views()) {
+    EXPECT_FALSE(v.paint);
+    EXPECT_TRUE(v.imageVisible);
+    EXPECT_TRUE(v.paintVisible);
+  }
+  EXPECT_EQ(loaded->views()[0].samples.size(), 500u);
+  // Version 1 has no paint: a version-1 file that names one is refused as an unknown field.
+  editManifest([](json& j) { j["views"][0]["paint"] = nullptr; });
+  auto refused = Project::load(manifest);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("paint"), std::string::npos) << refused.error().message;
+}
+
+TEST_F(ProjectTest, RefusesAVersion2ViewWithoutItsLayerFields) {
+  for (const char* field : {"image_visible", "paint", "paint_visible"}) {
+    ASSERT_TRUE(sampleProject().save(manifest).ok());
+    editManifest([&](json& j) { j["views"][0].erase(field); });
+    auto refused = Project::load(manifest);
+    ASSERT_FALSE(refused.ok()) << field;
+    EXPECT_NE(refused.error().message.find(std::string("views[0].") + field), std::string::npos)
+        << refused.error().message;
+  }
+  ASSERT_TRUE(sampleProject().save(manifest).ok());
+  editManifest([](json& j) { j["views"][1]["paint_visible"] = "yes"; });
+  auto refused = Project::load(manifest);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("must be true or false"), std::string::npos);
+  // A damaged paint sidecar is refused by name.
+  ASSERT_TRUE(sampleProject().save(manifest).ok());
+  const fs::path paint = sidecars / readManifest()["views"][1]["paint"]["file"].get<std::string>();
+  spit(paint, "damaged");
+  auto damaged = Project::load(manifest);
+  ASSERT_FALSE(damaged.ok());
+  EXPECT_EQ(damaged.error().message, paint.string() + ": damaged (hash mismatch)");
 }
 
 TEST_F(ProjectTest, RefusesAVersionThatIsNotAnInteger) {

@@ -6,21 +6,26 @@
 // atomically, then files no manifest refers to are removed. A crash at any point leaves either
 // the old project or the new one.
 //
-// The manifest (format version 1), pretty-printed, keys in this order:
-//   {"format": "aspect-project", "version": 1,
+// The manifest (format version 2), pretty-printed, keys in this order:
+//   {"format": "aspect-project", "version": 2,
 //    "mesh": {"file": "mesh-<hash>.obj", "hash": "<hash>"},
 //    "settings": {"direction_bins": 800, "samples_per_direction": 1, "yiq": false},
 //    "views": [{"name": "top", "source": 1, "camera": {Camera::toJson},
 //               "weight": 1.0,
 //               "image": {"file": "image-<hash>.png", "hash": "<hash>"} or null,
+//               "image_visible": true,
+//               "paint": {"file": "paint-<hash>.png", "hash": "<hash>"} or null,
+//               "paint_visible": true,
 //               "samples": {"file": "samples-<hash>.bin", "count": 1234,
 //                           "checksum": "<hash>"} or null}]}
 // <hash> is contentHash() as 16 lowercase hex digits (strings, since JSON readers disagree about
 // 64-bit integers). "file" is a plain name inside the sidecar folder. Every field is required and
 // unknown fields are refused (they are usually typos); a view without samples has "samples": null.
-// Sidecar names: mesh-<hash>.<ext>, image-<hash>.<ext> (the original file's extension,
-// lowercased; none if it is not 1 to 16 letters or digits) and samples-<hash>.bin, where the
-// samples hash is the payload checksum.
+// Sidecar names: mesh-<hash>.<ext>, image-<hash>.<ext> and paint-<hash>.<ext> (the original
+// file's extension, lowercased; none if it is not 1 to 16 letters or digits) and
+// samples-<hash>.bin, where the samples hash is the payload checksum.
+// Version 1 (before paint layers) is read too: its views have no "image_visible", "paint" or
+// "paint_visible" and get an image that is visible and no paint.
 //
 // A samples sidecar (little-endian):
 //   char[8]  magic "ASPSMPL\0"
@@ -59,7 +64,7 @@
 namespace aspect::project {
 
 // The manifest's "version"; files with a larger one are refused (written by a newer Aspect).
-inline constexpr int kFormatVersion = 1;
+inline constexpr int kFormatVersion = 2;
 // The samples sidecar's own version (its header), refused likewise when larger.
 inline constexpr uint32_t kSamplesFormatVersion = 1;
 
@@ -87,6 +92,14 @@ struct View {
   std::optional<std::filesystem::path> image;
   float weight = 1.0f;                   // the source's weight in reconstruction, >= 0
   std::vector<samples::Sample> samples;  // the snapshot's samples (source == this->source)
+  // The view's paint layer: an image at the camera's size, straight alpha (paint/brush.h), laid
+  // over the image. A file like `image`: the painter's own until the project is saved, the
+  // sidecar copy after.
+  std::optional<std::filesystem::path> paint;
+  // Whether the image and the paint are in the composite the samples were captured from (hidden
+  // layers stay in the project, untouched).
+  bool imageVisible = true;
+  bool paintVisible = true;
 };
 
 class Project {

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "aspect/compress/image_representation.h"
+#include "aspect/io/image_io.h"
 #include "aspect/manifold/atlas.h"
 #include "aspect/mesh/control_mesh.h"
 #include "aspect/project/project.h"
@@ -44,6 +45,17 @@ struct Workspace {
   static Expected<Workspace> of(project::Project project,
                                 const std::filesystem::path& manifestPath = {});
 };
+
+// A view's samples: its visible layers (the image, the paint over it; aspect/paint/brush.h)
+// composited and captured from its camera (capture/snapshot.h). No visible layer gives no
+// samples. Refuses, naming the file, a layer that does not read or is not the camera's size, and
+// a composite in which no pixel sees the surface. `paintLayer`, when given, is used instead of
+// reading the view's paint file (an editor's layer being painted).
+Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
+                                                   const raycast::RayScene& scene,
+                                                   const project::View& view,
+                                                   const io::ImageRGBA* paintLayer = nullptr,
+                                                   const ProgressCallback& progress = {});
 
 // The reconstruction a project's settings ask for: k samples per direction from max(3, k)
 // direction bins, YIQ as set, the constant fit. What `aspect render` and `aspect bake` use when no
