@@ -1,5 +1,5 @@
-// aspect-editor [PROJECT.aspect | MESH.obj] [--screenshot OUT.png]: the editor's window on a
-// project, a new project on a mesh, or nothing.
+// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME] [--screenshot OUT.png]: the editor's
+// window on a project, a new project on a mesh, or nothing.
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "preview/preview_engine.h"
+#include "docks/views_dock.h"
 #include "viewport/viewport.h"
 #include "window/main_window.h"
 
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
       "screenshot", "Save a picture of the window to FILE once the preview is ready, and quit",
       "FILE");
   parser.addOption(screenshot);
+  QCommandLineOption view("view", "Look through the camera of view NAME", "NAME");
+  parser.addOption(view);
   parser.process(app);
 
   aspect::editor::MainWindow window;
@@ -68,6 +71,15 @@ int main(int argc, char** argv) {
   const QStringList files = parser.positionalArguments();
   if (!files.isEmpty() && !window.openFile(files.front().toStdString()) && parser.isSet(screenshot))
     return 2;
+  if (parser.isSet(view) && window.viewport()) {
+    if (!window.document()->project().findView(parser.value(view).toStdString())) {
+      std::fprintf(stderr, "aspect-editor: no view named \"%s\"\n",
+                   parser.value(view).toLocal8Bit().constData());
+      return 2;
+    }
+    window.viewport()->goToView(parser.value(view).toStdString(), false);
+    window.viewsDock()->select(parser.value(view).toStdString());
+  }
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);
     screenshotWhenReady(window, parser.value(screenshot), 120000);

@@ -70,3 +70,11 @@ echo "Renders at the nine imported views, one and four samples per direction: $o
 echo "Renders between them (the report's Figure 19): $out/between/"
 echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
 echo "Chart pictures of the examples: $charts/"
+
+# With a display, the fish in the editor (headless machines stop here).
+editor="$root/build/release/editor/aspect-editor"
+if [ -n "${DISPLAY:-}" ] && [ -x "$editor" ]; then
+  echo
+  echo "Opening the fish in the editor ($editor); close its window to finish."
+  "$editor" "$out/fish.aspect"
+fi

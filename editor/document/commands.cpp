@@ -82,6 +82,51 @@ void SetViewImageCommand::undo() {
   other_ = document_.applyViewImage(name_, std::move(other_));
 }
 
+PaintStrokeCommand::PaintStrokeCommand(ProjectDocument& document, std::string name,
+                                       paint::PixelRect rect, std::vector<float> before,
+                                       std::vector<float> after, bool eraser)
+    : document_(document),
+      name_(std::move(name)),
+      rect_(rect),
+      before_(std::move(before)),
+      after_(std::move(after)) {
+  setText(eraser ? QObject::tr("Erase in view %1").arg(shown(name_))
+                 : QObject::tr("Paint in view %1").arg(shown(name_)));
+}
+// The first redo (at push) finds the pixels painted already; it writes them again all the same,
+// which is cheap and makes every redo the same.
+void PaintStrokeCommand::redo() {
+  document_.applyPaint(name_, rect_, after_);
+}
+void PaintStrokeCommand::undo() {
+  document_.applyPaint(name_, rect_, before_);
+}
+
+SetLayerVisibleCommand::SetLayerVisibleCommand(ProjectDocument& document, std::string name,
+                                               bool paintLayer, bool visible)
+    : document_(document), name_(std::move(name)), paintLayer_(paintLayer), visible_(visible) {
+  const QString layer = paintLayer ? QObject::tr("paint") : QObject::tr("image");
+  setText((visible ? QObject::tr("Show the %1 of view %2") : QObject::tr("Hide the %1 of view %2"))
+              .arg(layer, shown(name_)));
+}
+void SetLayerVisibleCommand::redo() {
+  document_.applyLayerVisible(name_, paintLayer_, visible_);
+}
+void SetLayerVisibleCommand::undo() {
+  document_.applyLayerVisible(name_, paintLayer_, !visible_);
+}
+
+ClearPaintCommand::ClearPaintCommand(ProjectDocument& document, std::string name)
+    : document_(document), name_(std::move(name)) {
+  setText(QObject::tr("Clear the paint of view %1").arg(shown(name_)));
+}
+void ClearPaintCommand::redo() {
+  layer_ = document_.applyPaintLayer(name_, std::nullopt);
+}
+void ClearPaintCommand::undo() {
+  document_.applyPaintLayer(name_, std::move(layer_));
+}
+
 SetSettingsCommand::SetSettingsCommand(ProjectDocument& document, const project::Settings& from,
                                        const project::Settings& to)
     : document_(document), from_(from), to_(to) {

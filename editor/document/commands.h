@@ -87,6 +87,46 @@ class SetViewImageCommand : public QUndoCommand {
                      // while done
 };
 
+// One stroke: the pixels of the rectangle it changed, before and after.
+class PaintStrokeCommand : public QUndoCommand {
+ public:
+  PaintStrokeCommand(ProjectDocument& document, std::string name, paint::PixelRect rect,
+                     std::vector<float> before, std::vector<float> after, bool eraser);
+  void redo() override;
+  void undo() override;
+
+ private:
+  ProjectDocument& document_;
+  std::string name_;
+  paint::PixelRect rect_;
+  std::vector<float> before_, after_;
+};
+
+class SetLayerVisibleCommand : public QUndoCommand {
+ public:
+  SetLayerVisibleCommand(ProjectDocument& document, std::string name, bool paintLayer,
+                         bool visible);
+  void redo() override;
+  void undo() override;
+
+ private:
+  ProjectDocument& document_;
+  std::string name_;
+  bool paintLayer_, visible_;
+};
+
+class ClearPaintCommand : public QUndoCommand {
+ public:
+  ClearPaintCommand(ProjectDocument& document, std::string name);
+  void redo() override;
+  void undo() override;
+
+ private:
+  ProjectDocument& document_;
+  std::string name_;
+  std::optional<io::ImageRGBA> layer_;  // while done
+};
+
 // Consecutive changes of the same field merge (a slider dragged through 2, 3, 4 is one step).
 class SetSettingsCommand : public QUndoCommand {
  public:

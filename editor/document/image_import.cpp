@@ -6,15 +6,16 @@ namespace aspect::editor {
 
 Expected<ImageImport> importImage(const workspace::Workspace& workspace, const project::View& view,
                                   const std::filesystem::path& image,
+                                  const io::ImageRGBA* paintLayer,
                                   const ProgressCallback& keepGoing) {
-  auto pixels = io::readImage(image);
-  if (!pixels) return pixels.error();
-  ImageImport result;
-  auto captured =
-      capture::captureSnapshot(*workspace.surface.atlas, *workspace.scene, view.camera, *pixels,
-                               view.source, image.string(), {}, keepGoing, &result.stats);
+  project::View target = view;
+  target.image = std::filesystem::absolute(image);
+  target.imageVisible = true;
+  auto captured = workspace::captureView(*workspace.surface.atlas, *workspace.scene, target,
+                                         target.paint ? paintLayer : nullptr, keepGoing);
   if (!captured) return captured.error();
-  result.image.image = std::filesystem::absolute(image);
+  ImageImport result;
+  result.image.image = target.image;
   result.image.samples = std::move(*captured);
   return result;
 }

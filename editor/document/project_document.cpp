@@ -169,6 +169,83 @@ Status ProjectDocument::setSettings(const project::Settings& settings) {
   return {};
 }
 
+Status ProjectDocument::setLayerVisible(const std::string& name, bool paintLayer, bool visible) {
+  const project::View* v = project().findView(name);
+  if (!v) return Error{"no view named " + quoted(name)};
+  if ((paintLayer ? v->paintVisible : v->imageVisible) == visible) return {};
+  undoStack_.push(new SetLayerVisibleCommand(*this, name, paintLayer, visible));
+  return {};
+}
+
+Status ProjectDocument::clearPaint(const std::string& name) {
+  const project::View* v = project().findView(name);
+  if (!v) return Error{"no view named " + quoted(name)};
+  if (!v->paint && !layers_.count(v->source)) return {};
+  undoStack_.push(new ClearPaintCommand(*this, name));
+  return {};
+}
+
+const io::ImageRGBA* ProjectDocument::paintLayer(const std::string& name, std::string* problem) {
+  project::View* v = workspace_.project.findView(name);
+  if (!v) {
+    if (problem) *problem = "no view named " + quoted(name);
+    return nullptr;
+  }
+  if (auto it = layers_.find(v->source); it != layers_.end()) return &it->second;
+  if (v->paint) {
+    auto read = io::readImage(*v->paint);
+    if (!read) {
+      if (problem) *problem = read.error().message;
+      return nullptr;
+    }
+    if (read->width != v->camera.width() || read->height != v->camera.height()) {
+      if (problem) *problem = v->paint->string() + ": the paint layer is not the camera's size";
+      return nullptr;
+    }
+    return &(layers_[v->source] = std::move(*read));
+  }
+  return &(layers_[v->source] = io::ImageRGBA(v->camera.width(), v->camera.height()));
+}
+
+Status ProjectDocument::beginStroke(const std::string& name, const paint::Brush& brush) {
+  if (stroke_) return Error{"a stroke is under way"};
+  std::string problem;
+  if (!paintLayer(name, &problem)) return Error{problem};
+  project::View& v = view(name);
+  stroke_ =
+      StrokeInProgress{name, std::make_unique<paint::StrokePainter>(layers_[v.source], brush)};
+  strokeBrush_ = brush;
+  return {};
+}
+
+paint::PixelRect ProjectDocument::strokeTo(const paint::StrokePoint& point) {
+  if (!stroke_) return {};
+  const paint::PixelRect changed = stroke_->painter->addPoint(point);
+  if (!changed.empty()) Q_EMIT paintChanged(stroke_->view, changed);
+  return changed;
+}
+
+Status ProjectDocument::endStroke() {
+  if (!stroke_) return Error{"no stroke is under way"};
+  StrokeInProgress stroke = std::move(*stroke_);
+  stroke_.reset();
+  const paint::PixelRect rect = stroke.painter->changed();
+  if (rect.empty()) return {};
+  project::View& v = view(stroke.view);
+  const io::ImageRGBA& layer = layers_[v.source];
+  const io::ImageRGBA& before = stroke.painter->before();
+  std::vector<float> oldPixels, newPixels;
+  oldPixels.reserve(size_t(rect.x1 - rect.x0) * (rect.y1 - rect.y0) * 4);
+  newPixels.reserve(oldPixels.capacity());
+  for (int y = rect.y0; y < rect.y1; ++y) {
+    oldPixels.insert(oldPixels.end(), before.at(rect.x0, y), before.at(rect.x1 - 1, y) + 4);
+    newPixels.insert(newPixels.end(), layer.at(rect.x0, y), layer.at(rect.x1 - 1, y) + 4);
+  }
+  undoStack_.push(new PaintStrokeCommand(*this, stroke.view, rect, std::move(oldPixels),
+                                         std::move(newPixels), strokeBrush_.eraser));
+  return {};
+}
+
 std::string ProjectDocument::freeViewName(const std::string& stem) const {
   if (!project().findView(stem)) return stem;
   for (int i = 2;; ++i) {
@@ -209,6 +286,8 @@ project::View ProjectDocument::applyTakeView(const std::string& name) {
   std::optional<project::View> v = workspace_.project.takeView(name);
   ASPECT_CHECK_MSG(v.has_value(), "the undo stack refers to a view the project lacks: " + name);
   workspace_.store->removeSource(v->source);
+  // The layer's last state is in the view's paint file; its source id may be given to a new view.
+  layers_.erase(v->source);
   notify({ChangeEvent::Kind::ViewRemoved, name, {}});
   return std::move(*v);
 }
@@ -238,6 +317,75 @@ ViewImage ProjectDocument::applyViewImage(const std::string& name, ViewImage ima
   v.samples = std::move(image.samples);
   workspace_.store->setSource(v.source, v.samples);
   notify({ChangeEvent::Kind::ViewSamples, name, {}});
+  return previous;
+}
+
+io::ImageRGBA& ProjectDocument::layerOf(project::View& v) {
+  const io::ImageRGBA* layer = paintLayer(v.name);
+  if (layer) return layers_[v.source];
+  // A paint file that no longer reads: painting starts a fresh layer (the file stays as it was).
+  return layers_[v.source] = io::ImageRGBA(v.camera.width(), v.camera.height());
+}
+
+Status ProjectDocument::storeLayer(project::View& v) {
+  if (!paintFolder_) {
+    paintFolder_ = std::make_unique<QTemporaryDir>();
+    if (!paintFolder_->isValid()) {
+      paintFolder_.reset();
+      return Error{"cannot make a folder for the paint layers in the temporary folder"};
+    }
+  }
+  const std::filesystem::path file = std::filesystem::path(paintFolder_->path().toStdString()) /
+                                     ("paint-" + std::to_string(++paintFiles_) + ".png");
+  if (Status s = io::writeImage(layers_[v.source], file); !s.ok()) return s;
+  v.paint = file;
+  return {};
+}
+
+void ProjectDocument::recapture(project::View& v) {
+  const auto layer = layers_.find(v.source);
+  auto captured =
+      workspace::captureView(*workspace_.surface.atlas, *workspace_.scene, v,
+                             layer != layers_.end() && v.paint ? &layer->second : nullptr);
+  captureProblem_ = captured ? std::string() : captured.error().message;
+  v.samples = captured ? std::move(*captured) : std::vector<samples::Sample>();
+  workspace_.store->setSource(v.source, v.samples);
+  notify({ChangeEvent::Kind::ViewSamples, v.name, {}});
+}
+
+void ProjectDocument::applyPaint(const std::string& name, const paint::PixelRect& rect,
+                                 const std::vector<float>& pixels) {
+  project::View& v = view(name);
+  io::ImageRGBA& layer = layerOf(v);
+  const size_t row = size_t(rect.x1 - rect.x0) * 4;
+  for (int y = rect.y0; y < rect.y1; ++y)
+    std::copy_n(pixels.data() + size_t(y - rect.y0) * row, row, layer.at(rect.x0, y));
+  if (Status s = storeLayer(v); !s.ok()) captureProblem_ = s.error().message;
+  Q_EMIT paintChanged(name, rect);
+  recapture(v);
+}
+
+void ProjectDocument::applyLayerVisible(const std::string& name, bool paintLayer, bool visible) {
+  project::View& v = view(name);
+  (paintLayer ? v.paintVisible : v.imageVisible) = visible;
+  recapture(v);
+}
+
+std::optional<io::ImageRGBA> ProjectDocument::applyPaintLayer(const std::string& name,
+                                                              std::optional<io::ImageRGBA> layer) {
+  project::View& v = view(name);
+  std::optional<io::ImageRGBA> previous;
+  if (v.paint || layers_.count(v.source)) previous = layerOf(v);
+  if (layer) {
+    layers_[v.source] = std::move(*layer);
+    if (Status s = storeLayer(v); !s.ok()) captureProblem_ = s.error().message;
+  } else {
+    layers_.erase(v.source);
+    v.paint.reset();
+  }
+  const paint::PixelRect all{0, 0, v.camera.width(), v.camera.height()};
+  Q_EMIT paintChanged(name, all);
+  recapture(v);
   return previous;
 }
 

@@ -18,6 +18,11 @@
 #include <string>
 #include <vector>
 
+#include <QTemporaryDir>
+
+#include <map>
+
+#include "aspect/paint/brush.h"
 #include "aspect/project/project_lock.h"
 #include "aspect/workspace/workspace.h"
 
@@ -90,6 +95,21 @@ class ProjectDocument : public QObject {
   Status setViewImage(const std::string& name, ViewImage image, const QString& actionText);
   // Consecutive changes of the same setting merge into one undo step (a slider's drag).
   Status setSettings(const project::Settings& settings);
+  // Shows or hides a view's image or paint layer (its samples are captured again).
+  Status setLayerVisible(const std::string& name, bool paintLayer, bool visible);
+  // Removes a view's paint (undo brings it back).
+  Status clearPaint(const std::string& name);
+
+  // ---- Painting: a stroke is one undo step, its dabs applied as they come. ------------------
+  // The view's paint layer (transparent at the camera's size if it has none); nullptr (with
+  // the error in `problem`) when its file no longer reads.
+  const io::ImageRGBA* paintLayer(const std::string& name, std::string* problem = nullptr);
+  Status beginStroke(const std::string& name, const paint::Brush& brush);
+  // Dabs to `point` (view pixels); returns the pixels changed, and emits paintChanged.
+  paint::PixelRect strokeTo(const paint::StrokePoint& point);
+  // Pushes the stroke as one command; the view's samples are captured from the new layer.
+  Status endStroke();
+  bool stroking() const { return stroke_.has_value(); }
 
   // A name for a new view: `stem`, else stem-2, stem-3, ...
   std::string freeViewName(const std::string& stem) const;
@@ -103,14 +123,37 @@ class ProjectDocument : public QObject {
   // Returns what the view had.
   ViewImage applyViewImage(const std::string& name, ViewImage image);
   void applySettings(const project::Settings& settings);
+  // Writes `pixels` (rect-sized, RGBA) into the view's layer at `rect`, saves the layer to a
+  // session file and captures the view's samples again.
+  void applyPaint(const std::string& name, const paint::PixelRect& rect,
+                  const std::vector<float>& pixels);
+  void applyLayerVisible(const std::string& name, bool paintLayer, bool visible);
+  // Replaces the view's whole paint layer (nullopt: no paint) and captures again; returns the
+  // layer it had (nullopt: none).
+  std::optional<io::ImageRGBA> applyPaintLayer(const std::string& name,
+                                               std::optional<io::ImageRGBA> layer);
+  // Why the last capture of a view's layers gave no samples (empty when it gave some).
+  const std::string& captureProblem() const { return captureProblem_; }
 
  Q_SIGNALS:
   void changed(const aspect::editor::ChangeEvent& event);
+  // Pixels of a view's paint layer changed (during a stroke, before the samples follow).
+  void paintChanged(const std::string& view, const aspect::paint::PixelRect& rect);
 
  private:
   ProjectDocument(workspace::Workspace workspace, std::optional<project::ProjectLock> lock);
   project::View& view(const std::string& name);
   void notify(ChangeEvent event);
+  io::ImageRGBA& layerOf(project::View& view);
+  // Writes the view's layer to a new session file and points the view at it.
+  Status storeLayer(project::View& view);
+  // The view's samples from its visible layers.
+  void recapture(project::View& view);
+
+  struct StrokeInProgress {
+    std::string view;
+    std::unique_ptr<paint::StrokePainter> painter;
+  };
 
   workspace::Workspace workspace_;
   std::optional<project::ProjectLock> lock_;
@@ -118,8 +161,17 @@ class ProjectDocument : public QObject {
   uint64_t samplesRevision_ = 0;
   uint64_t editRevision_ = 0;
   bool recovered_ = false;  // loaded from an autosave and not saved since
+  // Paint layers in memory, by source id (stable across renames), and the session folder their
+  // files go to until a save copies them into the project.
+  std::map<samples::SourceId, io::ImageRGBA> layers_;
+  std::unique_ptr<QTemporaryDir> paintFolder_;
+  int paintFiles_ = 0;
+  std::optional<StrokeInProgress> stroke_;
+  paint::Brush strokeBrush_;
+  std::string captureProblem_;
 };
 
 }  // namespace aspect::editor
 
 Q_DECLARE_METATYPE(aspect::editor::ChangeEvent)
+Q_DECLARE_METATYPE(aspect::paint::PixelRect)

@@ -82,12 +82,12 @@ bool PreviewEngine::upToDate() const {
 }
 
 void PreviewEngine::schedule() {
-  if (cancel_ && watcher_.isRunning()) *cancel_ = true;  // its result is out of date already
+  if (cancel_ && baking_) *cancel_ = true;  // its result is out of date already
   delay_.start();
 }
 
 void PreviewEngine::start() {
-  if (watcher_.isRunning()) return;  // finished() starts the next one
+  if (baking_) return;  // finished() starts the next one
   if (document_.store().sampleCount() == 0) {
     if (preview_) {
       preview_.reset();
@@ -121,10 +121,12 @@ void PreviewEngine::start() {
   };
   Q_EMIT statusChanged(tr("Baking the preview\u2026"));
   Q_EMIT progressChanged(0.0);
+  baking_ = true;
   watcher_.setFuture(QtConcurrent::run(bakePreview, std::move(input), cancel_, progress));
 }
 
 void PreviewEngine::finished() {
+  baking_ = false;
   std::shared_ptr<Preview> result = watcher_.result();
   if (result) {
     preview_ = std::move(result);

@@ -39,7 +39,7 @@ class PreviewEngine : public QObject {
   // The latest finished preview (nullptr before the first, or when there are no samples). Its
   // slice is the viewport's to refill; the engine only reads the representation.
   const std::shared_ptr<Preview>& preview() const { return preview_; }
-  bool baking() const { return watcher_.isRunning(); }
+  bool baking() const { return baking_; }
   // True when the preview shows the document's current samples and settings.
   bool upToDate() const;
   // Milliseconds the document waits after an edit before baking (0 in tests).
@@ -61,6 +61,9 @@ class PreviewEngine : public QObject {
   std::shared_ptr<std::atomic<bool>> cancel_;
   std::shared_ptr<Preview> preview_;
   bool firstBake_ = true;
+  // From start() until finished() has taken the result (QFutureWatcher::isRunning() turns false
+  // before its finished signal is delivered).
+  bool baking_ = false;
 };
 
 }  // namespace aspect::editor

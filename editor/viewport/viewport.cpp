@@ -3,10 +3,12 @@
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QPainter>
+#include <QPointingDevice>
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include <cmath>
+#include <cstdio>
 
 namespace aspect::editor {
 namespace {
@@ -40,11 +42,24 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
     if (t >= 1.0) animation_.stop();
     moved();
   });
+  setMouseTracking(true);
+  connect(&document_, &ProjectDocument::paintChanged, this,
+          [this](const std::string& view, const paint::PixelRect& rect) {
+            if (view == paintView()) updateOverlay(rect);
+          });
+  connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
+    if (e.kind == ChangeEvent::Kind::ViewRenamed && e.previousName == lockedView_)
+      lockedView_ = e.view;
+    if (e.kind == ChangeEvent::Kind::ViewRemoved && e.view == lockedView_) lockedView_.clear();
+    update();
+  });
+  connect(&engine_, &PreviewEngine::previewReady, this, [this] { update(); });
   takePreview();
 }
 
 Viewport::~Viewport() {
   refill_.waitForFinished();
+  refilling_.reset();
   releaseGl();
 }
 
@@ -98,10 +113,126 @@ void Viewport::goToView(const camera::Camera& camera, bool animate) {
   animation_.start();
 }
 
+void Viewport::goToView(const std::string& view, bool animate) {
+  const project::View* v = document_.project().findView(view);
+  if (!v) return;
+  lockedView_ = view;
+  goToView(v->camera, animate);
+  enterPaintView();
+}
+
+std::string Viewport::paintView() const {
+  if (lockedView_.empty() || !orbit_.locked() || animation_.isActive()) return {};
+  const project::View* v = document_.project().findView(lockedView_);
+  return v && !v->camera.orthographic() ? lockedView_ : std::string();
+}
+
+void Viewport::setTool(Tool tool) {
+  tool_ = tool;
+  setCursor(tool == Tool::Navigate     ? Qt::ArrowCursor
+            : tool == Tool::Eyedropper ? Qt::CrossCursor
+                                       : Qt::BlankCursor);
+  update();
+}
+
+std::optional<Vec2> Viewport::viewPixelAt(const QPointF& p) const {
+  const std::string name = paintView();
+  if (name.empty()) return std::nullopt;
+  const camera::Camera& view = document_.project().findView(name)->camera;
+  const camera::Camera shown = camera();
+  const double dpr = devicePixelRatioF();
+  // fittedInto: scale and centre; invert it.
+  const double scale =
+      std::min(double(shown.width()) / view.width(), double(shown.height()) / view.height());
+  const double ox = 0.5 * (shown.width() - scale * view.width());
+  const double oy = 0.5 * (shown.height() - scale * view.height());
+  return Vec2((p.x() * dpr - ox) / scale, (p.y() * dpr - oy) / scale);
+}
+
+void Viewport::enterPaintView() {
+  const project::View* v = document_.project().findView(lockedView_);
+  if (!v) return;
+  // Where the view sees the surface: what a stroke can land on (capture ignores the rest).
+  const camera::Camera& cam = v->camera;
+  coverage_.assign(size_t(cam.width()) * cam.height(), 0);
+  document_.workspace().scene->castImage(cam, [&](const raycast::TileHits& tile) {
+    for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
+      for (int x = tile.rect.x0; x < tile.rect.x1; ++x)
+        coverage_[size_t(y) * cam.width() + x] =
+            tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)] ? 1 : 0;
+    return true;
+  });
+  overlay_ = QImage(cam.width(), cam.height(), QImage::Format_ARGB32_Premultiplied);
+  overlay_.fill(Qt::transparent);
+  updateOverlay({0, 0, cam.width(), cam.height()});
+}
+
+void Viewport::updateOverlay(const paint::PixelRect& rect) {
+  const project::View* v = document_.project().findView(lockedView_);
+  if (!v || overlay_.isNull()) return;
+  const io::ImageRGBA* layer =
+      v->paint || document_.stroking() ? document_.paintLayer(lockedView_) : nullptr;
+  const int w = overlay_.width();
+  for (int y = std::max(0, rect.y0); y < std::min(overlay_.height(), rect.y1); ++y) {
+    auto* row = reinterpret_cast<QRgb*>(overlay_.scanLine(y));
+    for (int x = std::max(0, rect.x0); x < std::min(w, rect.x1); ++x) {
+      const float* p = layer && layer->width == w ? layer->at(x, y) : nullptr;
+      const float a = p && coverage_[size_t(y) * w + x] ? std::clamp(p[3], 0.0f, 1.0f) : 0.0f;
+      auto channel = [&](int c) {
+        return int(std::lround(255.0f * a * io::linearToSrgb(std::clamp(p[c], 0.0f, 1.0f))));
+      };
+      row[x] = a > 0.0f ? qRgba(channel(0), channel(1), channel(2), int(std::lround(255 * a)))
+                        : qRgba(0, 0, 0, 0);
+    }
+  }
+  update();
+}
+
+void Viewport::paintOverlay(QPainter& painter) {
+  const bool painting = tool_ == Tool::Brush || tool_ == Tool::Eraser;
+  const std::string view = paintView();
+  if (!view.empty() && !overlay_.isNull() && (document_.stroking() || !engine_.upToDate())) {
+    // The layer where the bake has not caught up yet: as the view shows it, fitted like the view.
+    const project::View* v = document_.project().findView(view);
+    const double dpr = devicePixelRatioF();
+    const double scale =
+        std::min(width() * dpr / v->camera.width(), height() * dpr / v->camera.height()) / dpr;
+    const QRectF target((width() - scale * v->camera.width()) / 2,
+                        (height() - scale * v->camera.height()) / 2, scale * v->camera.width(),
+                        scale * v->camera.height());
+    painter.setRenderHint(QPainter::SmoothPixmapTransform);
+    painter.drawImage(target, overlay_);
+  }
+  if (painting && mouseInside_) {
+    // The brush's outline, at its size on screen.
+    double radius = 10.0;
+    if (!view.empty()) {
+      const project::View* v = document_.project().findView(view);
+      const double dpr = devicePixelRatioF();
+      radius = brush_.radius *
+               std::min(width() * dpr / v->camera.width(), height() * dpr / v->camera.height()) /
+               dpr;
+    }
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.setBrush(Qt::NoBrush);
+    painter.setPen(QPen(QColor(0, 0, 0, 160), 2.5));
+    painter.drawEllipse(mouse_, radius, radius);
+    painter.setPen(QPen(view.empty() ? QColor(255, 120, 120) : QColor(255, 255, 255), 1.2));
+    painter.drawEllipse(mouse_, radius, radius);
+  }
+}
+
+double Viewport::pressureOf(const QMouseEvent* event) const {
+  const QPointingDevice* device = event->pointingDevice();
+  if (device && device->type() == QInputDevice::DeviceType::Stylus && !event->points().isEmpty())
+    return std::clamp(double(event->points().first().pressure()), 0.0, 1.0);
+  return 1.0;
+}
+
 bool Viewport::converged() const {
   if (!preview_) return !engine_.preview();
   return preview_ == engine_.preview() && renderer_ && !rendererStale_ && filled_ && exact_ &&
-         !refill_.isRunning() && pendingUpload_.empty() && !uploadAll_ &&
+         !refilling_ && pendingUpload_.empty() && !uploadAll_ &&
          sameEye(filledEye_, drawable::Eye::of(camera()));
 }
 
@@ -123,7 +254,7 @@ void Viewport::moved() {
 }
 
 void Viewport::startRefill() {
-  if (!preview_ || refill_.isRunning()) return;
+  if (!preview_ || refilling_) return;
   const drawable::Eye eye = drawable::Eye::of(camera());
   const bool moving = animation_.isActive() || drag_ != Drag::None;
   // Moving: refill the charts whose direction to the eye turned by more than the threshold. When
@@ -131,7 +262,7 @@ void Viewport::startRefill() {
   // picture converges on the representation's own.
   if (filled_ && sameEye(eye, filledEye_) && (moving || exact_)) return;
   const double degrees = moving ? kRefillDegrees : 0.0;
-  refilling_ = preview_;
+  refilling_ = preview_;  // also: a refill is under way until refillFinished()
   filledEye_ = eye;
   exact_ = !moving;
   std::shared_ptr<Preview> p = preview_;
@@ -204,11 +335,51 @@ void Viewport::paintGL() {
   settings.background = kBackground;
   settings.backgroundAlpha = 1.0f;
   settings.encodeSrgb = true;
+  if (!overlayNeeded()) {
+    renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
+                    settings);
+    return;
+  }
+  // Qt's way of mixing: the renderer's GL between begin and end of native painting, so neither
+  // QPainter nor the renderer finds the other's state.
+  QPainter painter(this);
+  painter.beginNativePainting();
   renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
                   settings);
+  painter.endNativePainting();
+  paintOverlay(painter);
+}
+
+bool Viewport::overlayNeeded() const {
+  const bool painting = tool_ == Tool::Brush || tool_ == Tool::Eraser;
+  const bool layerShown =
+      !paintView().empty() && !overlay_.isNull() && (document_.stroking() || !engine_.upToDate());
+  return layerShown || (painting && mouseInside_);
 }
 
 void Viewport::mousePressEvent(QMouseEvent* event) {
+  if (event->button() == Qt::LeftButton && !(event->modifiers() & Qt::AltModifier) &&
+      tool_ != Tool::Navigate) {
+    event->accept();
+    if (tool_ == Tool::Eyedropper) {
+      const QImage picture = grabFramebuffer();
+      const double dpr = devicePixelRatioF();
+      const QPoint p(int(event->position().x() * dpr), int(event->position().y() * dpr));
+      if (picture.rect().contains(p)) Q_EMIT colourPicked(picture.pixelColor(p));
+      return;
+    }
+    const std::string view = paintView();
+    if (view.empty())
+      return Q_EMIT hint(tr("Look through a view to paint on it: double-click it in Views"));
+    paint::Brush brush = brush_;
+    brush.eraser = tool_ == Tool::Eraser;
+    const Status s = document_.beginStroke(view, brush);
+    if (!s.ok()) return Q_EMIT hint(QString::fromStdString(s.error().message));
+    stroking_ = true;
+    if (auto pixel = viewPixelAt(event->position()))
+      document_.strokeTo({*pixel, pressureOf(event)});
+    return;
+  }
   const bool orbitButton =
       event->button() == Qt::MiddleButton ||
       (event->button() == Qt::LeftButton && (event->modifiers() & Qt::AltModifier));
@@ -220,6 +391,14 @@ void Viewport::mousePressEvent(QMouseEvent* event) {
 }
 
 void Viewport::mouseMoveEvent(QMouseEvent* event) {
+  mouse_ = event->position();
+  mouseInside_ = true;
+  if (stroking_) {
+    if (auto pixel = viewPixelAt(event->position()))
+      document_.strokeTo({*pixel, pressureOf(event)});
+    return;
+  }
+  if (tool_ == Tool::Brush || tool_ == Tool::Eraser) update();  // the outline follows
   if (drag_ == Drag::None) return QOpenGLWidget::mouseMoveEvent(event);
   const QPointF delta = event->position() - lastMouse_;
   lastMouse_ = event->position();
@@ -234,12 +413,26 @@ void Viewport::mouseMoveEvent(QMouseEvent* event) {
 }
 
 void Viewport::mouseReleaseEvent(QMouseEvent* event) {
+  if (stroking_ && event->button() == Qt::LeftButton) {
+    stroking_ = false;
+    const Status s = document_.endStroke();
+    if (!s.ok()) Q_EMIT hint(QString::fromStdString(s.error().message));
+    update();
+    return;
+  }
   if (drag_ == Drag::None) return QOpenGLWidget::mouseReleaseEvent(event);
   drag_ = Drag::None;
   startRefill();
 }
 
+void Viewport::leaveEvent(QEvent* event) {
+  mouseInside_ = false;
+  update();
+  QOpenGLWidget::leaveEvent(event);
+}
+
 void Viewport::wheelEvent(QWheelEvent* event) {
+  if (stroking_) return;
   animation_.stop();
   const double steps = event->angleDelta().y() / 120.0;
   orbit_.zoom(std::pow(0.85, steps));

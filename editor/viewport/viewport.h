@@ -8,17 +8,23 @@
 
 #include <QElapsedTimer>
 #include <QFutureWatcher>
+#include <QImage>
 #include <QOpenGLWidget>
+#include <QPainter>
 #include <QTimer>
 
 #include <memory>
 #include <vector>
 
 #include "aspect/gpu/surface_renderer.h"
+#include "aspect/paint/brush.h"
 #include "preview/preview_engine.h"
 #include "viewport/orbit_camera.h"
 
 namespace aspect::editor {
+
+// What the left mouse button does in the viewport.
+enum class Tool { Navigate, Brush, Eraser, Eyedropper };
 
 class Viewport : public QOpenGLWidget {
   Q_OBJECT
@@ -40,6 +46,17 @@ class Viewport : public QOpenGLWidget {
   void lookAlong(Axis axis);
   // Moves to a view's own camera (animated unless `animate` is false) and keeps it exactly.
   void goToView(const camera::Camera& camera, bool animate = true);
+  // The same for a named view: the brush then paints on that view's layer.
+  void goToView(const std::string& view, bool animate = true);
+  // The view the brush paints on: the one the viewport looks through, if any.
+  std::string paintView() const;
+
+  void setTool(Tool tool);
+  Tool tool() const { return tool_; }
+  void setBrush(const paint::Brush& brush) { brush_ = brush; }
+  const paint::Brush& brush() const { return brush_; }
+  // The view pixel under a point of the widget (while looking through a view).
+  std::optional<Vec2> viewPixelAt(const QPointF& widgetPoint) const;
 
   // True when the picture on screen is the slice filled for the current eye from the current
   // preview (nothing left to refill): what tests and the benchmark wait for.
@@ -50,6 +67,10 @@ class Viewport : public QOpenGLWidget {
  Q_SIGNALS:
   void cameraChanged();
   void convergedChanged(bool converged);
+  // The eyedropper picked a colour (sRGB, from the picture on screen).
+  void colourPicked(const QColor& colour);
+  // Something the artist should know (why a click did nothing, a refused stroke).
+  void hint(const QString& message);
 
  protected:
   void initializeGL() override;
@@ -58,6 +79,7 @@ class Viewport : public QOpenGLWidget {
   void mouseMoveEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
+  void leaveEvent(QEvent* event) override;
 
  private:
   void takePreview();
@@ -65,6 +87,11 @@ class Viewport : public QOpenGLWidget {
   void refillFinished();
   void moved();
   void releaseGl();
+  bool overlayNeeded() const;
+  void paintOverlay(QPainter& painter);
+  void updateOverlay(const paint::PixelRect& rect);
+  void enterPaintView();
+  double pressureOf(const QMouseEvent* event) const;
 
   ProjectDocument& document_;
   PreviewEngine& engine_;
@@ -76,7 +103,9 @@ class Viewport : public QOpenGLWidget {
   bool rendererStale_ = true;  // preview_ changed since the renderer was made
   std::string glError_;
 
-  // The slice refill on a worker: the preview it refills (kept alive) and the eye it fills for.
+  // The slice refill on a worker: the preview it refills (kept alive; set from the start of a
+  // refill until its result is taken, which QFutureWatcher::isRunning() does not tell) and the
+  // eye it fills for.
   QFutureWatcher<std::vector<int>> refill_;
   std::shared_ptr<Preview> refilling_;
   std::vector<int> pendingUpload_;
@@ -89,6 +118,17 @@ class Viewport : public QOpenGLWidget {
   enum class Drag { None, Orbit, Pan };
   Drag drag_ = Drag::None;
   QPointF lastMouse_;
+
+  // Painting: the view looked through, its layer as an image masked to where the view sees the
+  // surface (shown over the preview until the bake has caught up), and the brush's outline.
+  Tool tool_ = Tool::Navigate;
+  paint::Brush brush_;
+  std::string lockedView_;
+  QImage overlay_;
+  std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface
+  bool stroking_ = false;
+  QPointF mouse_;
+  bool mouseInside_ = false;
 
   // An animated move to a view.
   QTimer animation_;

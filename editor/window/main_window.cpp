@@ -9,6 +9,7 @@
 #include <QFileInfo>
 #include <QInputDialog>
 #include <QLabel>
+#include <QListWidget>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -19,6 +20,7 @@
 #include <QtConcurrent/QtConcurrentRun>
 
 #include "docks/blend_dock.h"
+#include "docks/paint_dock.h"
 #include "docks/views_dock.h"
 #include "document/autosave.h"
 #include "preview/preview_engine.h"
@@ -74,12 +76,13 @@ MainWindow::MainWindow() {
                 importView_, std::move(imported.image),
                 tr("Import %1 into %2").arg(name, QString::fromStdString(importView_)));
             if (!s.ok()) showError(QString::fromStdString(s.error().message));
-            statusBar()->showMessage(tr("%1: %2 samples from %3 of %4 pixels")
-                                         .arg(name)
-                                         .arg(imported.stats.samples)
-                                         .arg(imported.stats.hitPixels)
-                                         .arg(imported.stats.pixels),
-                                     8000);
+            statusBar()->showMessage(
+                tr("%1: %2 samples")
+                    .arg(name)
+                    .arg(document_->project().findView(importView_)
+                             ? document_->project().findView(importView_)->samples.size()
+                             : 0),
+                8000);
           });
   auto* hint = new QLabel(tr("Open a project (.aspect) or a mesh (.obj) with File \u2192 Open, or "
                              "drop one here."),
@@ -97,6 +100,7 @@ MainWindow::~MainWindow() {
   delete viewport_;
   delete viewsDock_;
   delete blendDock_;
+  delete paintDock_;
   engine_.reset();
   autosaver_.reset();
   document_.reset();
@@ -159,6 +163,23 @@ void MainWindow::buildMenus() {
   view->addSeparator();
   view->setObjectName("viewMenu");
 
+  QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+  const struct {
+    const char* text;
+    Tool tool;
+    Qt::Key key;
+  } toolActions[] = {{"&Navigate", Tool::Navigate, Qt::Key_N},
+                     {"&Brush", Tool::Brush, Qt::Key_B},
+                     {"&Eraser", Tool::Eraser, Qt::Key_E},
+                     {"Eye&dropper", Tool::Eyedropper, Qt::Key_I}};
+  for (const auto& t : toolActions)
+    tools
+        ->addAction(tr(t.text), this,
+                    [this, tool = t.tool] {
+                      if (paintDock_) paintDock_->setTool(tool);
+                    })
+        ->setShortcut(t.key);
+
   QMenu* views = menuBar()->addMenu(tr("View&s"));
   views->addAction(tr("&Add View From the Viewport\u2026"), this, &MainWindow::askAndAddView);
   views->addAction(tr("&Import Image Into the Selected View\u2026"), this, [this] {
@@ -175,9 +196,11 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   delete viewport_;
   delete viewsDock_;
   delete blendDock_;
+  delete paintDock_;
   viewport_ = nullptr;
   viewsDock_ = nullptr;
   blendDock_ = nullptr;
+  paintDock_ = nullptr;
   engine_.reset();
   autosaver_.reset();
   document_ = std::move(document);
@@ -199,8 +222,25 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   setCentralWidget(viewport_);
   viewsDock_ = new ViewsDock(*document_, this);
   blendDock_ = new BlendDock(*document_, this);
+  paintDock_ = new PaintDock(*document_, this);
   addDockWidget(Qt::RightDockWidgetArea, viewsDock_);
+  addDockWidget(Qt::RightDockWidgetArea, paintDock_);
   addDockWidget(Qt::RightDockWidgetArea, blendDock_);
+  tabifyDockWidget(paintDock_, blendDock_);
+  paintDock_->raise();
+  viewport_->setBrush(paintDock_->brush());
+  connect(paintDock_, &PaintDock::toolChanged, viewport_, &Viewport::setTool);
+  connect(paintDock_, &PaintDock::brushChanged, viewport_, &Viewport::setBrush);
+  connect(paintDock_, &PaintDock::errorOccurred, this, &MainWindow::showError);
+  connect(viewport_, &Viewport::colourPicked, paintDock_, [this](const QColor& c) {
+    paintDock_->setColour(c);
+    paintDock_->setTool(Tool::Brush);
+  });
+  connect(viewport_, &Viewport::hint, this,
+          [this](const QString& text) { statusBar()->showMessage(text, 5000); });
+  connect(viewsDock_->list(), &QListWidget::currentItemChanged, paintDock_,
+          [this] { paintDock_->setView(viewsDock_->selectedView()); });
+  paintDock_->setView(viewsDock_->selectedView());
   if (QMenu* viewMenu = menuBar()->findChild<QMenu*>("viewMenu")) {
     for (QAction* a : viewMenu->actions())
       if (a->property("dockToggle").toBool()) viewMenu->removeAction(a);
@@ -229,17 +269,15 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   });
   connect(engine_.get(), &PreviewEngine::statusChanged, this, [this](const QString& text) {
     previewStatus_ = text;
-    if (!import_.isRunning()) workLabel_->setText(text);
+    if (!importing_) workLabel_->setText(text);
   });
   connect(engine_.get(), &PreviewEngine::progressChanged, this, [this](double fraction) {
-    if (import_.isRunning()) return;
+    if (importing_) return;
     progress_->setVisible(fraction < 1.0);
     progress_->setValue(int(fraction * 100.0));
   });
-  connect(viewsDock_, &ViewsDock::goToViewRequested, this, [this](const std::string& name) {
-    if (const project::View* v = document_->project().findView(name))
-      viewport_->goToView(v->camera);
-  });
+  connect(viewsDock_, &ViewsDock::goToViewRequested, this,
+          [this](const std::string& name) { viewport_->goToView(name); });
   connect(viewsDock_, &ViewsDock::addViewRequested, this, &MainWindow::askAndAddView);
   connect(viewsDock_, &ViewsDock::importImageRequested, this, &MainWindow::chooseAndImport);
   connect(viewsDock_, &ViewsDock::errorOccurred, this, &MainWindow::showError);
@@ -342,12 +380,17 @@ void MainWindow::importImage(const std::string& view, const std::filesystem::pat
   const workspace::Workspace* workspace = &document_->workspace();
   project::View target = *v;
   target.samples.clear();
+  // The paint goes over the new image: a copy of the layer, for the worker.
+  std::shared_ptr<const io::ImageRGBA> layer;
+  if (v->paint)
+    if (const io::ImageRGBA* l = document_->paintLayer(view))
+      layer = std::make_shared<io::ImageRGBA>(*l);
   workLabel_->setText(
       tr("Importing %1 into %2\u2026").arg(display(image), QString::fromStdString(view)));
   progress_->setValue(0);
   progress_->show();
   QPointer<QProgressBar> bar = progress_;
-  import_.setFuture(QtConcurrent::run([workspace, target, image, cancel, bar] {
+  import_.setFuture(QtConcurrent::run([workspace, target, image, layer, cancel, bar] {
     auto keepGoing = [&](double fraction) {
       QMetaObject::invokeMethod(
           bar,
@@ -358,7 +401,7 @@ void MainWindow::importImage(const std::string& view, const std::filesystem::pat
       return !*cancel;
     };
     return std::make_shared<Expected<ImageImport>>(
-        editor::importImage(*workspace, target, image, keepGoing));
+        editor::importImage(*workspace, target, image, layer.get(), keepGoing));
   }));
 }
 

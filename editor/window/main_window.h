@@ -21,6 +21,7 @@ namespace aspect::editor {
 
 class Autosaver;
 class BlendDock;
+class PaintDock;
 class PreviewEngine;
 class ViewsDock;
 class Viewport;
@@ -53,6 +54,7 @@ class MainWindow : public QMainWindow {
   Viewport* viewport() const { return viewport_; }
   ViewsDock* viewsDock() const { return viewsDock_; }
   BlendDock* blendDock() const { return blendDock_; }
+  PaintDock* paintDock() const { return paintDock_; }
   // True from importImage() until its edit has landed (or failed).
   bool importing() const { return importing_; }
 
@@ -82,6 +84,7 @@ class MainWindow : public QMainWindow {
   Viewport* viewport_ = nullptr;
   ViewsDock* viewsDock_ = nullptr;
   BlendDock* blendDock_ = nullptr;
+  PaintDock* paintDock_ = nullptr;
 
   QMenu* recentMenu_ = nullptr;
   QAction *undo_ = nullptr, *redo_ = nullptr;

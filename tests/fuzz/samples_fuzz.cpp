@@ -88,7 +88,8 @@ bool samplesTarget(Bytes input) {
   view["source"] = source == 0 ? 1 : source;
   view["samples"]["count"] = count <= uint64_t(std::numeric_limits<int64_t>::max()) ? count : 0;
   view["samples"]["checksum"] = project::hashHex(checksum);
-  writeFile(f.manifest, R"({"format": "aspect-project", "version": 1, "mesh": )" + f.mesh +
+  writeFile(f.manifest, R"({"format": "aspect-project", "version": )" +
+                            std::to_string(project::kFormatVersion) + R"(, "mesh": )" + f.mesh +
                             R"(, "settings": )" + f.settings + R"(, "views": [)" + view.dump() +
                             "]}");
   auto project = project::Project::load(f.manifest);

@@ -213,6 +213,12 @@ SurfaceRenderer::~SurfaceRenderer() = default;
 
 void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts) {
   Gl& gl = *gl_;
+  // A host (a QOpenGLWidget's QPainter) may leave unpack state behind: a pixel buffer bound
+  // would make the uploads read from it.
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+  glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
   glActiveTexture(GL_TEXTURE0 + kSlice);
   glBindTexture(GL_TEXTURE_2D, gl.slice);
   const bool whole =
@@ -413,7 +419,17 @@ void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsign
   glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
   glBindVertexArray(gl.vao);
   glDrawElements(GL_TRIANGLES, gl.indices, GL_UNSIGNED_INT, nullptr);
+  // What a host drawing after us (QPainter over the editor's viewport) expects to find.
   glBindVertexArray(0);
+  glUseProgram(0);
+  glDisable(GL_DEPTH_TEST);
+  for (GLenum unit : {kChartTable, kCellFrames, kSlice}) {
+    glActiveTexture(GL_TEXTURE0 + unit);
+    glBindTexture(GL_TEXTURE_2D, 0);
+  }
+  glActiveTexture(GL_TEXTURE0 + kPages);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+  glActiveTexture(GL_TEXTURE0);
 }
 
 void SurfaceRenderer::drawOffscreen(const camera::Camera& camera, Shading shading,

@@ -318,9 +318,11 @@ TEST_F(Cli, AFolderAsOutputIsRefusedSayingSo) {
 TEST_F(Cli, AnUnknownCommandIsNamed) {
   CliRun r = run("frobnicate");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err,
-            "aspect: unknown command \"frobnicate\" (the commands are info, charts, new, "
-            "add-view, render, bake, bench, eval, synth, repair; see aspect --help)\n");
+  EXPECT_EQ(
+      r.err,
+      "aspect: unknown command \"frobnicate\" (the commands are info, charts, new, "
+      "add-view, render, bake, show, remove-view, rename-view, set, paint, bench, eval, synth, "
+      "repair; see aspect --help)\n");
 }
 
 TEST_F(Cli, PictureSizesOutOfRangeAreRefused) {

@@ -410,7 +410,7 @@ TEST_F(ProjectCli, DamagedProjectsAreRefusedByName) {
       {"newer", false, "version 99",
        [&](const fs::path& m, const fs::path&) {
          std::string text = manifestText;
-         const size_t at = text.find("\"version\": 1");
+         const size_t at = text.find("\"version\": 2");
          ASSERT_NE(at, std::string::npos);
          text.replace(at, 12, "\"version\": 99");
          std::ofstream(m, std::ios::binary) << text;

@@ -237,3 +237,91 @@ TEST_F(ProjectDocumentTest, OpenRefusesABrokenProjectByName) {
 
 }  // namespace
 }  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// Red pixels in the layer's rectangle around (x, y).
+bool layerIsRedAt(ProjectDocument& doc, const std::string& view, int x, int y) {
+  const io::ImageRGBA* layer = doc.paintLayer(view);
+  return layer && layer->at(x, y)[3] > 0.9f && layer->at(x, y)[0] > 0.9f &&
+         layer->at(x, y)[1] < 0.1f;
+}
+
+class PaintingTest : public ProjectDocumentTest {};
+
+TEST_F(PaintingTest, AStrokeIsOneUndoStepAndBecomesTheViewsSamples) {
+  ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
+  importFish("left");
+  const std::vector<samples::Sample> before = doc->project().findView("left")->samples;
+  const int steps = doc->undoStack().count();
+
+  paint::Brush brush{Vec3(1, 0, 0), 10.0, 1.0, 1.0, false};
+  ASSERT_TRUE(doc->beginStroke("left", brush).ok());
+  EXPECT_FALSE(doc->beginStroke("left", brush).ok());  // one at a time
+  QSignalSpy painted(doc.get(), &ProjectDocument::paintChanged);
+  for (int x = 250; x <= 400; x += 30) doc->strokeTo({Vec2(x, 250), 1.0});
+  EXPECT_GE(painted.count(), 5);  // every dab is shown as it comes
+  EXPECT_TRUE(layerIsRedAt(*doc, "left", 320, 250));
+  ASSERT_TRUE(doc->endStroke().ok());
+  EXPECT_EQ(doc->undoStack().count(), steps + 1);
+  EXPECT_EQ(doc->undoStack().text(steps), "Paint in view \u201cleft\u201d");
+
+  // The samples are the drawing with the stroke over it: the same pixels, some now red.
+  const project::View& v = *doc->project().findView("left");
+  ASSERT_TRUE(v.paint);
+  ASSERT_EQ(v.samples.size(), before.size());
+  size_t red = 0;
+  for (const samples::Sample& s : v.samples) red += s.rgb[0] > 0.9f && s.rgb[1] < 0.1f;
+  EXPECT_GT(red, 1000u);
+
+  doc->undoStack().undo();
+  EXPECT_FALSE(layerIsRedAt(*doc, "left", 320, 250));
+  size_t redAfterUndo = 0;
+  for (const samples::Sample& s : doc->project().findView("left")->samples)
+    redAfterUndo += s.rgb[0] > 0.9f && s.rgb[1] < 0.1f;
+  EXPECT_LT(redAfterUndo, red / 10);
+  doc->undoStack().redo();
+  EXPECT_TRUE(layerIsRedAt(*doc, "left", 320, 250));
+
+  // Saved and reopened, the paint is the project's.
+  ASSERT_TRUE(doc->saveAs(dir / "painted.aspect").ok());
+  doc.reset();
+  doc = ProjectDocument::open(dir / "painted.aspect").value();
+  EXPECT_TRUE(layerIsRedAt(*doc, "left", 320, 250));
+  EXPECT_EQ(doc->project().findView("left")->samples.size(), before.size());
+}
+
+TEST_F(PaintingTest, LayersHideShowAndClearWithoutTouchingEachOther) {
+  ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
+  importFish("left");
+  ASSERT_TRUE(doc->beginStroke("left", paint::Brush{Vec3(1, 0, 0), 12.0, 1.0, 1.0, false}).ok());
+  doc->strokeTo({Vec2(300, 250), 1.0});
+  ASSERT_TRUE(doc->endStroke().ok());
+  const size_t all = doc->project().findView("left")->samples.size();
+
+  // The image hidden: only the stroke's pixels are samples.
+  ASSERT_TRUE(doc->setLayerVisible("left", false, false).ok());
+  const size_t paintOnly = doc->project().findView("left")->samples.size();
+  EXPECT_GT(paintOnly, 100u);
+  EXPECT_LT(paintOnly, all / 20);
+  EXPECT_TRUE(layerIsRedAt(*doc, "left", 300, 250));  // the layer is untouched
+  // Both hidden: no samples, and nothing lost.
+  ASSERT_TRUE(doc->setLayerVisible("left", true, false).ok());
+  EXPECT_TRUE(doc->project().findView("left")->samples.empty());
+  EXPECT_EQ(doc->store().sampleCount(), 0u);
+  doc->undoStack().undo();
+  doc->undoStack().undo();
+  EXPECT_EQ(doc->project().findView("left")->samples.size(), all);
+
+  ASSERT_TRUE(doc->clearPaint("left").ok());
+  EXPECT_FALSE(doc->project().findView("left")->paint);
+  EXPECT_FALSE(layerIsRedAt(*doc, "left", 300, 250));
+  EXPECT_TRUE(doc->project().findView("left")->image);  // the image stays
+  doc->undoStack().undo();
+  EXPECT_TRUE(layerIsRedAt(*doc, "left", 300, 250));
+  EXPECT_EQ(doc->project().findView("left")->samples.size(), all);
+}
+
+}  // namespace
+}  // namespace aspect::editor

@@ -8,6 +8,7 @@
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QListWidget>
+#include <QMouseEvent>
 #include <QSlider>
 #include <QSurfaceFormat>
 
@@ -22,6 +23,7 @@
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
 #include "docks/blend_dock.h"
+#include "docks/paint_dock.h"
 #include "docks/views_dock.h"
 #include "document/image_import.h"
 #include "preview/preview_engine.h"
@@ -201,6 +203,79 @@ TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
     again += v.name + ":" + std::to_string(v.samples.size()) + ";";
   EXPECT_EQ(again, views);
   EXPECT_EQ((*reopened)->project().settings().samplesPerDirection, 4);
+}
+
+// The widget point that shows a view pixel while the viewport looks through the view.
+QPointF widgetPointOf(const Viewport& viewport, const camera::Camera& view, const Vec2& pixel) {
+  const camera::Camera shown = viewport.camera();
+  const double scale =
+      std::min(double(shown.width()) / view.width(), double(shown.height()) / view.height());
+  const double dpr = viewport.devicePixelRatioF();
+  return QPointF((0.5 * (shown.width() - scale * view.width()) + scale * pixel.x()) / dpr,
+                 (0.5 * (shown.height() - scale * view.height()) + scale * pixel.y()) / dpr);
+}
+
+void sendMouse(Viewport& viewport, QEvent::Type type, const QPointF& at, Qt::MouseButtons held) {
+  QMouseEvent event(type, at, viewport.mapToGlobal(at),
+                    type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton, held,
+                    Qt::NoModifier);
+  QApplication::sendEvent(&viewport, &event);
+}
+
+bool redOnScreen(Viewport& viewport, const QPointF& at) {
+  const QImage picture = viewport.grabFramebuffer();
+  const double dpr = viewport.devicePixelRatioF();
+  const QColor c = picture.pixelColor(int(at.x() * dpr), int(at.y() * dpr));
+  return c.red() > 200 && c.green() < 60 && c.blue() < 60;
+}
+
+TEST_F(MainWindowTest, AStrokeShowsAtOnceBecomesThePreviewAndUndoes) {
+  fs::copy_file(*dir / "fish.aspect", *dir / "paint.aspect", fs::copy_options::overwrite_existing);
+  fs::copy(*dir / "fish.aspect.d", *dir / "paint.aspect.d",
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::remove(*dir / "paint.aspect.d" / ".lock");
+  ASSERT_TRUE(openAndConverge(*dir / "paint.aspect"));
+  ProjectDocument& doc = *window->document();
+  Viewport& viewport = *window->viewport();
+  viewport.goToView("left", false);
+  ASSERT_EQ(viewport.paintView(), "left");
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+
+  window->paintDock()->setColour(QColor(255, 0, 0));
+  window->paintDock()->setTool(Tool::Brush);
+  EXPECT_EQ(viewport.tool(), Tool::Brush);
+
+  const camera::Camera& cam = doc.project().findView("left")->camera;
+  const QPointF from = widgetPointOf(viewport, cam, Vec2(260, 250));
+  const QPointF to = widgetPointOf(viewport, cam, Vec2(380, 250));
+  const QPointF middle = widgetPointOf(viewport, cam, Vec2(320, 250));
+  EXPECT_FALSE(redOnScreen(viewport, middle));
+  const int steps = doc.undoStack().count();
+  sendMouse(viewport, QEvent::MouseButtonPress, from, Qt::LeftButton);
+  sendMouse(viewport, QEvent::MouseMove, middle, Qt::LeftButton);
+  sendMouse(viewport, QEvent::MouseMove, to, Qt::LeftButton);
+  // Before the stroke ends and before any bake: the dabs are on screen.
+  EXPECT_TRUE(redOnScreen(viewport, middle));
+  sendMouse(viewport, QEvent::MouseButtonRelease, to, Qt::NoButton);
+  EXPECT_EQ(doc.undoStack().count(), steps + 1);
+  EXPECT_TRUE(redOnScreen(viewport, middle));
+
+  // The bake catches up: the preview itself has the stroke (the overlay is gone then).
+  ASSERT_TRUE(
+      waitFor([&] { return window->previewEngine()->upToDate() && viewport.converged(); }, 300));
+  EXPECT_TRUE(redOnScreen(viewport, middle));
+  // From a little off the view, the stroke is on the surface.
+  OrbitCamera off = viewport.orbitCamera();
+  off.orbit(0.05, 0.0);
+  viewport.setOrbitCamera(off);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+
+  doc.undoStack().undo();
+  ASSERT_TRUE(
+      waitFor([&] { return window->previewEngine()->upToDate() && viewport.converged(); }, 300));
+  viewport.goToView("left", false);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+  EXPECT_FALSE(redOnScreen(viewport, middle));
 }
 
 }  // namespace

@@ -56,8 +56,9 @@ class StrokePainter {
   StrokePainter(io::ImageRGBA& layer, const Brush& brush);
   // Dabs from the last point to `point` (a single dab at the first); returns the pixels changed.
   PixelRect addPoint(const StrokePoint& point);
-  // All the pixels the stroke changed so far.
+  // All the pixels the stroke changed so far, and the layer as the stroke found it.
   const PixelRect& changed() const { return changed_; }
+  const io::ImageRGBA& before() const { return before_; }
 
  private:
   void dab(const Vec2& centre, double radius, PixelRect& changed);
