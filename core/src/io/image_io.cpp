@@ -18,6 +18,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 
 #include "aspect/util/atomic_file.h"
 #include "aspect/util/input_file.h"
@@ -266,10 +267,43 @@ std::optional<std::string> pngTooShort(const fs::path& path, uint64_t fileSize) 
          std::to_string(height) + " pixels, however well compressed";
 }
 
+// The bytes OpenEXR 3.1 reads for a value of a type of fixed size, whatever size the header gives.
+constexpr std::pair<std::string_view, int64_t> kExrFixedSizes[] = {
+    {"box2i", 16},
+    {"box2f", 16},
+    {"chromaticities", 32},
+    {"compression", 1},
+    {"deepImageState", 1},
+    {"double", 8},
+    {"envmap", 1},
+    {"float", 4},
+    {"int", 4},
+    {"keycode", 28},
+    {"lineOrder", 1},
+    {"m33d", 72},
+    {"m33f", 36},
+    {"m44d", 128},
+    {"m44f", 64},
+    {"rational", 8},
+    {"tiledesc", 9},
+    {"timecode", 8},
+    {"v2d", 16},
+    {"v2f", 8},
+    {"v2i", 8},
+    {"v3d", 24},
+    {"v3f", 12},
+    {"v3i", 12},
+};
+
 // OpenEXR allocates each header attribute at the size the header gives before reading it, so a
 // file of a few bytes could make it ask for 2 GB (fuzzing found many). The headers (one, or one
 // per part, ended by an empty one) are walked here first: an attribute longer than what is left
-// of the file is refused. Says why, or nothing.
+// of the file is refused. The walk must stay where OpenEXR is, and OpenEXR reads a value by its
+// type, not by its size: a channel list up to its empty name, a box2i as 16 bytes. A value whose
+// size is not what its type takes is refused too: past it, OpenEXR took other bytes for the next
+// attribute's size: the image fuzzer's files whose channel list claimed 73 bytes and held 20 or
+// 154 made it allocate 1.4 or 1.8 GB for an attribute this walk never saw (twice, AddressSanitizer
+// then failed a check of its heap while OpenEXR freed that attribute). Says why, or nothing.
 std::optional<std::string> exrHeaderProblem(const fs::path& path, uint64_t fileSize) {
   std::ifstream in(path, std::ios::binary);
   char start[8] = {};
@@ -299,9 +333,38 @@ std::optional<std::string> exrHeaderProblem(const fs::path& path, uint64_t fileS
       const int64_t length = int32_t(uint32_t(bytes[0]) | uint32_t(bytes[1]) << 8 |
                                      uint32_t(bytes[2]) << 16 | uint32_t(bytes[3]) << 24);
       const int64_t left = int64_t(fileSize) - int64_t(in.tellg());
+      const std::string named = "attribute \"" + *attribute + "\" (" + *type + ")";
       if (length < 0 || length > left)
         return "attribute \"" + *attribute + "\" claims " + std::to_string(length) +
                " bytes, the file has " + std::to_string(std::max<int64_t>(left, 0)) + " left";
+      if (*type == "chlist") {
+        // Channels, each a name and 16 bytes (type, linear, 3 reserved, x and y sampling), up to
+        // an empty name.
+        int64_t used = 0;
+        for (;;) {
+          auto channel = readName();
+          if (!channel) return std::nullopt;  // cut short: OpenEXR says so
+          used += int64_t(channel->size()) + 1;
+          if (channel->empty() || used > length) break;
+          used += 16;
+          in.seekg(16, std::ios::cur);
+        }
+        if (used > length)
+          return named + " claims " + std::to_string(length) +
+                 " bytes, its channel list runs past them";
+        if (used < length)
+          return named + " claims " + std::to_string(length) +
+                 " bytes, its channel list ends after " + std::to_string(used);
+        continue;
+      }
+      for (const auto& [fixedType, size] : kExrFixedSizes)
+        if (*type == fixedType && length != size)
+          return named + " claims " + std::to_string(length) + " bytes, a " + *type + " takes " +
+                 std::to_string(size);
+      if (*type == "floatvector" && length % 4 != 0)
+        return named + " claims " + std::to_string(length) + " bytes, not a whole number of floats";
+      // OpenEXR 3.1 reads an ID manifest 4 bytes past its size.
+      if (*type == "idmanifest") return named + " is an ID manifest, which Aspect does not read";
       in.seekg(length, std::ios::cur);
     }
     if (!multipart) return std::nullopt;

@@ -518,6 +518,63 @@ TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
                 "in all)");
 }
 
+// OpenEXR reads a header value by its type, not by the size the header gives: a channel list up to
+// its empty name, a box2i as 16 bytes. Where the two differ, it reads the next attribute from
+// other bytes than the header check walks to, and allocates whatever size it finds there: the
+// image fuzzer's tests/fuzz/regressions/image/exr-chlist-claims-73-holds-{20,154}-* made it
+// allocate 1.4 and 1.8 GB. Such values are refused by name.
+TEST_F(ImageIoTest, ExrValuesOfAnotherSizeThanTheirTypeTakesAreRefused) {
+  auto le32 = [](uint32_t v) {
+    std::string bytes(4, '\0');
+    for (int i = 0; i < 4; ++i) bytes[size_t(i)] = char((v >> (8 * i)) & 0xff);
+    return bytes;
+  };
+  const std::string start("v/1\x01\x02\0\0\0", 8);
+  // A channel "R" of type HALF (name, type, linear flag, 3 reserved bytes, x and y sampling) and
+  // the list's end: 19 bytes.
+  const std::string channel = std::string("R\0", 2) + le32(1) + std::string(4, '\0') + le32(1) +
+                              le32(1) + std::string(1, '\0');
+  // Where OpenEXR goes on reading: an attribute "x" of an unknown type claiming 1.8 GB.
+  const std::string hidden = std::string("x\0y\0", 4) + le32(1800000000u);
+  const std::string claims73 = std::string("channels\0chlist\0", 16) + le32(73) + channel + hidden +
+                               std::string(73 - channel.size() - hidden.size(), '\0');
+  struct Case {
+    const char* name;
+    std::string bytes;
+    std::string problem;
+  };
+  const Case cases[] = {
+      {"short-list.exr", start + claims73 + std::string(1, '\0'),
+       "attribute \"channels\" (chlist) claims 73 bytes, its channel list ends after 19"},
+      {"long-list.exr",
+       start + std::string("channels\0chlist\0", 16) + le32(10) + channel + std::string(1, '\0'),
+       "attribute \"channels\" (chlist) claims 10 bytes, its channel list runs past them"},
+      {"short-box.exr",
+       start + std::string("dataWindow\0box2i\0", 17) + le32(12) + std::string(12, '\0') +
+           std::string(1, '\0'),
+       "attribute \"dataWindow\" (box2i) claims 12 bytes, a box2i takes 16"},
+      {"odd-floats.exr",
+       start + std::string("weights\0floatvector\0", 20) + le32(6) + std::string(6, '\0') +
+           std::string(1, '\0'),
+       "attribute \"weights\" (floatvector) claims 6 bytes, not a whole number of floats"},
+      {"manifest.exr",
+       start + std::string("ids\0idmanifest\0", 15) + le32(12) + std::string(12, '\0') +
+           std::string(1, '\0'),
+       "attribute \"ids\" (idmanifest) is an ID manifest, which Aspect does not read"},
+  };
+  for (const Case& c : cases) {
+    writeBytes(file(c.name), c.bytes);
+    auto out = readImage(file(c.name));
+    ASSERT_FALSE(out.ok()) << c.name;
+    EXPECT_EQ(
+        out.error().message,
+        file(c.name).string() + ": cannot read image: a damaged OpenEXR file (" + c.problem + ")");
+  }
+  // What Aspect writes still reads.
+  ASSERT_TRUE(writeImage(randomImage(4, 3, 1, true, 1.0f), file("fine.exr")).ok());
+  EXPECT_TRUE(readImage(file("fine.exr")).ok());
+}
+
 // Sets the RowsPerStrip entry of a little-endian TIFF's first directory (as a LONG when the value
 // needs it; a one-value entry holds its value in place).
 void setRowsPerStrip(std::string& tiff, uint32_t rows) {
