@@ -302,8 +302,7 @@ constexpr std::pair<std::string_view, int64_t> kExrFixedSizes[] = {
 // type, not by its size: a channel list up to its empty name, a box2i as 16 bytes. A value whose
 // size is not what its type takes is refused too: past it, OpenEXR took other bytes for the next
 // attribute's size: the image fuzzer's files whose channel list claimed 73 bytes and held 20 or
-// 154 made it allocate 1.4 or 1.8 GB for an attribute this walk never saw (twice, AddressSanitizer
-// then failed a check of its heap while OpenEXR freed that attribute). Says why, or nothing.
+// 154 made it allocate 1.4 or 1.8 GB for an attribute this walk never saw. Says why, or nothing.
 std::optional<std::string> exrHeaderProblem(const fs::path& path, uint64_t fileSize) {
   std::ifstream in(path, std::ios::binary);
   char start[8] = {};
@@ -517,6 +516,12 @@ Expected<ImageRGBA> readImageUnguarded(const fs::path& path) {
   // Ask for the stored alpha as it is; associated (premultiplied) files are divided below.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
+  // OpenImageIO 2.4 reads an 8-bit BMP whose palette is all grey as one channel, but decodes a
+  // run-length (RLE8) one as three channels even so: each row wrote twice its width past the end of
+  // the rows asked for, a heap overflow in the uninstrumented reader that AddressSanitizer only saw
+  // later as a broken chunk header (the image fuzzer's tests/fuzz/regressions/image/
+  // bmp-grey-rle8-writes-past-rows). Palettes are read as RGB, as Aspect reads grey anyway.
+  config.attribute("bmp:monochrome_detect", 0);
   // Created by format name, the reader is the one chosen above and no other is tried.
   auto in = OIIO::ImageInput::create(format->reader, false, &config);
   if (!in) return Error{name + ": cannot read image: " + trimmed(OIIO::geterror())};

@@ -518,6 +518,60 @@ TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
                 "in all)");
 }
 
+// OpenImageIO 2.4 reads an 8-bit BMP with an all-grey palette as one channel but decoded a
+// run-length (RLE8) one as three: each row wrote 3 bytes a pixel into a row of 1, past the end of
+// the rows read (heap corruption; the image fuzzer's
+// tests/fuzz/regressions/image/bmp-grey-rle8-writes-past-rows, 16 x 12, broke the sanitizers' heap
+// and made the release build abort in malloc). Such a file reads as the greys it holds.
+TEST_F(ImageIoTest, GreyPaletteRunLengthBmpReadsAsItsGreys) {
+  const int w = 16, h = 12;
+  std::string bmp = "BM";
+  auto put32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) bmp.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  auto put16 = [&](uint16_t v) {
+    bmp.push_back(char(v & 0xff));
+    bmp.push_back(char(v >> 8));
+  };
+  auto grey = [&](int x, int y) { return (x * 13 + y * 7) % 256; };  // row 0 at the top
+  std::string rle;
+  for (int row = 0; row < h; ++row) {  // bottom-up
+    for (int x = 0; x < w; ++x) rle += std::string{'\x01', char(grey(x, h - 1 - row))};
+    // End of line, or of the bitmap after the last row (OpenImageIO refuses a line past it).
+    rle += row + 1 < h ? std::string("\0\0", 2) : std::string("\0\x01", 2);
+  }
+  const uint32_t offset = 14 + 40 + 256 * 4;
+  put32(uint32_t(offset + rle.size()));
+  put32(0);
+  put32(offset);
+  put32(40);
+  put32(uint32_t(w));
+  put32(uint32_t(h));
+  put16(1);
+  put16(8);
+  put32(1);  // BI_RLE8
+  put32(uint32_t(rle.size()));
+  put32(2835);
+  put32(2835);
+  put32(256);
+  put32(0);
+  for (int i = 0; i < 256; ++i) bmp += std::string{char(i), char(i), char(i), '\0'};
+  bmp += rle;
+  writeBytes(file("grey-rle.bmp"), bmp);
+  auto out = readImage(file("grey-rle.bmp"));
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  ASSERT_EQ(out->width, w);
+  ASSERT_EQ(out->height, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float* p = out->pixels.data() + (size_t(y) * size_t(w) + size_t(x)) * 4;
+      const float expected = srgbToLinear(float(grey(x, y)) / 255.0f);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_NEAR(p[c], expected, 1e-6f) << x << ", " << y << " channel " << c;
+      ASSERT_EQ(p[3], 1.0f);
+    }
+}
+
 // OpenEXR reads a header value by its type, not by the size the header gives: a channel list up to
 // its empty name, a box2i as 16 bytes. Where the two differ, it reads the next attribute from
 // other bytes than the header check walks to, and allocates whatever size it finds there: the
