@@ -267,6 +267,30 @@ std::optional<std::string> pngTooShort(const fs::path& path, uint64_t fileSize) 
          std::to_string(height) + " pixels, however well compressed";
 }
 
+// OpenImageIO 2.4's BMP reader decodes a run-length file whatever its bits per pixel: RLE8 at 32
+// bits looked up palette entry -1 and read wild memory (the image fuzzer's
+// tests/fuzz/regressions/image/bmp-rle8-at-32-bits). The format allows RLE8 only at 8 bits and
+// RLE4 only at 4; files that say otherwise are refused. Says why, or nothing.
+std::optional<std::string> bmpHeaderProblem(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[34] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  if (in.gcount() < std::streamsize(sizeof h)) return std::nullopt;  // OpenImageIO says truncated
+  const uint32_t infoSize =
+      uint32_t(h[14]) | uint32_t(h[15]) << 8 | uint32_t(h[16]) << 16 | uint32_t(h[17]) << 24;
+  if (infoSize < 40) return std::nullopt;  // OS/2 headers have no compression field
+  const unsigned bits = unsigned(h[28]) | unsigned(h[29]) << 8;
+  const uint32_t compression =
+      uint32_t(h[30]) | uint32_t(h[31]) << 8 | uint32_t(h[32]) << 16 | uint32_t(h[33]) << 24;
+  if (compression == 1 && bits != 8)
+    return "run-length 8-bit compression (RLE8) at " + std::to_string(bits) +
+           " bits per pixel; RLE8 is for 8-bit images";
+  if (compression == 2 && bits != 4)
+    return "run-length 4-bit compression (RLE4) at " + std::to_string(bits) +
+           " bits per pixel; RLE4 is for 4-bit images";
+  return std::nullopt;
+}
+
 // The bytes OpenEXR 3.1 reads for a value of a type of fixed size, whatever size the header gives.
 constexpr std::pair<std::string_view, int64_t> kExrFixedSizes[] = {
     {"box2i", 16},
@@ -508,6 +532,10 @@ Expected<ImageRGBA> readImageUnguarded(const fs::path& path) {
     }
   }
 
+  if (std::string_view(format->reader) == "bmp") {
+    if (auto problem = bmpHeaderProblem(path))
+      return Error{name + ": cannot read image: a damaged BMP file (" + *problem + ")"};
+  }
   if (std::string_view(format->reader) == "openexr") {
     if (auto problem = exrHeaderProblem(path, *size))
       return Error{name + ": cannot read image: a damaged OpenEXR file (" + *problem + ")"};

@@ -18,6 +18,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace aspect::io {
@@ -523,6 +524,40 @@ TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
 // the rows read (heap corruption; the image fuzzer's
 // tests/fuzz/regressions/image/bmp-grey-rle8-writes-past-rows, 16 x 12, broke the sanitizers' heap
 // and made the release build abort in malloc). Such a file reads as the greys it holds.
+// Run-length compression at a depth it is not for: OpenImageIO 2.4 read wild memory on the image
+// fuzzer's tests/fuzz/regressions/image/bmp-rle8-at-32-bits (RLE8 at 32 bits per pixel).
+TEST_F(ImageIoTest, RunLengthBmpsOfTheWrongDepthAreRefused) {
+  for (const auto& [bits, compression, message] :
+       {std::tuple{32, 1,
+                   "run-length 8-bit compression (RLE8) at 32 bits per pixel; RLE8 is for "
+                   "8-bit images"},
+        std::tuple{8, 2,
+                   "run-length 4-bit compression (RLE4) at 8 bits per pixel; RLE4 is for "
+                   "4-bit images"}}) {
+    std::string bmp = "BM";
+    auto put32 = [&](uint32_t v) {
+      for (int i = 0; i < 4; ++i) bmp.push_back(char((v >> (8 * i)) & 0xff));
+    };
+    auto put16 = [&](uint16_t v) {
+      bmp.push_back(char(v & 0xff));
+      bmp.push_back(char(v >> 8));
+    };
+    put32(200), put32(0), put32(54), put32(40), put32(1), put32(500);
+    put16(1), put16(uint16_t(bits)), put32(uint32_t(compression));
+    put32(0), put32(2835), put32(2835), put32(0), put32(0);
+    bmp += std::string(146, '\x35');
+    writeBytes(file("rle.bmp"), bmp);
+    auto out = readImage(file("rle.bmp"));
+    ASSERT_FALSE(out.ok());
+    EXPECT_EQ(out.error().message, file("rle.bmp").string() +
+                                       ": cannot read image: a damaged BMP file (" + message + ")");
+  }
+  auto fuzzed = readImage(ASPECT_TEST_ASSETS_DIR "/../fuzz/regressions/image/bmp-rle8-at-32-bits");
+  ASSERT_FALSE(fuzzed.ok());
+  EXPECT_NE(fuzzed.error().message.find("RLE8 is for 8-bit images"), std::string::npos)
+      << fuzzed.error().message;
+}
+
 TEST_F(ImageIoTest, GreyPaletteRunLengthBmpReadsAsItsGreys) {
   const int w = 16, h = 12;
   std::string bmp = "BM";
