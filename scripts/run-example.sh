@@ -65,7 +65,7 @@ for name in cube torus genus2 fish; do
 done
 
 echo
-echo "The fish project is $out/fish.aspect (open it again with aspect render)."
+echo "The fish project is $out/fish.aspect (open it in build/release/editor/aspect-editor, or render it with aspect render)."
 echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
 echo "Renders between them (the report's Figure 19): $out/between/"
 echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
