@@ -65,6 +65,11 @@ PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
   connect(&delay_, &QTimer::timeout, this, &PreviewEngine::start);
   connect(&watcher_, &QFutureWatcher<std::shared_ptr<Preview>>::finished, this,
           &PreviewEngine::finished);
+  connect(&store_, &QFutureWatcher<Status>::finished, this, [this] {
+    storing_ = false;
+    const Status s = store_.result();
+    Q_EMIT bakeKept(s.ok() ? QString() : QString::fromStdString(s.error().message));
+  });
   connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent&) {
     if (!upToDate()) schedule();
   });
@@ -74,6 +79,23 @@ PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
 PreviewEngine::~PreviewEngine() {
   if (cancel_) *cancel_ = true;
   watcher_.waitForFinished();
+  store_.waitForFinished();
+}
+
+bool PreviewEngine::keepBakeInProject() {
+  if (storing_ || !preview_ || !upToDate() || preview_->fromProjectBake || document_.path().empty())
+    return false;
+  compress::StoreOptions options;
+  options.key = compress::bakeKey(document_.project(),
+                                  workspace::bakeOptions(document_.project().settings()));
+  std::shared_ptr<const compress::ImageRepresentation> rep = preview_->representation;
+  const std::filesystem::path manifest = document_.path();
+  storing_ = true;
+  store_.setFuture(QtConcurrent::run([rep, manifest, options] {
+    // The document holds the project's lock for writing, as storing needs.
+    return compress::storeCachedRepresentation(*rep, manifest, options);
+  }));
+  return true;
 }
 
 bool PreviewEngine::upToDate() const {

@@ -42,6 +42,11 @@ class PreviewEngine : public QObject {
   bool baking() const { return baking_; }
   // True when the preview shows the document's current samples and settings.
   bool upToDate() const;
+  // After a save: keeps the preview's bake in the project's cache (compress/representation_cache.h)
+  // when it shows what was saved, in the background, so the next open (and aspect render
+  // --method image) need not bake again. True when a store was started.
+  bool keepBakeInProject();
+  bool storingBake() const { return storing_; }
   // Milliseconds the document waits after an edit before baking (0 in tests).
   void setDelay(int milliseconds) { delay_.setInterval(milliseconds); }
 
@@ -49,6 +54,7 @@ class PreviewEngine : public QObject {
   void previewReady();                    // preview() is new
   void progressChanged(double fraction);  // while baking, 0 to 1
   void statusChanged(const QString& text);
+  void bakeKept(const QString& problem);  // empty on success
 
  private:
   void schedule();
@@ -58,6 +64,8 @@ class PreviewEngine : public QObject {
   ProjectDocument& document_;
   QTimer delay_;
   QFutureWatcher<std::shared_ptr<Preview>> watcher_;
+  QFutureWatcher<Status> store_;
+  bool storing_ = false;
   std::shared_ptr<std::atomic<bool>> cancel_;
   std::shared_ptr<Preview> preview_;
   bool firstBake_ = true;

@@ -271,6 +271,10 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
     previewStatus_ = text;
     if (!importing_) workLabel_->setText(text);
   });
+  connect(engine_.get(), &PreviewEngine::bakeKept, this, [this](const QString& problem) {
+    if (!problem.isEmpty())
+      statusBar()->showMessage(tr("The bake was not kept in the project: %1").arg(problem), 8000);
+  });
   connect(engine_.get(), &PreviewEngine::progressChanged, this, [this](double fraction) {
     if (importing_) return;
     progress_->setVisible(fraction < 1.0);
@@ -352,6 +356,7 @@ bool MainWindow::save() {
     return false;
   }
   statusBar()->showMessage(tr("Saved %1").arg(display(document_->path())), 4000);
+  engine_->keepBakeInProject();
   return true;
 }
 
@@ -366,6 +371,7 @@ bool MainWindow::saveAs(const std::filesystem::path& path) {
   }
   addRecent(std::filesystem::absolute(path));
   statusBar()->showMessage(tr("Saved %1").arg(display(path)), 4000);
+  engine_->keepBakeInProject();
   return true;
 }
 

@@ -20,6 +20,7 @@
 
 #include <unistd.h>
 
+#include "aspect/compress/representation_cache.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
 #include "docks/blend_dock.h"
@@ -189,6 +190,9 @@ TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
       [&] { return window->previewEngine()->upToDate() && window->viewport()->converged(); }, 300));
 
   ASSERT_TRUE(window->save());
+  // The preview's bake goes into the project, so the next open does not bake again.
+  EXPECT_TRUE(window->previewEngine()->storingBake());
+  ASSERT_TRUE(waitFor([&] { return !window->previewEngine()->storingBake(); }, 120));
   const std::string views = [&] {
     std::string s;
     for (const project::View& v : doc.project().views())
@@ -203,6 +207,11 @@ TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
     again += v.name + ":" + std::to_string(v.samples.size()) + ";";
   EXPECT_EQ(again, views);
   EXPECT_EQ((*reopened)->project().settings().samplesPerDirection, 4);
+  const workspace::Workspace& w = (*reopened)->workspace();
+  const compress::CacheLookup cached = compress::lookUpCachedRepresentation(
+      *dir / "edit.aspect",
+      compress::bakeKey(w.project, workspace::bakeOptions(w.project.settings())), *w.surface.atlas);
+  EXPECT_TRUE(cached.representation.has_value()) << cached.reason;
 }
 
 // The widget point that shows a view pixel while the viewport looks through the view.
