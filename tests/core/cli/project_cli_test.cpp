@@ -710,17 +710,23 @@ KillOutcome killAtRandom(const ProjectCli& t, const std::string& args, const fs:
         found.push_back(e.path().filename().string());
     return found;
   };
-  double startup = 0, locked = 0;  // the longest of three runs
-  for (int i = 0; i < 3; ++i) {
+  // The longest of three runs seen holding the lock. The lock file is polled, so a run that
+  // holds the lock for a few milliseconds on a loaded machine can slip between two looks: such a
+  // run is timed again (up to ten times in all), not counted.
+  double startup = 0, locked = 0;
+  int seen = 0;
+  for (int i = 0; i < 10 && seen < 3; ++i) {
     restoreProject(manifestPath, before);
     const auto start = std::chrono::steady_clock::now();
     const Timeline run = follow(spawnCli(args), lockFile, start);
     EXPECT_TRUE(WIFEXITED(run.status) && WEXITSTATUS(run.status) == 0) << args;
-    EXPECT_GE(run.locked, 0) << args << ": never seen holding the lock";
+    EXPECT_TRUE(projectFiles(manifestPath) == after) << args << ": not deterministic";
+    if (run.locked < 0) continue;
+    ++seen;
     startup = std::max(startup, run.locked);
     locked = std::max(locked, run.ended - run.locked);
-    EXPECT_TRUE(projectFiles(manifestPath) == after) << args << ": not deterministic";
   }
+  EXPECT_EQ(seen, 3) << args << ": seen holding the lock in only " << seen << " of 10 runs";
   const char* seedText = std::getenv("ASPECT_KILL_SEED");
   const unsigned seed = seedText ? unsigned(std::strtoul(seedText, nullptr, 10)) : 20261217u;
   SCOPED_TRACE("kill moments from seed " + std::to_string(seed) +
