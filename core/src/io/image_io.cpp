@@ -267,6 +267,72 @@ std::optional<std::string> pngTooShort(const fs::path& path, uint64_t fileSize) 
          std::to_string(height) + " pixels, however well compressed";
 }
 
+// libjpeg reports only the first warning of a file, so a JPEG with stray bytes before one marker
+// and no image data at all decodes to its full claimed size without a word: 249 bytes claiming
+// 61,671 x 3,155 pixels took 9.5 GB (the image fuzzer's tests/fuzz/regressions/image/
+// jpeg-claims-194-megapixels). A Huffman-coded scan spends at least one bit on every 8 x 8 block of
+// every component, so a file with fewer bits than its densest component has blocks is refused
+// before decoding. An arithmetic-coded JPEG can be far smaller than that and still whole, so its
+// size bounds nothing: it is refused (browsers and most tools do not read it either). Says why, or
+// nothing.
+std::optional<std::string> jpegProblem(const fs::path& path, uint64_t fileSize) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(size_t(std::min<uint64_t>(fileSize, 1 << 20)), '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  auto byte = [&](size_t at) { return unsigned(static_cast<unsigned char>(head[at])); };
+  size_t at = 2;  // after SOI
+  while (at + 4 <= head.size()) {
+    if (byte(at) != 0xFF) {  // stray bytes: libjpeg skips to the next marker, and so does this
+      ++at;
+      continue;
+    }
+    const unsigned marker = byte(at + 1);
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no length
+      at += 2;
+      continue;
+    }
+    const size_t length = byte(at + 2) << 8 | byte(at + 3);
+    const bool frame =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (!frame) {
+      if (marker == 0xDA || marker == 0xD9 || length < 2) return std::nullopt;
+      at += 2 + length;
+      continue;
+    }
+    if (marker >= 0xC9) return "arithmetic-coded JPEG; save it as a baseline JPEG or a PNG";
+    // SOFn: length, precision, height, width, components, then (id, sampling, table) each.
+    if (at + 10 > head.size()) return std::nullopt;
+    const uint64_t height = byte(at + 5) << 8 | byte(at + 6);
+    const uint64_t width = byte(at + 7) << 8 | byte(at + 8);
+    const size_t components = byte(at + 9);
+    if (height == 0 || width == 0 || components == 0 || at + 10 + 3 * components > head.size())
+      return std::nullopt;
+    unsigned maxH = 1, maxV = 1;
+    for (size_t c = 0; c < components; ++c) {
+      maxH = std::max(maxH, byte(at + 11 + 3 * c) >> 4);
+      maxV = std::max(maxV, byte(at + 11 + 3 * c) & 15u);
+    }
+    // Lossless JPEG (SOF3, SOF7) codes each sample on its own rather than 8 x 8 blocks.
+    const uint64_t side = marker == 0xC3 || marker == 0xC7 ? 1 : 8;
+    uint64_t blocks = 0;
+    for (size_t c = 0; c < components; ++c) {
+      const unsigned h = std::max(1u, byte(at + 11 + 3 * c) >> 4);
+      const unsigned v = std::max(1u, byte(at + 11 + 3 * c) & 15u);
+      const uint64_t w = (width * h + maxH - 1) / maxH, ht = (height * v + maxV - 1) / maxV;
+      blocks = std::max(blocks, ((w + side - 1) / side) * ((ht + side - 1) / side));
+    }
+    if (blocks <= 8 * fileSize) return std::nullopt;
+    return std::to_string(fileSize) + " bytes cannot hold " + std::to_string(width) + " x " +
+           std::to_string(height) + " pixels, however well compressed";
+  }
+  return std::nullopt;
+}
+
 // OpenImageIO 2.4's BMP reader decodes a run-length file whatever its bits per pixel: RLE8 at 32
 // bits looked up palette entry -1 and read wild memory (the image fuzzer's
 // tests/fuzz/regressions/image/bmp-rle8-at-32-bits). The format allows RLE8 only at 8 bits and
@@ -532,6 +598,13 @@ Expected<ImageRGBA> readImageUnguarded(const fs::path& path) {
     }
   }
 
+  if (std::string_view(format->reader) == "jpeg") {
+    if (auto problem = jpegProblem(path, *size)) {
+      if (problem->find("cannot hold") != std::string::npos)
+        return Error{name + ": cannot read image data (the file is truncated): " + *problem};
+      return Error{name + ": cannot read image: " + *problem};
+    }
+  }
   if (std::string_view(format->reader) == "bmp") {
     if (auto problem = bmpHeaderProblem(path))
       return Error{name + ": cannot read image: a damaged BMP file (" + *problem + ")"};

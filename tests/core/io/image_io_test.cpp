@@ -526,6 +526,57 @@ TEST_F(ImageIoTest, ImagesWiderOrTallerThanTheLimitAreRefusedFromTheHeader) {
 // and made the release build abort in malloc). Such a file reads as the greys it holds.
 // Run-length compression at a depth it is not for: OpenImageIO 2.4 read wild memory on the image
 // fuzzer's tests/fuzz/regressions/image/bmp-rle8-at-32-bits (RLE8 at 32 bits per pixel).
+// libjpeg says only its first warning: with stray bytes before a marker first, a JPEG with no
+// image data for the size it claims decoded to that size without a word (the image fuzzer's
+// jpeg-claims-194-megapixels took 9.5 GB).
+TEST_F(ImageIoTest, JpegsThatClaimMoreBlocksThanTheyHoldBitsAreRefused) {
+  ASSERT_TRUE(writeImage(gradientImage(16, 16), file("small.jpg")).ok());
+  std::ifstream in(file("small.jpg"), std::ios::binary);
+  const std::string small((std::istreambuf_iterator<char>(in)), {});
+  const size_t sof = small.find("\xFF\xC0", 2);
+  const size_t dqt = small.find("\xFF\xDB", 2);
+  ASSERT_NE(sof, std::string::npos);
+  ASSERT_NE(dqt, std::string::npos);
+  // The same file with five stray bytes before its first table still reads (with a warning).
+  std::string stray = small.substr(0, dqt) + "junk!" + small.substr(dqt);
+  writeBytes(file("stray.jpg"), stray);
+  auto strayRead = readImage(file("stray.jpg"));
+  ASSERT_TRUE(strayRead.ok()) << strayRead.error().message;
+  EXPECT_EQ(strayRead->width, 16);
+
+  // ... but claiming 4096 x 4096 pixels (65,536 blocks of luma) in well under 8 KB, it is refused.
+  std::string huge = stray;
+  const size_t hugeSof = sof + 5;
+  huge[hugeSof + 5] = huge[hugeSof + 7] = '\x10';
+  huge[hugeSof + 6] = huge[hugeSof + 8] = '\x00';
+  writeBytes(file("huge.jpg"), huge);
+  auto out = readImage(file("huge.jpg"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().message,
+            file("huge.jpg").string() +
+                ": cannot read image data (the file is truncated): " + std::to_string(huge.size()) +
+                " bytes cannot hold 4096 x 4096 pixels, however well "
+                "compressed");
+
+  // Arithmetic coding can be far smaller than a bit a block, so its size bounds nothing.
+  std::string arithmetic = small;
+  arithmetic[sof + 1] = '\xC9';
+  writeBytes(file("arithmetic.jpg"), arithmetic);
+  auto refused = readImage(file("arithmetic.jpg"));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            file("arithmetic.jpg").string() +
+                ": cannot read image: arithmetic-coded JPEG; save it as a baseline JPEG or a PNG");
+
+  // A flat image is as small as a JPEG gets and still spends bits on every block.
+  ImageRGBA flat(1024, 1024);
+  for (size_t i = 0; i < flat.pixels.size(); ++i) flat.pixels[i] = i % 4 == 3 ? 1.0f : 0.25f;
+  ASSERT_TRUE(writeImage(flat, file("flat.jpg")).ok());
+  auto flatRead = readImage(file("flat.jpg"));
+  ASSERT_TRUE(flatRead.ok()) << flatRead.error().message;
+  EXPECT_EQ(flatRead->width, 1024);
+}
+
 TEST_F(ImageIoTest, RunLengthBmpsOfTheWrongDepthAreRefused) {
   for (const auto& [bits, compression, message] :
        {std::tuple{32, 1,
