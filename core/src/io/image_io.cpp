@@ -292,6 +292,10 @@ std::optional<std::string> jpegProblem(const fs::path& path, uint64_t fileSize) 
       ++at;
       continue;
     }
+    if (marker == 0x00) {  // not a marker: libjpeg discards it as stray bytes too
+      at += 2;
+      continue;
+    }
     if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no length
       at += 2;
       continue;

@@ -544,8 +544,9 @@ TEST_F(ImageIoTest, JpegsThatClaimMoreBlocksThanTheyHoldBitsAreRefused) {
   ASSERT_TRUE(strayRead.ok()) << strayRead.error().message;
   EXPECT_EQ(strayRead->width, 16);
 
-  // ... but claiming 4096 x 4096 pixels (65,536 blocks of luma) in well under 8 KB, it is refused.
-  std::string huge = stray;
+  // ... but claiming 4096 x 4096 pixels (65,536 blocks of luma) in well under 8 KB, it is refused,
+  // also when the stray bytes begin with 0xFF 0x00 (no marker: libjpeg skips them as well).
+  std::string huge = small.substr(0, dqt) + std::string("\xFF\x00\x01\x01!", 5) + small.substr(dqt);
   const size_t hugeSof = sof + 5;
   huge[hugeSof + 5] = huge[hugeSof + 7] = '\x10';
   huge[hugeSof + 6] = huge[hugeSof + 8] = '\x00';
