@@ -36,7 +36,8 @@ aspect_module(manifold
   PRIVATE_DEPS TBB::tbb)
 
 aspect_module(camera PARSES
-  SOURCES src/camera/camera.cpp
+  SOURCES src/camera/camera.cpp src/camera/preset_views.cpp src/camera/image_alignment.cpp
+          src/camera/resection.cpp
   DEPS aspect::util nlohmann_json::nlohmann_json)
 
 aspect_module(raycast

@@ -34,8 +34,9 @@ aspect_add_test(manifold_tests
   SOURCES core/manifold/blend_test.cpp core/manifold/atlas_test.cpp core/manifold/frame_test.cpp
   DEPS aspect::manifold)
 aspect_add_test(camera_tests
-  SOURCES core/camera/camera_test.cpp
-  DEPS aspect::camera)
+  SOURCES core/camera/camera_test.cpp core/camera/preset_views_test.cpp
+          core/camera/image_alignment_test.cpp core/camera/resection_test.cpp
+  DEPS aspect::camera aspect::manifold aspect::raycast)
 aspect_add_test(raycast_tests
   SOURCES core/raycast/tessellation_test.cpp core/raycast/ray_scene_test.cpp
   DEPS aspect::raycast aspect::manifold)

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "aspect/camera/preset_views.h"
 #include "aspect/capture/snapshot.h"
 #include "aspect/compress/image_representation.h"
 #include "aspect/compress/representation_cache.h"
@@ -56,20 +57,74 @@ void addNew(CLI::App& app) {
   });
 }
 
+std::string presetNameList() {
+  std::string list;
+  for (const std::string& name : camera::presetViewNames())
+    list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
+std::vector<camera::PresetView> presetViewsOf(const ProjectSession& s, int width, int height) {
+  auto views = camera::presetViews(s.scene->tessellation().vertices(), width, height);
+  if (views.size() != camera::presetViewNames().size())
+    throw BadInput{s.project.meshPath().string() + ": the surface cannot be framed by the presets"};
+  return views;
+}
+
+camera::Camera presetCamera(const ProjectSession& s, const std::string& name, int width,
+                            int height) {
+  for (camera::PresetView& view : presetViewsOf(s, width, height))
+    if (view.name == name) return view.camera;
+  throw BadInput{"add-view: --preset " + name + ": not a preset (" + presetNameList() + ")"};
+}
+
+// --preset all: the nine views, camera only, by their own names.
+void addPresetViews(ProjectSession& s, const std::string& projectName, int width, int height,
+                    bool replace) {
+  const std::vector<camera::PresetView> views = presetViewsOf(s, width, height);
+  for (const camera::PresetView& preset : views) {
+    if (s.project.findView(preset.name) && !replace)
+      throw BadInput{projectName + ": a view named \"" + preset.name +
+                     "\" exists (use --replace to replace it)"};
+  }
+  for (const camera::PresetView& preset : views) {
+    if (s.project.findView(preset.name)) s.project.removeView(preset.name);
+    orBadInput(s.project.addView(preset.name, preset.camera));
+  }
+  s.save();
+  std::printf("%s: %zu preset views (camera only, %dx%d)\n", projectName.c_str(), views.size(),
+              width, height);
+}
+
 void addAddView(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "add-view",
       "Add a view (a camera, and optionally the image seen from it, captured as samples)");
   struct Args {
-    std::string project, name, camera, image, mask;
+    std::string project, name, camera, preset, image, mask;
+    int width = camera::kPresetWidth, height = camera::kPresetHeight;
     float alphaThreshold = 0.5f;
     bool replace = false;
     double wait = kDefaultLockWaitSeconds;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
-  cmd->add_option("--name", args->name, "View name: letters, digits, '_', '.', '-'")->required();
-  cmd->add_option("--camera", args->camera, "Camera JSON (see README)")->required();
+  auto* nameOption =
+      cmd->add_option("--name", args->name,
+                      "View name: letters, digits, '_', '.', '-' (a preset's own name by default)");
+  auto* cameraOption = cmd->add_option("--camera", args->camera, "Camera JSON (see README)");
+  auto* presetOption =
+      cmd->add_option("--preset", args->preset,
+                      "One of the report's nine views of the fish, aimed at the model and framed "
+                      "to fit (" +
+                          presetNameList() + "), or 'all' for the nine")
+          ->excludes(cameraOption);
+  cmd->add_option("--width", args->width, "A preset's image width in pixels (default 1024)")
+      ->check(CLI::Range(1, camera::kMaxImageSize))
+      ->needs(presetOption);
+  cmd->add_option("--height", args->height, "A preset's image height in pixels (default 768)")
+      ->check(CLI::Range(1, camera::kMaxImageSize))
+      ->needs(presetOption);
   auto* imageOption = cmd->add_option(
       "--image", args->image,
       "Image seen from the camera (PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP or PNM; its size "
@@ -82,9 +137,25 @@ void addAddView(CLI::App& app) {
       ->needs(imageOption);
   cmd->add_flag("--replace", args->replace, "Replace a view of the same name");
   addLockWaitOption(*cmd, args->wait);
-  cmd->callback([args] {
+  cmd->callback([args, nameOption] {
+    if (args->camera.empty() && args->preset.empty())
+      throw BadInput{"add-view: give the view's camera (--camera C.json) or a preset (--preset)"};
+    if (args->preset == "all" && (nameOption->count() > 0 || !args->image.empty()))
+      throw BadInput{"add-view: --preset all adds nine views by their own names, without images"};
+    const auto& names = camera::presetViewNames();
+    if (!args->preset.empty() && args->preset != "all" &&
+        std::find(names.begin(), names.end(), args->preset) == names.end())
+      throw BadInput{"add-view: --preset " + args->preset + ": not a preset (" + presetNameList() +
+                     ", or all)"};
+    if (args->preset.empty() && nameOption->count() == 0)
+      throw BadInput{"add-view: give the view a name (--name)"};
     ProjectSession s = ProjectSession::openForWriting(args->project, "add-view", args->wait);
-    const camera::Camera cam = orBadInput(camera::Camera::load(args->camera));
+    if (args->preset == "all")
+      return addPresetViews(s, args->project, args->width, args->height, args->replace);
+    if (nameOption->count() == 0) args->name = args->preset;
+    const camera::Camera cam = args->preset.empty()
+                                   ? orBadInput(camera::Camera::load(args->camera))
+                                   : presetCamera(s, args->preset, args->width, args->height);
     if (s.project.findView(args->name)) {
       if (!args->replace)
         throw BadInput{args->project + ": a view named \"" + args->name +

@@ -3,6 +3,7 @@
 #include <QHBoxLayout>
 #include <QImage>
 #include <QListWidget>
+#include <QMenu>
 #include <QPainter>
 #include <QToolButton>
 #include <QVBoxLayout>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aspect/camera/preset_views.h"
 #include "aspect/io/image_io.h"
 
 namespace aspect::editor {
@@ -85,7 +87,27 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
     buttons->addWidget(b);
     return b;
   };
-  add_ = button(tr("Add"), tr("Add a view from the viewport's camera"));
+  add_ = button(tr("Add"), tr("Add a view from the viewport's camera; the arrow offers the "
+                              "report's nine views of the fish, framed on this model"));
+  add_->setPopupMode(QToolButton::MenuButtonPopup);
+  auto* presets = new QMenu(add_);
+  presets->addAction(tr("From the Viewport…"), this, [this] { Q_EMIT addViewRequested(); });
+  presets->addSeparator();
+  auto addPresets = [this](std::vector<std::string> names) {
+    const Status s =
+        document_.addPresetViews(names, camera::kPresetWidth, camera::kPresetHeight);
+    if (!s.ok()) Q_EMIT errorOccurred(QString::fromStdString(s.error().message));
+  };
+  presets->addAction(tr("The Nine Fish Views"), this, [addPresets] { addPresets({}); })
+      ->setToolTip(tr("Top, front, back, both sides, and both sides tilted up and down"));
+  for (const std::string& name : camera::presetViewNames())
+    presets->addAction(QString::fromStdString(name), this, [addPresets, name] {
+      addPresets({name});
+    });
+  add_->setMenu(presets);
+  camera_ = button(tr("Camera…"),
+                   tr("Edit the selected view's camera: look-at, field of view or K R t, and "
+                      "align its image"));
   import_ = button(tr("Import\u2026"), tr("Import a drawing or photograph into the selected view"));
   up_ = button(tr("Up"), tr("Move the selected view up"));
   down_ = button(tr("Down"), tr("Move the selected view down"));
@@ -95,6 +117,9 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
   setWidget(body);
 
   connect(add_, &QToolButton::clicked, this, [this] { Q_EMIT addViewRequested(); });
+  connect(camera_, &QToolButton::clicked, this, [this] {
+    if (!selectedView().empty()) Q_EMIT editCameraRequested(selectedView());
+  });
   connect(import_, &QToolButton::clicked, this, [this] {
     if (!selectedView().empty()) Q_EMIT importImageRequested(selectedView());
   });
@@ -194,6 +219,7 @@ void ViewsDock::rebuild() {
 void ViewsDock::updateButtons() {
   const auto index = document_.project().indexOf(selectedView());
   import_->setEnabled(index.has_value());
+  camera_->setEnabled(index.has_value());
   remove_->setEnabled(index.has_value());
   up_->setEnabled(index && *index > 0);
   down_->setEnabled(index && *index + 1 < document_.project().views().size());

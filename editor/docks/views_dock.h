@@ -33,6 +33,7 @@ class ViewsDock : public QDockWidget {
  Q_SIGNALS:
   void goToViewRequested(const std::string& name);
   void addViewRequested();
+  void editCameraRequested(const std::string& name);
   void importImageRequested(const std::string& name);
   void errorOccurred(const QString& message);
 
@@ -43,7 +44,7 @@ class ViewsDock : public QDockWidget {
 
   ProjectDocument& document_;
   QListWidget* list_;
-  QToolButton *add_, *import_, *up_, *down_, *remove_;
+  QToolButton *add_, *camera_, *import_, *up_, *down_, *remove_;
   bool rebuilding_ = false;
   std::map<std::string, QIcon> thumbnails_;  // by image path
 };

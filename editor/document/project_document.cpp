@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aspect/camera/preset_views.h"
 #include "aspect/util/check.h"
 #include "document/commands.h"
 
@@ -103,6 +104,29 @@ Status ProjectDocument::addView(const std::string& name, const camera::Camera& c
   project::View view = *workspace_.project.takeView(name);
   undoStack_.push(new AddViewCommand(*this, project().views().size(), std::move(view)));
   return {};
+}
+
+Status ProjectDocument::addPresetViews(const std::vector<std::string>& names, int width,
+                                       int height) {
+  const std::vector<camera::PresetView> presets =
+      camera::presetViews(workspace_.scene->tessellation().vertices(), width, height);
+  std::vector<const camera::PresetView*> chosen;
+  for (const camera::PresetView& preset : presets)
+    if (names.empty() || std::find(names.begin(), names.end(), preset.name) != names.end())
+      chosen.push_back(&preset);
+  if (chosen.empty() || (!names.empty() && chosen.size() != names.size()))
+    return Error{"no such preset view (the presets are the report's nine fish views)"};
+  undoStack_.beginMacro(chosen.size() == 1
+                            ? QString("Add the %1 view").arg(QString::fromStdString(chosen[0]->name))
+                            : QString("Add %1 preset views").arg(chosen.size()));
+  Status added;
+  for (const camera::PresetView* preset : chosen) {
+    added = addView(freeViewName(preset->name), preset->camera);
+    if (!added.ok()) break;
+  }
+  undoStack_.endMacro();
+  if (!added.ok()) undoStack_.undo();  // none of them, rather than some
+  return added;
 }
 
 Status ProjectDocument::removeView(const std::string& name) {

@@ -86,6 +86,9 @@ class ProjectDocument : public QObject {
 
   // ---- Edits: each checks its input, then pushes one undo command that applies it. ----------
   Status addView(const std::string& name, const camera::Camera& camera);
+  // Some of the report's nine fish views (camera/preset_views.h; `names` empty: all nine),
+  // framed on this surface at `width` x `height`, as one undo step. A name in use gets -2, -3...
+  Status addPresetViews(const std::vector<std::string>& names, int width, int height);
   Status removeView(const std::string& name);
   Status renameView(const std::string& from, const std::string& to);
   Status moveView(const std::string& name, size_t index);

@@ -1053,3 +1053,32 @@ TEST_F(ProjectCli, PaintedStrokesBecomeTheViewsSamplesAndLayersHideAndShow) {
   EXPECT_EQ(manifest()["views"].size(), 0u);
   EXPECT_FALSE(fs::exists(fs::path(sidecars) / paintFile));  // no manifest names it now
 }
+
+// The report's nine fish views as presets: one by name, or all nine, framed on the project's
+// surface; the fish's own presets are its drawings' cameras (tests/core/camera).
+TEST_F(ProjectCli, PresetViewsAreAddedByNameOrAllNine) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  CliRun one = run("add-view " + project + " --preset left-up --width 64 --height 48");
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(manifest()["views"][0]["name"], "left-up");
+  EXPECT_EQ(manifest()["views"][0]["camera"]["width"], 64);
+  expectRefused("add-view " + project + " --preset all", project, {"left-up", "--replace"});
+  CliRun all = run("add-view " + project + " --preset all --replace");
+  ASSERT_EQ(all.status, 0) << all.err;
+  EXPECT_TRUE(contains(all.out, "9 preset views")) << all.out;
+  const json views = manifest()["views"];
+  ASSERT_EQ(views.size(), 9u);
+  EXPECT_EQ(views[0]["name"], "top");
+  EXPECT_EQ(views[8]["name"], "right-down");
+  EXPECT_EQ(views[3]["camera"]["width"], 1024);
+  // A preset with an image is captured as any view is.
+  ImageRGBA grey(64, 48);
+  for (size_t i = 0; i < grey.pixels.size(); ++i) grey.pixels[i] = i % 4 == 3 ? 1.0f : 0.3f;
+  const std::string png = image("grey.png", grey);
+  CliRun imported = run("add-view " + project + " --preset front --name front64 --width 64 " +
+                        "--height 48 --image " + png);
+  EXPECT_EQ(imported.status, 0) << imported.err;
+  expectRefused("add-view " + project + " --preset sideways", "sideways", {"not a preset"});
+  expectRefused("add-view " + project + " --name x", "add-view", {"--camera", "--preset"});
+  EXPECT_NE(run("add-view " + project + " --preset top --camera c.json").status, 0);
+}
