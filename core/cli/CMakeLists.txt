@@ -8,6 +8,7 @@ add_executable(aspect
   cmd_project.cpp
   cmd_edit.cpp
   image_args.cpp
+  camera_args.cpp
   project_session.cpp
   cmd_eval.cpp
   cmd_synth.cpp

@@ -11,6 +11,7 @@
 #include "aspect/paint/brush.h"
 #include "aspect/util/input_file.h"
 #include "aspect/workspace/workspace.h"
+#include "camera_args.h"
 #include "cli_support.h"
 #include "project_session.h"
 
@@ -130,10 +131,11 @@ void addSet(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("set", "Change a project's settings, or a view's weight and layers");
   struct Args {
-    std::string project, view, yiq, image, paint;
+    std::string project, view, yiq, image, paint, camera;
     int k = 0, bins = 0;
     float weight = -1.0f;
     double wait = kDefaultLockWaitSeconds;
+    CameraFitArgs fit;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
@@ -153,6 +155,11 @@ void addSet(CLI::App& app) {
   cmd->add_option("--paint", args->paint, "Show or hide the view's paint: shown or hidden")
       ->check(CLI::IsMember({"shown", "hidden"}))
       ->needs(view);
+  cmd->add_option("--camera", args->camera,
+                  "Give the view this camera (JSON; the size of its image and paint, if any) and "
+                  "capture its samples again")
+      ->needs(view);
+  addCameraFitOptions(*cmd, args->fit);
   addLockWaitOption(*cmd, args->wait);
   cmd->callback([args] {
     ProjectSession s = ProjectSession::openForWriting(args->project, "set", args->wait);
@@ -160,10 +167,23 @@ void addSet(CLI::App& app) {
     if (args->k > 0) st.samplesPerDirection = args->k;
     if (args->bins > 0) st.directionBinTarget = args->bins;
     if (!args->yiq.empty()) st.yiq = args->yiq == "on";
+    if (args->fit.given() && args->view.empty())
+      throw BadInput{
+          "set: --offset, --scale, --rotation and --points fit a view's camera: give "
+          "the view (--view)"};
     if (!args->view.empty()) {
       project::View& v = existingView(s, args->view);
       if (args->weight >= 0.0f) v.weight = args->weight;
-      const bool layersChange = !args->image.empty() || !args->paint.empty();
+      const bool cameraChanges = !args->camera.empty() || args->fit.given();
+      if (cameraChanges) {
+        const camera::Camera start =
+            args->camera.empty() ? v.camera : orBadInput(camera::Camera::load(args->camera));
+        const camera::Camera fitted = fittedCamera(start, args->fit);
+        if (auto problem = workspace::cameraProblem(v, fitted))
+          throw BadInput{args->project + ": " + *problem};
+        v.camera = fitted;
+      }
+      const bool layersChange = cameraChanges || !args->image.empty() || !args->paint.empty();
       if (!args->image.empty()) v.imageVisible = args->image == "shown";
       if (!args->paint.empty()) v.paintVisible = args->paint == "shown";
       if (layersChange)  // the samples are the visible layers' composite

@@ -16,6 +16,7 @@
 #include "aspect/io/image_io.h"
 #include "aspect/reconstruct/reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
+#include "camera_args.h"
 #include "cli_support.h"
 #include "image_args.h"
 #include "project_session.h"
@@ -106,6 +107,7 @@ void addAddView(CLI::App& app) {
     float alphaThreshold = 0.5f;
     bool replace = false;
     double wait = kDefaultLockWaitSeconds;
+    CameraFitArgs fit;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
@@ -136,12 +138,15 @@ void addAddView(CLI::App& app) {
       ->check(unitInterval())
       ->needs(imageOption);
   cmd->add_flag("--replace", args->replace, "Replace a view of the same name");
+  addCameraFitOptions(*cmd, args->fit);
   addLockWaitOption(*cmd, args->wait);
   cmd->callback([args, nameOption] {
     if (args->camera.empty() && args->preset.empty())
       throw BadInput{"add-view: give the view's camera (--camera C.json) or a preset (--preset)"};
-    if (args->preset == "all" && (nameOption->count() > 0 || !args->image.empty()))
-      throw BadInput{"add-view: --preset all adds nine views by their own names, without images"};
+    if (args->preset == "all" &&
+        (nameOption->count() > 0 || !args->image.empty() || args->fit.given()))
+      throw BadInput{
+          "add-view: --preset all adds nine views by their own names, without images or fitting"};
     const auto& names = camera::presetViewNames();
     if (!args->preset.empty() && args->preset != "all" &&
         std::find(names.begin(), names.end(), args->preset) == names.end())
@@ -153,9 +158,10 @@ void addAddView(CLI::App& app) {
     if (args->preset == "all")
       return addPresetViews(s, args->project, args->width, args->height, args->replace);
     if (nameOption->count() == 0) args->name = args->preset;
-    const camera::Camera cam = args->preset.empty()
-                                   ? orBadInput(camera::Camera::load(args->camera))
-                                   : presetCamera(s, args->preset, args->width, args->height);
+    const camera::Camera cam = fittedCamera(
+        args->preset.empty() ? orBadInput(camera::Camera::load(args->camera))
+                             : presetCamera(s, args->preset, args->width, args->height),
+        args->fit);
     if (s.project.findView(args->name)) {
       if (!args->replace)
         throw BadInput{args->project + ": a view named \"" + args->name +

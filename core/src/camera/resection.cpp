@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
+
+#include "aspect/util/input_file.h"
 
 namespace aspect::camera {
 namespace {
@@ -132,6 +135,57 @@ Expected<Resection> solveCamera(const Camera& initial, std::span<const Correspon
   }
   out.rmsErrorPixels = std::sqrt(sum / double(points.size()));
   return out;
+}
+
+Expected<std::vector<Correspondence>> parseCorrespondences(std::string_view text,
+                                                           const std::string& sourceName) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    return Error{sourceName + ": invalid JSON: " + e.what()};
+  }
+  if (!j.is_array())
+    return Error{sourceName + ": must be a list of {\"pixel\": [x, y], \"surface\": [x, y, z]}"};
+  std::vector<Correspondence> points;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const nlohmann::json& p = j[i];
+    const std::string where = sourceName + ": point " + std::to_string(i) + ": ";
+    auto numbers = [&](const char* field, size_t count) -> Expected<std::vector<double>> {
+      if (!p.is_object() || !p.contains(field))
+        return Error{where + "field \"" + field + "\" is missing"};
+      const nlohmann::json& v = p[field];
+      std::vector<double> out;
+      if (v.is_array() && v.size() == count)
+        for (const nlohmann::json& x : v)
+          if (x.is_number() && std::isfinite(x.get<double>())) out.push_back(x.get<double>());
+      if (out.size() != count)
+        return Error{where + "field \"" + field + "\" must be " + std::to_string(count) +
+                     " finite numbers"};
+      return out;
+    };
+    auto pixel = numbers("pixel", 2);
+    if (!pixel) return pixel.error();
+    auto surface = numbers("surface", 3);
+    if (!surface) return surface.error();
+    points.push_back(
+        {Vec2((*pixel)[0], (*pixel)[1]), Vec3((*surface)[0], (*surface)[1], (*surface)[2])});
+  }
+  return points;
+}
+
+Expected<std::vector<Correspondence>> loadCorrespondences(const std::filesystem::path& path) {
+  auto text = readInputFile(path, kPointsFileLimit);
+  if (!text.ok()) return text.error();
+  return parseCorrespondences(*text, path.string());
+}
+
+std::string correspondencesToJson(std::span<const Correspondence> points) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Correspondence& c : points)
+    j.push_back({{"pixel", {c.pixel.x(), c.pixel.y()}},
+                 {"surface", {c.world.x(), c.world.y(), c.world.z()}}});
+  return j.dump(2) + "\n";
 }
 
 }  // namespace aspect::camera

@@ -51,6 +51,16 @@ Expected<Workspace> Workspace::of(project::Project project,
   return w;
 }
 
+std::optional<std::string> cameraProblem(const project::View& view, const camera::Camera& camera) {
+  if ((!view.image && !view.paint) ||
+      (camera.width() == view.camera.width() && camera.height() == view.camera.height()))
+    return std::nullopt;
+  return "view \"" + view.name + "\" has " + (view.image ? "an image" : "paint") + " of " +
+         std::to_string(view.camera.width()) + "x" + std::to_string(view.camera.height()) +
+         " pixels: its camera must be that size too (got " + std::to_string(camera.width()) + "x" +
+         std::to_string(camera.height()) + ")";
+}
+
 Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
                                                    const raycast::RayScene& scene,
                                                    const project::View& view,

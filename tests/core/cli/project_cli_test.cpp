@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "aspect/camera/resection.h"
 #include "aspect/io/image_io.h"
 #include "aspect/project/project.h"
 #include "aspect/project/project_lock.h"
@@ -41,6 +42,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using aspect::Vec3;
 using aspect::io::ImageRGBA;
 using nlohmann::json;
 
@@ -1081,4 +1083,61 @@ TEST_F(ProjectCli, PresetViewsAreAddedByNameOrAllNine) {
   expectRefused("add-view " + project + " --preset sideways", "sideways", {"not a preset"});
   expectRefused("add-view " + project + " --name x", "add-view", {"--camera", "--preset"});
   EXPECT_NE(run("add-view " + project + " --preset top --camera c.json").status, 0);
+}
+
+// An image that sits a little off is fitted by changing the camera, never the image: moved by
+// --offset, or solved from picked points (--points), on add-view and on set.
+TEST_F(ProjectCli, AViewsCameraIsFittedToItsImageByAlignmentOrPickedPoints) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string cam = write("front.json", kFront);
+  const ImageRGBA input = noise(kWidth, kHeight, 3);
+  const std::string png = image("front.png", input);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + cam + " --image " + png).status,
+            0);
+  CliRun moved = run("set " + project + " --view front --offset 4,0");
+  ASSERT_EQ(moved.status, 0) << moved.err;
+  // Seen from the old camera, each surface point now shows the image 4 pixels to its right.
+  const std::string out = (dir / "old-camera.png").string();
+  ASSERT_EQ(run("render " + project + " --camera " + cam + " -k 1 -o " + out).status, 0);
+  const ImageRGBA rendered = aspect::io::readImage(out).value();
+  int covered = 0, agree = 0;
+  for (int y = 2; y < kHeight - 2; ++y)
+    for (int x = 2; x < kWidth - 8; ++x) {
+      if (rendered.at(x, y)[3] < 1.0f || rendered.at(x - 2, y)[3] < 1.0f ||
+          rendered.at(x + 6, y)[3] < 1.0f)
+        continue;  // away from the silhouette
+      ++covered;
+      bool same = true;
+      for (int c = 0; c < 3; ++c)
+        same = same && std::abs(srgb8(rendered.at(x, y)[c]) - srgb8(input.at(x + 4, y)[c])) <= 2;
+      agree += same;
+    }
+  EXPECT_GT(covered, 200);
+  EXPECT_GT(agree, covered * 9 / 10) << agree << " of " << covered;
+
+  // Points picked on the image and the surface solve the camera from a rough one.
+  const aspect::camera::Camera truth = aspect::camera::Camera::parse(kFront, "front").value();
+  std::vector<aspect::camera::Correspondence> points;
+  for (const Vec3& world : {Vec3(0.5, 0.5, 0.5), Vec3(-0.5, 0.4, 0.6), Vec3(0.6, -0.5, 0.4),
+                            Vec3(-0.4, -0.6, 0.5), Vec3(0.5, 0.6, -0.4), Vec3(0.6, -0.4, -0.5)})
+    points.push_back({truth.project(world).value(), world});
+  const std::string picked = write("points.json", aspect::camera::correspondencesToJson(points));
+  const std::string rough = write(
+      "rough.json", R"({"width": 64, "height": 48, "eye": [2.2, 1.3, 3.3], "target": [0.1, 0, 0],
+        "up": [0, 1, 0], "fov_y_deg": 46})");
+  CliRun solved = run("add-view " + project + " --name solved --camera " + rough + " --points " +
+                      picked + " --image " + png);
+  ASSERT_EQ(solved.status, 0) << solved.err;
+  EXPECT_TRUE(contains(solved.out, "camera solved from 6 points: 0.00 pixels RMS")) << solved.out;
+  const auto camera =
+      aspect::camera::Camera::fromJson(manifest()["views"][1]["camera"], "manifest").value();
+  EXPECT_LT((camera.position() - truth.position()).norm(), 1e-3);
+
+  expectRefused("set " + project + " --view front --points " + write("few.json", "[]"), "few.json",
+                {"at least 4"});
+  expectRefused("set " + project + " --offset 1,2", "--view");
+  expectRefused("set " + project + " --view front --camera " +
+                    write("big.json", R"({"width": 640, "height": 480, "eye": [2, 1.5, 3],
+                      "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40})"),
+                project, {"view \"front\" has an image of 64x48 pixels", "got 640x480"});
 }

@@ -4,7 +4,10 @@
 // starting camera's principal point are kept, so four points (eight equations, seven unknowns)
 // are enough; the starting camera is the view's own, usually roughly right already.
 
+#include <filesystem>
 #include <span>
+#include <string_view>
+#include <vector>
 
 #include "aspect/camera/camera.h"
 #include "aspect/util/expected.h"
@@ -28,5 +31,12 @@ inline constexpr int kMinCorrespondences = 4;
 // sense over their pixel errors. Refused with fewer than four, with the surface points all on a
 // line, and when no camera in front of every point fits.
 Expected<Resection> solveCamera(const Camera& initial, std::span<const Correspondence> points);
+
+// Picked points as JSON, a list of {"pixel": [x, y], "surface": [x, y, z]}; errors start with
+// `sourceName` and name the point and the field. load() reads a file of at most 1 MiB.
+Expected<std::vector<Correspondence>> parseCorrespondences(std::string_view text,
+                                                           const std::string& sourceName);
+Expected<std::vector<Correspondence>> loadCorrespondences(const std::filesystem::path& path);
+std::string correspondencesToJson(std::span<const Correspondence> points);
 
 }  // namespace aspect::camera

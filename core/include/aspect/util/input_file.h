@@ -26,6 +26,7 @@ inline constexpr InputLimit kCameraFileLimit{1 * kMiB, "a camera file"};
 inline constexpr InputLimit kImageFileLimit{4 * kGiB, "an image file"};
 inline constexpr InputLimit kManifestFileLimit{64 * kMiB, "a project manifest"};
 inline constexpr InputLimit kSamplesFileLimit{16 * kGiB, "a samples file"};
+inline constexpr InputLimit kPointsFileLimit{1 * kMiB, "a points file"};
 
 // "2 GiB", "1.5 MiB", "300 bytes".
 std::string byteSizeText(uint64_t bytes);

@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "aspect/compress/image_representation.h"
 #include "aspect/io/image_io.h"
@@ -56,6 +58,10 @@ Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
                                                    const project::View& view,
                                                    const io::ImageRGBA* paintLayer = nullptr,
                                                    const ProgressCallback& progress = {});
+
+// Why `camera` cannot be the view's (its image and paint are at the view's camera's size, and
+// stay as they are), or nothing.
+std::optional<std::string> cameraProblem(const project::View& view, const camera::Camera& camera);
 
 // The reconstruction a project's settings ask for: k samples per direction from max(3, k)
 // direction bins, YIQ as set, the constant fit. What `aspect render` and `aspect bake` use when no
