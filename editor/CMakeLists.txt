@@ -15,6 +15,7 @@ add_library(aspect_editor_lib STATIC
   docks/views_dock.cpp
   docks/blend_dock.cpp
   docks/paint_dock.cpp
+  dialogs/camera_dialog.cpp
   window/main_window.cpp)
 target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aspect_editor_lib

@@ -1,5 +1,5 @@
-// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME] [--screenshot OUT.png]: the editor's
-// window on a project, a new project on a mesh, or nothing.
+// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME [--dialog camera]] [--screenshot OUT.png]:
+// the editor's window on a project, a new project on a mesh, or nothing.
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
@@ -8,8 +8,8 @@
 
 #include <cstdio>
 
-#include "preview/preview_engine.h"
 #include "docks/views_dock.h"
+#include "preview/preview_engine.h"
 #include "viewport/viewport.h"
 #include "window/main_window.h"
 
@@ -26,7 +26,9 @@ void screenshotWhenReady(aspect::editor::MainWindow& window, const QString& path
         !window.viewport() || (window.viewport()->converged() && !window.previewEngine()->baking());
     if (!ready && clock->elapsed() < timeoutMs) return;
     poll->stop();
-    const bool saved = window.grab().save(path);
+    // An open dialog (--dialog) is pictured alone, the window otherwise.
+    QWidget* dialog = QApplication::activeModalWidget();
+    const bool saved = (dialog ? dialog->grab() : window.grab()).save(path);
     std::fprintf(stderr, "%s: %s%s\n", path.toLocal8Bit().constData(),
                  saved ? "saved" : "cannot be written",
                  ready ? "" : " (before the preview was ready)");
@@ -64,6 +66,8 @@ int main(int argc, char** argv) {
   parser.addOption(screenshot);
   QCommandLineOption view("view", "Look through the camera of view NAME", "NAME");
   parser.addOption(view);
+  QCommandLineOption dialog("dialog", "Open a dialog on the view: camera", "NAME");
+  parser.addOption(dialog);
   parser.process(app);
 
   aspect::editor::MainWindow window;
@@ -79,6 +83,7 @@ int main(int argc, char** argv) {
     }
     window.viewport()->goToView(parser.value(view).toStdString(), false);
     window.viewsDock()->select(parser.value(view).toStdString());
+    if (parser.value(dialog) == "camera") window.editCamera(parser.value(view).toStdString());
   }
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);

@@ -94,16 +94,14 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
   presets->addAction(tr("From the Viewport…"), this, [this] { Q_EMIT addViewRequested(); });
   presets->addSeparator();
   auto addPresets = [this](std::vector<std::string> names) {
-    const Status s =
-        document_.addPresetViews(names, camera::kPresetWidth, camera::kPresetHeight);
+    const Status s = document_.addPresetViews(names, camera::kPresetWidth, camera::kPresetHeight);
     if (!s.ok()) Q_EMIT errorOccurred(QString::fromStdString(s.error().message));
   };
   presets->addAction(tr("The Nine Fish Views"), this, [addPresets] { addPresets({}); })
       ->setToolTip(tr("Top, front, back, both sides, and both sides tilted up and down"));
   for (const std::string& name : camera::presetViewNames())
-    presets->addAction(QString::fromStdString(name), this, [addPresets, name] {
-      addPresets({name});
-    });
+    presets->addAction(QString::fromStdString(name), this,
+                       [addPresets, name] { addPresets({name}); });
   add_->setMenu(presets);
   camera_ = button(tr("Camera…"),
                    tr("Edit the selected view's camera: look-at, field of view or K R t, and "

@@ -127,6 +127,29 @@ void ClearPaintCommand::undo() {
   document_.applyPaintLayer(name_, std::move(layer_));
 }
 
+SetViewCameraCommand::SetViewCameraCommand(ProjectDocument& document, std::string name,
+                                           camera::Camera from, camera::Camera to,
+                                           const QString& text, int mergeKey)
+    : document_(document),
+      name_(std::move(name)),
+      from_(std::move(from)),
+      to_(std::move(to)),
+      mergeKey_(mergeKey) {
+  setText(text);
+}
+void SetViewCameraCommand::redo() {
+  document_.applyCamera(name_, to_);
+}
+void SetViewCameraCommand::undo() {
+  document_.applyCamera(name_, from_);
+}
+bool SetViewCameraCommand::mergeWith(const QUndoCommand* other) {
+  const auto* next = static_cast<const SetViewCameraCommand*>(other);
+  if (next->mergeKey_ != mergeKey_ || next->name_ != name_) return false;
+  to_ = next->to_;
+  return true;
+}
+
 SetSettingsCommand::SetSettingsCommand(ProjectDocument& document, const project::Settings& from,
                                        const project::Settings& to)
     : document_(document), from_(from), to_(to) {

@@ -73,6 +73,23 @@ class SetViewWeightCommand : public QUndoCommand {
   float from_, to_;
 };
 
+// Consecutive changes with one merge key (a camera dialog's session) are one step.
+class SetViewCameraCommand : public QUndoCommand {
+ public:
+  SetViewCameraCommand(ProjectDocument& document, std::string name, camera::Camera from,
+                       camera::Camera to, const QString& text, int mergeKey);
+  void redo() override;
+  void undo() override;
+  int id() const override { return mergeKey_ > 0 ? 2 : -1; }
+  bool mergeWith(const QUndoCommand* other) override;
+
+ private:
+  ProjectDocument& document_;
+  std::string name_;
+  camera::Camera from_, to_;
+  int mergeKey_;
+};
+
 class SetViewImageCommand : public QUndoCommand {
  public:
   SetViewImageCommand(ProjectDocument& document, std::string name, ViewImage image,

@@ -116,9 +116,9 @@ Status ProjectDocument::addPresetViews(const std::vector<std::string>& names, in
       chosen.push_back(&preset);
   if (chosen.empty() || (!names.empty() && chosen.size() != names.size()))
     return Error{"no such preset view (the presets are the report's nine fish views)"};
-  undoStack_.beginMacro(chosen.size() == 1
-                            ? QString("Add the %1 view").arg(QString::fromStdString(chosen[0]->name))
-                            : QString("Add %1 preset views").arg(chosen.size()));
+  undoStack_.beginMacro(
+      chosen.size() == 1 ? QString("Add the %1 view").arg(QString::fromStdString(chosen[0]->name))
+                         : QString("Add %1 preset views").arg(chosen.size()));
   Status added;
   for (const camera::PresetView* preset : chosen) {
     added = addView(freeViewName(preset->name), preset->camera);
@@ -151,6 +151,15 @@ Status ProjectDocument::moveView(const std::string& name, size_t index) {
   index = std::min(index, project().views().size() - 1);
   if (index == *from) return {};
   undoStack_.push(new MoveViewCommand(*this, name, *from, index));
+  return {};
+}
+
+Status ProjectDocument::setViewCamera(const std::string& name, const camera::Camera& camera,
+                                      const QString& actionText, int mergeKey) {
+  const project::View* v = project().findView(name);
+  if (!v) return Error{"no view named " + quoted(name)};
+  if (auto problem = workspace::cameraProblem(*v, camera)) return Error{*problem};
+  undoStack_.push(new SetViewCameraCommand(*this, name, v->camera, camera, actionText, mergeKey));
   return {};
 }
 
@@ -332,6 +341,13 @@ void ProjectDocument::applyWeight(const std::string& name, float weight) {
   v.weight = weight;
   workspace_.store->setSourceWeight(v.source, weight);
   notify({ChangeEvent::Kind::ViewSamples, name, {}});
+}
+
+void ProjectDocument::applyCamera(const std::string& name, const camera::Camera& camera) {
+  project::View& v = view(name);
+  v.camera = camera;
+  notify({ChangeEvent::Kind::ViewCamera, name, {}});
+  recapture(v);
 }
 
 ViewImage ProjectDocument::applyViewImage(const std::string& name, ViewImage image) {

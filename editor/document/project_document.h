@@ -35,6 +35,7 @@ struct ChangeEvent {
     ViewRenamed,  // view: the new name, previousName: the old
     ViewMoved,    // the order of the views changed
     ViewSamples,  // a view's image, samples or weight changed
+    ViewCamera,   // a view's camera changed (its samples follow with ViewSamples)
     Settings,     // samples per direction, YIQ, direction bins
     Saved,        // path() or the clean state changed
   };
@@ -94,6 +95,11 @@ class ProjectDocument : public QObject {
   Status moveView(const std::string& name, size_t index);
   // Weight 0 hides the view's samples from the blend without removing them.
   Status setViewWeight(const std::string& name, float weight);
+  // Gives the view another camera; its image and paint stay as they are and its samples are
+  // captured again. Changes with the same `mergeKey` (> 0: one camera dialog's session, an
+  // alignment being dragged) merge into one undo step.
+  Status setViewCamera(const std::string& name, const camera::Camera& camera,
+                       const QString& actionText, int mergeKey = 0);
   // Replaces the view's image and samples (captured by document/image_import.h).
   Status setViewImage(const std::string& name, ViewImage image, const QString& actionText);
   // Consecutive changes of the same setting merge into one undo step (a slider's drag).
@@ -123,6 +129,7 @@ class ProjectDocument : public QObject {
   void applyRename(const std::string& from, const std::string& to);
   void applyMove(const std::string& name, size_t index);
   void applyWeight(const std::string& name, float weight);
+  void applyCamera(const std::string& name, const camera::Camera& camera);
   // Returns what the view had.
   ViewImage applyViewImage(const std::string& name, ViewImage image);
   void applySettings(const project::Settings& settings);

@@ -51,6 +51,13 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
     if (e.kind == ChangeEvent::Kind::ViewRenamed && e.previousName == lockedView_)
       lockedView_ = e.view;
     if (e.kind == ChangeEvent::Kind::ViewRemoved && e.view == lockedView_) lockedView_.clear();
+    // Looking through a view whose camera changed (an alignment): keep looking through it.
+    if (e.kind == ChangeEvent::Kind::ViewCamera && e.view == lockedView_ && orbit_.locked() &&
+        !animation_.isActive()) {
+      goToView(document_.project().findView(e.view)->camera, false);
+      enterPaintView();
+    }
+    if (e.kind == ChangeEvent::Kind::ViewSamples && e.view == lockedView_) loadImageOverlay();
     update();
   });
   connect(&engine_, &PreviewEngine::previewReady, this, [this] { update(); });
@@ -119,6 +126,7 @@ void Viewport::goToView(const std::string& view, bool animate) {
   lockedView_ = view;
   goToView(v->camera, animate);
   enterPaintView();
+  loadImageOverlay();
 }
 
 std::string Viewport::paintView() const {
@@ -188,20 +196,59 @@ void Viewport::updateOverlay(const paint::PixelRect& rect) {
   update();
 }
 
+QRectF Viewport::viewRect(const camera::Camera& view) const {
+  const double dpr = devicePixelRatioF();
+  const double scale = std::min(width() * dpr / view.width(), height() * dpr / view.height()) / dpr;
+  return QRectF((width() - scale * view.width()) / 2, (height() - scale * view.height()) / 2,
+                scale * view.width(), scale * view.height());
+}
+
+void Viewport::setImageOverlayOpacity(double opacity) {
+  imageOverlayOpacity_ = std::clamp(opacity, 0.0, 1.0);
+  loadImageOverlay();
+  update();
+}
+
+void Viewport::loadImageOverlay() {
+  const project::View* v = document_.project().findView(lockedView_);
+  if (imageOverlayOpacity_ <= 0.0 || !v || !v->image) {
+    imageOverlay_ = QImage();
+    imageOverlayPath_.clear();
+    return;
+  }
+  if (v->image->string() == imageOverlayPath_ && !imageOverlay_.isNull()) return;
+  // Read as Aspect reads every image (any format OpenImageIO reads), shown in sRGB.
+  auto image = io::readImage(*v->image);
+  imageOverlayPath_ = v->image->string();
+  imageOverlay_ = QImage();
+  if (!image) return Q_EMIT hint(QString::fromStdString(image.error().message));
+  imageOverlay_ = QImage(image->width, image->height, QImage::Format_ARGB32);
+  for (int y = 0; y < image->height; ++y) {
+    auto* row = reinterpret_cast<QRgb*>(imageOverlay_.scanLine(y));
+    for (int x = 0; x < image->width; ++x) {
+      const float* p = image->at(x, y);
+      auto code = [](float c) {
+        return int(std::lround(255.0f * io::linearToSrgb(std::clamp(c, 0.0f, 1.0f))));
+      };
+      row[x] = qRgba(code(p[0]), code(p[1]), code(p[2]),
+                     int(std::lround(255.0f * std::clamp(p[3], 0.0f, 1.0f))));
+    }
+  }
+}
+
 void Viewport::paintOverlay(QPainter& painter) {
   const bool painting = tool_ == Tool::Brush || tool_ == Tool::Eraser;
   const std::string view = paintView();
+  painter.setRenderHint(QPainter::SmoothPixmapTransform);
+  if (!view.empty() && !imageOverlay_.isNull() && imageOverlayOpacity_ > 0.0) {
+    // The view's image over the model, whole, to line the two up.
+    painter.setOpacity(imageOverlayOpacity_);
+    painter.drawImage(viewRect(document_.project().findView(view)->camera), imageOverlay_);
+    painter.setOpacity(1.0);
+  }
   if (!view.empty() && !overlay_.isNull() && (document_.stroking() || !engine_.upToDate())) {
     // The layer where the bake has not caught up yet: as the view shows it, fitted like the view.
-    const project::View* v = document_.project().findView(view);
-    const double dpr = devicePixelRatioF();
-    const double scale =
-        std::min(width() * dpr / v->camera.width(), height() * dpr / v->camera.height()) / dpr;
-    const QRectF target((width() - scale * v->camera.width()) / 2,
-                        (height() - scale * v->camera.height()) / 2, scale * v->camera.width(),
-                        scale * v->camera.height());
-    painter.setRenderHint(QPainter::SmoothPixmapTransform);
-    painter.drawImage(target, overlay_);
+    painter.drawImage(viewRect(document_.project().findView(view)->camera), overlay_);
   }
   if (painting && mouseInside_) {
     // The brush's outline, at its size on screen.
@@ -354,7 +401,9 @@ bool Viewport::overlayNeeded() const {
   const bool painting = tool_ == Tool::Brush || tool_ == Tool::Eraser;
   const bool layerShown =
       !paintView().empty() && !overlay_.isNull() && (document_.stroking() || !engine_.upToDate());
-  return layerShown || (painting && mouseInside_);
+  const bool imageShown =
+      !paintView().empty() && !imageOverlay_.isNull() && imageOverlayOpacity_ > 0.0;
+  return layerShown || imageShown || (painting && mouseInside_);
 }
 
 void Viewport::mousePressEvent(QMouseEvent* event) {

@@ -58,6 +58,11 @@ class Viewport : public QOpenGLWidget {
   // The view pixel under a point of the widget (while looking through a view).
   std::optional<Vec2> viewPixelAt(const QPointF& widgetPoint) const;
 
+  // How strongly the looked-through view's image shows over the model (0: not at all, 1:
+  // opaque): for lining the image up with the model (dialogs/camera_dialog.h).
+  void setImageOverlayOpacity(double opacity);
+  double imageOverlayOpacity() const { return imageOverlayOpacity_; }
+
   // True when the picture on screen is the slice filled for the current eye from the current
   // preview (nothing left to refill): what tests and the benchmark wait for.
   bool converged() const;
@@ -91,6 +96,9 @@ class Viewport : public QOpenGLWidget {
   void paintOverlay(QPainter& painter);
   void updateOverlay(const paint::PixelRect& rect);
   void enterPaintView();
+  void loadImageOverlay();
+  // Where a view's picture lies in the widget (fitted and centred, as the view is shown).
+  QRectF viewRect(const camera::Camera& view) const;
   double pressureOf(const QMouseEvent* event) const;
 
   ProjectDocument& document_;
@@ -125,6 +133,9 @@ class Viewport : public QOpenGLWidget {
   paint::Brush brush_;
   std::string lockedView_;
   QImage overlay_;
+  QImage imageOverlay_;  // the view's image, loaded while the opacity is above 0
+  std::string imageOverlayPath_;
+  double imageOverlayOpacity_ = 0.0;
   std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface
   bool stroking_ = false;
   QPointF mouse_;

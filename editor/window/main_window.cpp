@@ -19,6 +19,8 @@
 #include <QStatusBar>
 #include <QtConcurrent/QtConcurrentRun>
 
+#include "aspect/camera/preset_views.h"
+#include "dialogs/camera_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/paint_dock.h"
 #include "docks/views_dock.h"
@@ -186,6 +188,14 @@ void MainWindow::buildMenus() {
     if (viewsDock_ && !viewsDock_->selectedView().empty())
       chooseAndImport(viewsDock_->selectedView());
   });
+  views->addAction(tr("Add the &Nine Fish Views"), this, [this] {
+    if (!document_) return;
+    const Status s = document_->addPresetViews({}, camera::kPresetWidth, camera::kPresetHeight);
+    if (!s.ok()) showError(QString::fromStdString(s.error().message));
+  });
+  views->addAction(tr("Edit the Selected View's &Camera\u2026"), this, [this] {
+    if (viewsDock_ && !viewsDock_->selectedView().empty()) editCamera(viewsDock_->selectedView());
+  });
 }
 
 void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
@@ -283,6 +293,7 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   connect(viewsDock_, &ViewsDock::goToViewRequested, this,
           [this](const std::string& name) { viewport_->goToView(name); });
   connect(viewsDock_, &ViewsDock::addViewRequested, this, &MainWindow::askAndAddView);
+  connect(viewsDock_, &ViewsDock::editCameraRequested, this, &MainWindow::editCamera);
   connect(viewsDock_, &ViewsDock::importImageRequested, this, &MainWindow::chooseAndImport);
   connect(viewsDock_, &ViewsDock::errorOccurred, this, &MainWindow::showError);
   connect(blendDock_, &BlendDock::errorOccurred, this, &MainWindow::showError);
@@ -420,6 +431,15 @@ void MainWindow::addViewFromViewport(const std::string& name) {
   const Status s = document_->addView(name, now.resized(width, height));
   if (!s.ok()) return showError(QString::fromStdString(s.error().message));
   viewsDock_->select(name);
+}
+
+void MainWindow::editCamera(const std::string& name) {
+  if (!document_ || !viewport_ || !document_->project().findView(name)) return;
+  // Through the view's own camera, so that the image lies over the model as it will be captured.
+  viewport_->goToView(name, false);
+  auto* dialog = new CameraDialog(*document_, *viewport_, name, this);
+  dialog->setAttribute(Qt::WA_DeleteOnClose);
+  dialog->open();  // window-modal: the viewport shows every change, nothing else edits meanwhile
 }
 
 void MainWindow::askAndAddView() {

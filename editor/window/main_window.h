@@ -41,6 +41,8 @@ class MainWindow : public QMainWindow {
   // Imports an image into a view in the background; the edit lands when the capture is done.
   void importImage(const std::string& view, const std::filesystem::path& image);
   void addViewFromViewport(const std::string& name);
+  // Opens the camera dialog on a view (dialogs/camera_dialog.h), looking through it.
+  void editCamera(const std::string& name);
 
   // Offers to recover what an editor that did not close normally autosaved; true when a project
   // was recovered (it is then the window's document).

@@ -19,31 +19,33 @@ Vec2 movedPixel(const Camera& camera, const ImageAlignment& alignment, const Vec
   return moved.project(world).value();
 }
 
-TEST(ImageAlignment, ShiftScaleAndTurnMoveEverySurfacePointWithTheImage) {
+// Moving the image over the model by M, the image's pixel p lies over what the camera showed at
+// M p: the new camera shows that surface point at p, so every surface point moves by M^-1.
+TEST(ImageAlignment, ShiftScaleAndTurnMoveTheModelUnderTheImageTheOtherWay) {
   const Camera camera = frontCamera();
   const Vec2 centre(320, 240);
   ImageAlignment shift;
   shift.offset = Vec2(12, -7);
-  EXPECT_LT((movedPixel(camera, shift, Vec2(100, 50)) - Vec2(112, 43)).norm(), 1e-6);
+  EXPECT_LT((movedPixel(camera, shift, Vec2(100, 50)) - Vec2(88, 57)).norm(), 1e-6);
 
-  ImageAlignment twice;
+  ImageAlignment twice;  // the image twice as large: the model half as large under it
   twice.scale = 2.0;
-  EXPECT_LT((movedPixel(camera, twice, Vec2(300, 250)) - Vec2(280, 260)).norm(), 1e-6);
+  EXPECT_LT((movedPixel(camera, twice, Vec2(300, 250)) - Vec2(310, 245)).norm(), 1e-6);
   EXPECT_LT((movedPixel(camera, twice, centre) - centre).norm(), 1e-6);
 
-  // A quarter turn counter-clockwise as seen: right of the centre goes above it (y is down).
+  // The image a quarter turn counter-clockwise as seen: the model turns clockwise under it, so
+  // right of the centre goes below it (y is down).
   ImageAlignment turn;
   turn.rotationDegrees = 90.0;
-  EXPECT_LT((movedPixel(camera, turn, centre + Vec2(50, 0)) - (centre + Vec2(0, -50))).norm(),
-            1e-6);
+  EXPECT_LT((movedPixel(camera, turn, centre + Vec2(50, 0)) - (centre + Vec2(0, 50))).norm(), 1e-6);
 
-  // All three at once, applied about the centre: scale and turn, then shift.
+  // All three at once, about the centre: M = shift after turn after scale, undone in reverse.
   ImageAlignment all;
   all.offset = Vec2(5, 6);
   all.scale = 0.5;
   all.rotationDegrees = 90.0;
-  EXPECT_LT((movedPixel(camera, all, centre + Vec2(40, 0)) - (centre + Vec2(5, 6 - 20))).norm(),
-            1e-6);
+  // (40, 0) - offset = (35, -6); turned back (clockwise as seen) (6, 35); scaled back (12, 70).
+  EXPECT_LT((movedPixel(camera, all, centre + Vec2(40, 0)) - (centre + Vec2(12, 70))).norm(), 1e-6);
   // The image stays the camera's size and the eye stays where it was (the camera only turns
   // and zooms: a 2D motion of the picture is one of the camera's intrinsics and roll).
   const Camera moved = aligned(camera, all).value();

@@ -1096,20 +1096,21 @@ TEST_F(ProjectCli, AViewsCameraIsFittedToItsImageByAlignmentOrPickedPoints) {
             0);
   CliRun moved = run("set " + project + " --view front --offset 4,0");
   ASSERT_EQ(moved.status, 0) << moved.err;
-  // Seen from the old camera, each surface point now shows the image 4 pixels to its right.
+  // Seen from the old camera, the image has moved 4 pixels right: each pixel shows what was
+  // 4 pixels to its left.
   const std::string out = (dir / "old-camera.png").string();
   ASSERT_EQ(run("render " + project + " --camera " + cam + " -k 1 -o " + out).status, 0);
   const ImageRGBA rendered = aspect::io::readImage(out).value();
   int covered = 0, agree = 0;
   for (int y = 2; y < kHeight - 2; ++y)
-    for (int x = 2; x < kWidth - 8; ++x) {
-      if (rendered.at(x, y)[3] < 1.0f || rendered.at(x - 2, y)[3] < 1.0f ||
-          rendered.at(x + 6, y)[3] < 1.0f)
+    for (int x = 8; x < kWidth - 2; ++x) {
+      if (rendered.at(x, y)[3] < 1.0f || rendered.at(x - 6, y)[3] < 1.0f ||
+          rendered.at(x + 2, y)[3] < 1.0f)
         continue;  // away from the silhouette
       ++covered;
       bool same = true;
       for (int c = 0; c < 3; ++c)
-        same = same && std::abs(srgb8(rendered.at(x, y)[c]) - srgb8(input.at(x + 4, y)[c])) <= 2;
+        same = same && std::abs(srgb8(rendered.at(x, y)[c]) - srgb8(input.at(x - 4, y)[c])) <= 2;
       agree += same;
     }
   EXPECT_GT(covered, 200);

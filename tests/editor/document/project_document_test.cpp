@@ -5,12 +5,15 @@
 #include <QSignalSpy>
 #include <QUndoStack>
 
+#include <nlohmann/json.hpp>
+
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "aspect/camera/camera.h"
+#include "aspect/camera/image_alignment.h"
 #include "document/image_import.h"
 #include "test_meshes.h"
 
@@ -321,6 +324,65 @@ TEST_F(PaintingTest, LayersHideShowAndClearWithoutTouchingEachOther) {
   doc->undoStack().undo();
   EXPECT_TRUE(layerIsRedAt(*doc, "left", 300, 250));
   EXPECT_EQ(doc->project().findView("left")->samples.size(), all);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+TEST_F(ProjectDocumentTest, TheNineFishViewsAreOneUndoStepAndKeepNamesFree) {
+  ASSERT_TRUE(doc->addView("top", fishCamera("top")).ok());
+  const int before = doc->undoStack().count();
+  ASSERT_TRUE(doc->addPresetViews({}, 320, 240).ok());
+  EXPECT_EQ(doc->undoStack().count(), before + 1);
+  ASSERT_EQ(doc->project().views().size(), 10u);
+  EXPECT_TRUE(doc->project().findView("top-2"));  // "top" was taken
+  EXPECT_TRUE(doc->project().findView("right-down"));
+  EXPECT_EQ(doc->project().findView("left-up")->camera.width(), 320);
+  doc->undoStack().undo();
+  EXPECT_EQ(doc->project().views().size(), 1u);
+  ASSERT_TRUE(doc->addPresetViews({"back"}, 320, 240).ok());
+  EXPECT_EQ(doc->project().views().back().name, "back");
+  EXPECT_FALSE(doc->addPresetViews({"sideways"}, 320, 240).ok());
+  EXPECT_EQ(doc->project().views().size(), 2u);
+}
+
+TEST_F(ProjectDocumentTest, ANewCameraCapturesTheViewAgainAndOneDialogsChangesMerge) {
+  ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
+  importFish("left");
+  const camera::Camera original = doc->project().findView("left")->camera;
+  const std::vector<samples::Sample> originalSamples = doc->project().findView("left")->samples;
+  const int before = doc->undoStack().count();
+  for (double x : {4.0, 8.0, 12.0}) {
+    camera::ImageAlignment alignment;
+    alignment.offset = Vec2(x, 0.0);
+    ASSERT_TRUE(
+        doc->setViewCamera("left", camera::aligned(original, alignment).value(), "align", 7).ok());
+  }
+  EXPECT_EQ(doc->undoStack().count(), before + 1);  // one step for the three
+  const project::View& moved = *doc->project().findView("left");
+  EXPECT_NE(moved.camera.toJson(), original.toJson());
+  ASSERT_FALSE(moved.samples.empty());
+  // The samples were captured again: the same image seen by another camera lands elsewhere.
+  EXPECT_FALSE(moved.samples.size() == originalSamples.size() &&
+               std::equal(moved.samples.begin(), moved.samples.end(), originalSamples.begin(),
+                          [](const samples::Sample& a, const samples::Sample& b) {
+                            return a.chart == b.chart && a.s == b.s && a.t == b.t;
+                          }));
+  EXPECT_EQ(doc->store().sampleCount(), moved.samples.size());
+  doc->undoStack().undo();
+  EXPECT_EQ(doc->project().findView("left")->camera.toJson(), original.toJson());
+  EXPECT_EQ(doc->project().findView("left")->samples.size(), originalSamples.size());
+  // Another key is another step; a camera of another size than the image is refused.
+  doc->undoStack().redo();
+  ASSERT_TRUE(doc->setViewCamera("left", original, "back", 8).ok());
+  EXPECT_EQ(doc->undoStack().count(), before + 2);
+  auto refused = doc->setViewCamera("left", original.resized(320, 240), "small");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("640x480"), std::string::npos);
+  EXPECT_EQ(doc->undoStack().count(), before + 2);
 }
 
 }  // namespace

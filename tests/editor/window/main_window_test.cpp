@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QListWidget>
 #include <QMouseEvent>
@@ -17,12 +18,14 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include <unistd.h>
 
 #include "aspect/compress/representation_cache.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
+#include "dialogs/camera_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/paint_dock.h"
 #include "docks/views_dock.h"
@@ -307,3 +310,59 @@ int main(int argc, char** argv) {
   }
   return RUN_ALL_TESTS();
 }
+
+namespace aspect::editor {
+namespace {
+
+// Lining an image up: the dialog moves the image over the model (the camera changes, the
+// viewport looks through the new one at once), Cancel takes it all back, OK keeps one step.
+TEST_F(MainWindowTest, TheCameraDialogLinesTheImageUpAndCancelTakesItBack) {
+  ASSERT_TRUE(fs::copy_file(*dir / "fish.aspect", *dir / "camera.aspect"));
+  fs::copy(*dir / "fish.aspect.d", *dir / "camera.aspect.d", fs::copy_options::recursive);
+  fs::remove(*dir / "camera.aspect.d" / ".lock");
+  ASSERT_TRUE(openAndConverge(*dir / "camera.aspect"));
+  ProjectDocument& doc = *window->document();
+  Viewport* viewport = window->viewport();
+  const std::string original = doc.project().findView("left")->camera.toJson().dump();
+  const int undoIndex = doc.undoStack().index();
+
+  window->editCamera("left");
+  auto* dialog = window->findChild<CameraDialog*>();
+  ASSERT_TRUE(dialog);
+  ASSERT_TRUE(waitFor([&] { return dialog->isVisible(); }, 10));
+  EXPECT_EQ(viewport->paintView(), "left");
+  EXPECT_GE(viewport->imageOverlayOpacity(), 0.5);  // the image shows over the model
+  const Vec3 centre = viewport->bounds().center();
+  const Vec2 before = viewport->camera().project(centre).value();
+  auto* offsetX = dialog->findChild<QDoubleSpinBox*>("offsetX");
+  ASSERT_TRUE(offsetX);
+  offsetX->setValue(10.0);
+  // The model moves 10 image pixels left under the image (the image moved right over it), and
+  // the viewport looks through the new camera at once.
+  const camera::Camera& view = doc.project().findView("left")->camera;
+  const double scale = std::min(double(viewport->camera().width()) / view.width(),
+                                double(viewport->camera().height()) / view.height());
+  const Vec2 after = viewport->camera().project(centre).value();
+  EXPECT_NEAR(after.x() - before.x(), -10.0 * scale, 0.05 * scale);
+  EXPECT_NEAR(after.y(), before.y(), 0.05 * scale);
+  EXPECT_NE(doc.project().findView("left")->camera.toJson().dump(), original);
+  dialog->reject();
+  EXPECT_EQ(doc.project().findView("left")->camera.toJson().dump(), original);
+  EXPECT_EQ(doc.undoStack().index(), undoIndex);
+  EXPECT_EQ(viewport->imageOverlayOpacity(), 0.0);
+
+  window->editCamera("left");
+  ASSERT_TRUE(waitFor([&] { return window->findChild<CameraDialog*>() != nullptr; }, 10));
+  dialog = window->findChild<CameraDialog*>();
+  auto* rotation = dialog->findChild<QDoubleSpinBox*>("rotation");
+  rotation->setValue(1.0);
+  rotation->setValue(2.0);
+  dialog->accept();
+  EXPECT_EQ(doc.undoStack().index(), undoIndex + 1);  // the two turns are one step
+  EXPECT_NE(doc.project().findView("left")->camera.toJson().dump(), original);
+  doc.undoStack().undo();
+  EXPECT_EQ(doc.project().findView("left")->camera.toJson().dump(), original);
+}
+
+}  // namespace
+}  // namespace aspect::editor

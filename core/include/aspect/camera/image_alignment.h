@@ -20,8 +20,8 @@ struct ImageAlignment {
   }
 };
 
-// The camera under which each pixel of the moved image shows the surface point it shows over
-// the model. Refused for an orthographic camera, a scale that is not positive and finite, and a
+// The camera under which each pixel of the image shows the surface point it lies over once moved:
+// seen through the new camera, with the image where it was, the model has moved the other way. Refused for an orthographic camera, a scale that is not positive and finite, and a
 // result outside the cameras Aspect traces (camera.h's limits).
 Expected<Camera> aligned(const Camera& camera, const ImageAlignment& alignment);
 
