@@ -28,7 +28,7 @@ QDoubleSpinBox* number(QWidget* parent, double range, int decimals, const QStrin
   box->setDecimals(decimals);
   box->setKeyboardTracking(false);  // a change is applied when typing ends, not per keystroke
   box->setToolTip(tip);
-  box->setMinimumWidth(88);
+  box->setFixedWidth(104);
   return box;
 }
 
@@ -60,6 +60,7 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
       overlayAtOpen_(viewport.imageOverlayOpacity()) {
   setObjectName("cameraDialog");
   setWindowTitle(tr("Camera of \u201c%1\u201d").arg(QString::fromStdString(view_)));
+  setMaximumWidth(520);  // notes wrap rather than widen it over the viewport
   const project::View& v = *document.project().findView(view_);
   auto* layout = new QVBoxLayout(this);
 
@@ -72,6 +73,7 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
   tabs_ = new QTabWidget(cameraBox);
   auto* lookAt = new QWidget(tabs_);
   auto* lookAtForm = new QFormLayout(lookAt);
+  lookAtForm->setFieldGrowthPolicy(QFormLayout::FieldsStayAtSizeHint);
   for (int i = 0; i < 3; ++i) {
     eye_[size_t(i)] = number(lookAt, 1e9, 4);
     target_[size_t(i)] = number(lookAt, 1e9, 4);
@@ -92,26 +94,25 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
 
   auto* krt = new QWidget(tabs_);
   auto* krtGrid = new QGridLayout(krt);
+  // K above, R and t below it: the dialog stays narrow enough to leave the viewport in sight.
   krtGrid->addWidget(new QLabel(tr("K (pixels)"), krt), 0, 0, 1, 3);
-  krtGrid->addWidget(new QLabel(tr("R (camera from world)"), krt), 0, 4, 1, 3);
-  krtGrid->addWidget(new QLabel(tr("t"), krt), 0, 8);
+  krtGrid->addWidget(new QLabel(tr("R (camera from world)"), krt), 4, 0, 1, 3);
+  krtGrid->addWidget(new QLabel(tr("t"), krt), 4, 3);
   for (int i = 0; i < 9; ++i) {
     K_[size_t(i)] = number(krt, 1e7, 4);
     R_[size_t(i)] = number(krt, 1.0, 6);
     krtGrid->addWidget(K_[size_t(i)], 1 + i / 3, i % 3);
-    krtGrid->addWidget(R_[size_t(i)], 1 + i / 3, 4 + i % 3);
+    krtGrid->addWidget(R_[size_t(i)], 5 + i / 3, i % 3);
   }
   for (int i : {3, 6, 7, 8}) K_[size_t(i)]->setEnabled(false);  // 0 0 1 below the diagonal
   for (int i = 0; i < 3; ++i) {
     t_[size_t(i)] = number(krt, 1e9, 4);
-    krtGrid->addWidget(t_[size_t(i)], 1 + i, 8);
+    krtGrid->addWidget(t_[size_t(i)], 5 + i, 3);
   }
-  krtGrid->setColumnMinimumWidth(3, 12);
-  krtGrid->setColumnMinimumWidth(7, 12);
   auto* krtNote =
       new QLabel(tr("x = K (R X + t), the photogrammetry convention; R must be a rotation."), krt);
   krtNote->setWordWrap(true);
-  krtGrid->addWidget(krtNote, 4, 0, 1, 9);
+  krtGrid->addWidget(krtNote, 8, 0, 1, 4);
   tabs_->addTab(krt, tr("K R t"));
   cameraLayout->addWidget(tabs_);
   auto* apply = new QPushButton(tr("Apply These Numbers"), cameraBox);
@@ -122,6 +123,7 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
   // ---- Lining the image up ----
   auto* alignBox = new QGroupBox(tr("Line the image up with the model"), this);
   auto* alignForm = new QFormLayout(alignBox);
+  alignForm->setFieldGrowthPolicy(QFormLayout::FieldsStayAtSizeHint);
   offsetX_ = number(alignBox, 1e5, 1, tr("Move the image right (negative: left), in pixels"));
   offsetY_ = number(alignBox, 1e5, 1, tr("Move the image down (negative: up), in pixels"));
   auto* offsetRow = new QWidget(alignBox);
@@ -139,6 +141,7 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
   rotation_->setSuffix(tr("\u00b0"));
   alignForm->addRow(tr("Turn:"), rotation_);
   opacity_ = new QSlider(Qt::Horizontal, alignBox);
+  opacity_->setFixedWidth(212);
   opacity_->setRange(0, 100);
   opacity_->setToolTip(tr("How strongly the image shows over the model while this is open"));
   alignForm->addRow(tr("Image over the model:"), opacity_);

@@ -439,6 +439,10 @@ void MainWindow::editCamera(const std::string& name) {
   viewport_->goToView(name, false);
   auto* dialog = new CameraDialog(*document_, *viewport_, name, this);
   dialog->setAttribute(Qt::WA_DeleteOnClose);
+  // Beside the viewport (over the docks), so that the model and the image stay in sight.
+  dialog->adjustSize();
+  const QRect frame = geometry();
+  dialog->move(frame.right() - dialog->width() - 8, frame.top() + 48);
   dialog->open();  // window-modal: the viewport shows every change, nothing else edits meanwhile
 }
 
