@@ -22,6 +22,8 @@ bool manifestTarget(Bytes input);  // a project manifest, beside a fixed sidecar
 bool samplesTarget(Bytes input);   // a samples sidecar, named by a manifest that matches it
 bool imageTarget(Bytes input);     // an image file read by io::readImage (OpenImageIO)
 bool layoutTarget(Bytes input);    // an image representation layout, beside fixed pages
+bool strokesTarget(Bytes input);   // strokes JSON: parse, paint onto a layer, JSON round trip
+bool pointsTarget(Bytes input);    // picked points JSON: parse, solve a camera
 
 // Inputs only a target's fixture can make because they name its files by content hash (a valid
 // manifest, layout or samples file), all of which it accepts. The replay test runs them, and the
@@ -43,6 +45,8 @@ inline constexpr Target kTargets[] = {
     {"samples", samplesTarget, samplesFixtureSeeds},
     {"image", imageTarget, nullptr},
     {"layout", layoutTarget, layoutFixtureSeeds},
+    {"strokes", strokesTarget, nullptr},
+    {"points", pointsTarget, nullptr},
 };
 
 }  // namespace aspect::fuzz

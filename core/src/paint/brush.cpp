@@ -12,6 +12,8 @@ using nlohmann::json;
 // Dabs a quarter of the radius apart: closer adds cost, farther shows beads on fast strokes.
 constexpr double kSpacing = 0.25;
 constexpr double kMaxRadius = 4096.0;
+// Points farther off than this are surely mistakes, and the path's arithmetic stays exact.
+constexpr double kMaxCoordinate = 1e7;
 
 // Straight-alpha "over" of colour c at alpha a onto pixel p.
 void over(float* p, const Vec3& c, float a) {
@@ -94,6 +96,12 @@ void StrokePainter::composite(const PixelRect& rect) {
     }
 }
 
+double StrokePainter::distanceOffLayer(const Vec2& p) const {
+  const double dx = std::max({0.0, -p.x(), p.x() - layer_.width});
+  const double dy = std::max({0.0, -p.y(), p.y() - layer_.height});
+  return std::hypot(dx, dy);
+}
+
 PixelRect StrokePainter::addPoint(const StrokePoint& point) {
   PixelRect changed;
   const double pressure = std::clamp(point.pressure, 0.0, 1.0);
@@ -108,11 +116,20 @@ PixelRect StrokePainter::addPoint(const StrokePoint& point) {
     const double length = (to - from).norm();
     double at = 0.0;
     while (toNextDab_ <= length - at) {
+      if (at + toNextDab_ == at) break;  // no step is small enough to move (never in range)
       at += toNextDab_;
       const double t = at / length;
       const double p = last_->pressure + t * (pressure - last_->pressure);
-      dab(from + t * (to - from), brush_.radius * p, changed);
+      const Vec2 centre = from + t * (to - from);
       toNextDab_ = spacing(p);
+      // Far off the layer a dab touches nothing: step over as many as stay that far off, so
+      // that a point a million pixels away costs a few steps rather than millions of dabs.
+      const double clear = distanceOffLayer(centre) - brush_.radius - 1.0;
+      if (clear > toNextDab_) {
+        toNextDab_ *= std::floor(clear / toNextDab_);
+        continue;
+      }
+      dab(centre, brush_.radius * p, changed);
     }
     toNextDab_ -= length - at;
   }
@@ -182,6 +199,9 @@ Expected<std::vector<Stroke>> parseStrokes(std::string_view text, const std::str
       for (const json& v : p)
         if (!v.is_number() || !std::isfinite(v.get<double>()))
           return Error{where + "a point's values must be finite numbers"};
+      if (std::abs(p[0].get<double>()) > kMaxCoordinate ||
+          std::abs(p[1].get<double>()) > kMaxCoordinate)
+        return Error{where + "a point must lie within 10,000,000 pixels of the image"};
       StrokePoint point{Vec2(p[0].get<double>(), p[1].get<double>()),
                         p.size() == 3 ? p[2].get<double>() : 1.0};
       if (!(point.pressure >= 0.0 && point.pressure <= 1.0))

@@ -56,6 +56,29 @@ TEST(Brush, AFastStrokeLeavesNoGaps) {
   EXPECT_EQ(painter.changed().y0, changed.y0);
 }
 
+// A stroke that leaves the layer for a million pixels and comes back costs a few steps out there
+// (not millions of dabs), and paints inside as a stroke that stays in would.
+TEST(Brush, AStrokeFarOffTheLayerPaintsOnlyWhereItCrossesIt) {
+  io::ImageRGBA layer(100, 60);
+  Brush brush{Vec3(0.0, 0.0, 1.0), 4.0, 1.0, 1.0, false};
+  StrokePainter painter(layer, brush);
+  painter.addPoint({Vec2(10.0, 20.0), 1.0});
+  painter.addPoint({Vec2(9.9e6, 20.0), 1.0});
+  painter.addPoint({Vec2(9.9e6, 40.0), 1.0});
+  const PixelRect changed = painter.addPoint({Vec2(10.0, 40.0), 1.0});
+  for (int x = 10; x < 100; ++x) {
+    EXPECT_EQ(layer.at(x, 20)[3], 1.0f) << x;  // out along one row ...
+    EXPECT_EQ(layer.at(x, 40)[3], 1.0f) << x;  // ... and back along another
+  }
+  EXPECT_EQ(layer.at(50, 30)[3], 0.0f);
+  EXPECT_EQ(changed.x1, 100);
+  // Points beyond ten million pixels are refused when strokes are read.
+  auto far = parseStrokes(R"([{"colour": [1, 0, 0], "radius": 2, "points": [[0, 0], [2e7, 0]]}])",
+                          "far.json");
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("10,000,000 pixels"), std::string::npos);
+}
+
 TEST(Brush, PressureScalesTheRadius) {
   io::ImageRGBA light(60, 60), firm(60, 60);
   StrokePainter(light, Brush{Vec3(1, 1, 1), 20.0, 1.0, 1.0, false}).addPoint({Vec2(30, 30), 0.25});

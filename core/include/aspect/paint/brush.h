@@ -62,6 +62,8 @@ class StrokePainter {
 
  private:
   void dab(const Vec2& centre, double radius, PixelRect& changed);
+  // How far a point lies outside the layer's rectangle (0 inside).
+  double distanceOffLayer(const Vec2& p) const;
   void composite(const PixelRect& rect);
 
   io::ImageRGBA& layer_;
