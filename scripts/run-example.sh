@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The main job: sets up, builds, and runs Aspect headlessly on the fish (report section 8.3):
-# a project on examples/fish.obj, the nine drawings in examples/fish-views imported as views,
-# and renders with one and with four samples per direction at the imported views and between
-# them; bakes the image representation and draws it between the views on the CPU and by OpenGL
-# (EGL, headless). Also draws the chart pictures of every bundled example. Says where the
-# pictures are.
+# examples/fish/fish.aspect (examples/fish.obj with the nine drawings of examples/fish-views
+# imported as views and its image representation baked, by examples/fish/make_fish_project.sh),
+# renders with one and with four samples per direction at the imported views and between them,
+# and the image representation drawn between the views on the CPU and by OpenGL (EGL, headless).
+# Also draws the chart pictures of every bundled example. Says where the pictures are; with a
+# display, opens the fish in the editor.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -15,18 +16,15 @@ out="$root/out/fish"
 rm -rf "$out"
 mkdir -p "$out/imported" "$out/between"
 
-echo "== The fish: a project with nine hand-drawn views"
-"$aspect" new --mesh examples/fish.obj -o "$out/fish.aspect"
+echo "== The fish: a project with nine hand-drawn views, its image representation baked"
+project="$root/examples/fish/fish.aspect"
+bash examples/fish/make_fish_project.sh "$aspect"
 names=(top front back left right left-up left-down right-up right-down)
-for name in "${names[@]}"; do
-  "$aspect" add-view "$out/fish.aspect" --name "$name" --camera "$views/$name.camera.json" \
-    --image "$views/$name.png"
-done
 
 echo "== Renders at the imported views (k = 1 reproduces each drawing; k = 4 blends neighbours)"
 for name in "${names[@]}"; do
   for k in 1 4; do
-    "$aspect" render "$out/fish.aspect" --camera "$views/$name.camera.json" -k "$k" \
+    "$aspect" render "$project" --camera "$views/$name.camera.json" -k "$k" \
       -o "$out/imported/$name-k$k.png"
   done
   printf '%s, one sample per direction against the drawing: ' "$name"
@@ -37,19 +35,18 @@ echo "== Renders between the imported views (k = 1: a crisp switch; k = 4: a sof
 for camera in "$views"/between/*.camera.json; do
   name="$(basename "$camera" .camera.json)"
   for k in 1 4; do
-    "$aspect" render "$out/fish.aspect" --camera "$camera" -k "$k" --supersampling 2 \
+    "$aspect" render "$project" --camera "$camera" -k "$k" --supersampling 2 \
       -o "$out/between/$name-k$k.png"
   done
 done
 
-echo "== The image representation (report section 7.2): baked once, drawn on the CPU and by OpenGL"
+echo "== The image representation (report section 7.2), drawn on the CPU and by OpenGL"
 mkdir -p "$out/image"
-"$aspect" bake "$out/fish.aspect"
 for camera in "$views"/between/*.camera.json; do
   name="$(basename "$camera" .camera.json)"
-  "$aspect" render "$out/fish.aspect" --camera "$camera" --method image \
+  "$aspect" render "$project" --camera "$camera" --method image \
     -o "$out/image/$name-cpu.png"
-  if "$aspect" render "$out/fish.aspect" --camera "$camera" --gpu \
+  if "$aspect" render "$project" --camera "$camera" --gpu \
     -o "$out/image/$name-gpu.png"; then
     printf '%s, OpenGL against the CPU: ' "$name"
     "$aspect" eval "$out/image/$name-gpu.png" "$out/image/$name-cpu.png" --margin 1
@@ -65,7 +62,7 @@ for name in cube torus genus2 fish; do
 done
 
 echo
-echo "The fish project is $out/fish.aspect (open it in build/release/editor/aspect-editor, or render it with aspect render)."
+echo "The fish project is $project (open it in build/release/editor/aspect-editor, or render it with aspect render)."
 echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
 echo "Renders between them (the report's Figure 19): $out/between/"
 echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
@@ -76,5 +73,5 @@ editor="$root/build/release/editor/aspect-editor"
 if [ -n "${DISPLAY:-}" ] && [ -x "$editor" ]; then
   echo
   echo "Opening the fish in the editor ($editor); close its window to finish."
-  "$editor" "$out/fish.aspect"
+  "$editor" "$project"
 fi
