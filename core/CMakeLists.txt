@@ -20,6 +20,12 @@ aspect_module(util PARSES
   SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
   DEPS Eigen3::Eigen)
 
+aspect_module(bench
+  SOURCES src/bench/bench_report.cpp
+  DEPS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS embree)
+target_compile_definitions(aspect_bench PRIVATE ASPECT_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+
 aspect_module(mesh PARSES
   SOURCES src/mesh/control_mesh.cpp src/mesh/obj_io.cpp src/mesh/primitives.cpp src/mesh/repair.cpp
   DEPS aspect::util
@@ -159,6 +165,7 @@ add_library(aspect::core ALIAS aspect_core)
 target_link_libraries(aspect_core INTERFACE
   aspect::util aspect::mesh aspect::subd aspect::manifold aspect::camera aspect::raycast aspect::io aspect::compress
   aspect::directions aspect::samples aspect::capture aspect::reconstruct aspect::project
-  aspect::render aspect::scene aspect::drawable aspect::gpu aspect::paint aspect::workspace)
+  aspect::render aspect::scene aspect::drawable aspect::gpu aspect::paint aspect::workspace
+  aspect::bench)
 
 add_subdirectory(cli)

@@ -7,7 +7,9 @@
 #include <QTimer>
 
 #include <cstdio>
+#include <filesystem>
 
+#include "bench/editor_bench.h"
 #include "docks/views_dock.h"
 #include "preview/preview_engine.h"
 #include "viewport/viewport.h"
@@ -68,11 +70,42 @@ int main(int argc, char** argv) {
   parser.addOption(view);
   QCommandLineOption dialog("dialog", "Open a dialog on the view: camera", "NAME");
   parser.addOption(dialog);
+  QCommandLineOption bench("bench",
+                           "Measure the editor on the project (default examples/fish/fish.aspect, "
+                           "made by examples/fish/make_fish_project.sh), print JSON, and quit");
+  parser.addOption(bench);
+  QCommandLineOption quick("quick", "With --bench: fewer frames and dabs");
+  parser.addOption(quick);
   parser.process(app);
 
   aspect::editor::MainWindow window;
   window.show();
   const QStringList files = parser.positionalArguments();
+  if (parser.isSet(bench)) {
+    window.setProperty("quietErrors", true);
+    aspect::editor::EditorBenchOptions options;
+    options.project = files.isEmpty() ? "examples/fish/fish.aspect" : files.front().toStdString();
+    options.quick = parser.isSet(quick);
+    if (!std::filesystem::exists(options.project)) {
+      std::fprintf(stderr,
+                   "aspect-editor: %s: no such project (make the fish with "
+                   "examples/fish/make_fish_project.sh)\n",
+                   options.project.c_str());
+      return 2;
+    }
+    int status = 0;
+    QTimer::singleShot(0, &window, [&] {
+      auto report = aspect::editor::runEditorBench(window, options);
+      if (report) {
+        std::printf("%s\n", report->dump(2).c_str());
+      } else {
+        std::fprintf(stderr, "aspect-editor: %s\n", report.error().message.c_str());
+        status = 2;
+      }
+      QApplication::exit(status);
+    });
+    return QApplication::exec();
+  }
   if (!files.isEmpty() && !window.openFile(files.front().toStdString()) && parser.isSet(screenshot))
     return 2;
   if (parser.isSet(view) && window.viewport()) {

@@ -5,6 +5,8 @@
 #include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
+#include "aspect/bench/bench_report.h"
+
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -18,15 +20,10 @@ struct BenchOptions {
   bool quick = false;          // fewer repetitions (CI smoke runs)
 };
 
-nlohmann::json machineDescription();
-
-// Runs `body` until at least `minSeconds` have passed (and at least once); returns seconds per run.
-double secondsPerRun(const std::function<void()>& body, double minSeconds);
-
-// Seconds since `start` on the steady clock.
-inline double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using bench::machineDescription;
+using bench::residentBytes;
+using bench::secondsPerRun;
+using bench::secondsSince;
 
 // Runs `f` on `threads` worker threads (a oneTBB arena) and returns its result.
 template <class F>
@@ -34,9 +31,6 @@ auto inArena(int threads, F&& f) {
   tbb::task_arena arena(threads);
   return arena.execute(std::forward<F>(f));
 }
-
-// Resident set size of this process in bytes (from /proc/self/statm).
-size_t residentBytes();
 
 nlohmann::json benchGeometry(const BenchOptions& options);
 // `views`: a folder with NAME.camera.json and NAME.png for the fish's nine views, and between/.

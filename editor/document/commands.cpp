@@ -12,7 +12,7 @@ QString shown(const std::string& name) {
 }  // namespace
 
 AddViewCommand::AddViewCommand(ProjectDocument& document, size_t index, project::View view)
-    : document_(document), index_(index), name_(view.name), view_(std::move(view)) {
+    : document_(document), index_(index), name_(view.name), view_(TakenView{std::move(view), {}}) {
   setText(QObject::tr("Add view %1").arg(shown(name_)));
 }
 void AddViewCommand::redo() {
@@ -84,12 +84,13 @@ void SetViewImageCommand::undo() {
 
 PaintStrokeCommand::PaintStrokeCommand(ProjectDocument& document, std::string name,
                                        paint::PixelRect rect, std::vector<float> before,
-                                       std::vector<float> after, bool eraser)
+                                       std::vector<float> after, bool eraser, bool viewHadPaint)
     : document_(document),
       name_(std::move(name)),
       rect_(rect),
       before_(std::move(before)),
-      after_(std::move(after)) {
+      after_(std::move(after)),
+      viewHadPaint_(viewHadPaint) {
   setText(eraser ? QObject::tr("Erase in view %1").arg(shown(name_))
                  : QObject::tr("Paint in view %1").arg(shown(name_)));
 }
@@ -99,7 +100,7 @@ void PaintStrokeCommand::redo() {
   document_.applyPaint(name_, rect_, after_);
 }
 void PaintStrokeCommand::undo() {
-  document_.applyPaint(name_, rect_, before_);
+  document_.applyPaint(name_, rect_, before_, viewHadPaint_);
 }
 
 SetLayerVisibleCommand::SetLayerVisibleCommand(ProjectDocument& document, std::string name,

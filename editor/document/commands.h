@@ -22,7 +22,7 @@ class AddViewCommand : public QUndoCommand {
   ProjectDocument& document_;
   size_t index_;
   std::string name_;
-  std::optional<project::View> view_;  // while undone
+  std::optional<TakenView> view_;  // while undone
 };
 
 class RemoveViewCommand : public QUndoCommand {
@@ -35,7 +35,7 @@ class RemoveViewCommand : public QUndoCommand {
   ProjectDocument& document_;
   std::string name_;
   size_t index_ = 0;
-  std::optional<project::View> view_;  // while done
+  std::optional<TakenView> view_;  // while done
 };
 
 class RenameViewCommand : public QUndoCommand {
@@ -108,7 +108,8 @@ class SetViewImageCommand : public QUndoCommand {
 class PaintStrokeCommand : public QUndoCommand {
  public:
   PaintStrokeCommand(ProjectDocument& document, std::string name, paint::PixelRect rect,
-                     std::vector<float> before, std::vector<float> after, bool eraser);
+                     std::vector<float> before, std::vector<float> after, bool eraser,
+                     bool viewHadPaint);
   void redo() override;
   void undo() override;
 
@@ -117,6 +118,7 @@ class PaintStrokeCommand : public QUndoCommand {
   std::string name_;
   paint::PixelRect rect_;
   std::vector<float> before_, after_;
+  bool viewHadPaint_;
 };
 
 class SetLayerVisibleCommand : public QUndoCommand {

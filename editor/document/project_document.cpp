@@ -245,8 +245,8 @@ Status ProjectDocument::beginStroke(const std::string& name, const paint::Brush&
   std::string problem;
   if (!paintLayer(name, &problem)) return Error{problem};
   project::View& v = view(name);
-  stroke_ =
-      StrokeInProgress{name, std::make_unique<paint::StrokePainter>(layers_[v.source], brush)};
+  stroke_ = StrokeInProgress{name, std::make_unique<paint::StrokePainter>(layers_[v.source], brush),
+                             v.paint.has_value()};
   strokeBrush_ = brush;
   return {};
 }
@@ -275,7 +275,8 @@ Status ProjectDocument::endStroke() {
     newPixels.insert(newPixels.end(), layer.at(rect.x0, y), layer.at(rect.x1 - 1, y) + 4);
   }
   undoStack_.push(new PaintStrokeCommand(*this, stroke.view, rect, std::move(oldPixels),
-                                         std::move(newPixels), strokeBrush_.eraser));
+                                         std::move(newPixels), strokeBrush_.eraser,
+                                         stroke.viewHadPaint));
   return {};
 }
 
@@ -303,7 +304,9 @@ void ProjectDocument::notify(ChangeEvent event) {
   Q_EMIT changed(event);
 }
 
-void ProjectDocument::applyInsertView(size_t index, project::View view) {
+void ProjectDocument::applyInsertView(size_t index, TakenView taken) {
+  project::View& view = taken.view;
+  if (taken.layer) layers_[view.source] = std::move(*taken.layer);
   const std::string name = view.name;
   const samples::SourceId source = view.source;
   const float weight = view.weight;
@@ -315,14 +318,18 @@ void ProjectDocument::applyInsertView(size_t index, project::View view) {
   notify({ChangeEvent::Kind::ViewAdded, name, {}});
 }
 
-project::View ProjectDocument::applyTakeView(const std::string& name) {
+TakenView ProjectDocument::applyTakeView(const std::string& name) {
   std::optional<project::View> v = workspace_.project.takeView(name);
   ASPECT_CHECK_MSG(v.has_value(), "the undo stack refers to a view the project lacks: " + name);
   workspace_.store->removeSource(v->source);
-  // The layer's last state is in the view's paint file; its source id may be given to a new view.
-  layers_.erase(v->source);
+  // The layer leaves with the view: its source id may be given to a new view.
+  TakenView taken{std::move(*v), std::nullopt};
+  if (auto layer = layers_.find(taken.view.source); layer != layers_.end()) {
+    taken.layer = std::move(layer->second);
+    layers_.erase(layer);
+  }
   notify({ChangeEvent::Kind::ViewRemoved, name, {}});
-  return std::move(*v);
+  return taken;
 }
 
 void ProjectDocument::applyRename(const std::string& from, const std::string& to) {
@@ -394,8 +401,15 @@ void ProjectDocument::recapture(project::View& v) {
 }
 
 void ProjectDocument::applyPaint(const std::string& name, const paint::PixelRect& rect,
-                                 const std::vector<float>& pixels) {
+                                 const std::vector<float>& pixels, bool layerStays) {
   project::View& v = view(name);
+  if (!layerStays) {  // the first stroke undone: the view has no paint again
+    layers_.erase(v.source);
+    v.paint.reset();
+    Q_EMIT paintChanged(name, {0, 0, v.camera.width(), v.camera.height()});
+    recapture(v);
+    return;
+  }
   io::ImageRGBA& layer = layerOf(v);
   const size_t row = size_t(rect.x1 - rect.x0) * 4;
   for (int y = rect.y0; y < rect.y1; ++y)

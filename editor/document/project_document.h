@@ -50,6 +50,14 @@ struct ViewImage {
   std::vector<samples::Sample> samples;
 };
 
+// A view out of the project (deleted, or added and undone) with its paint layer as it was in
+// memory: the layer's file holds it only to 8 bits, so an undo brings back exactly what was
+// there, not its file.
+struct TakenView {
+  project::View view;
+  std::optional<io::ImageRGBA> layer;
+};
+
 class ProjectDocument : public QObject {
   Q_OBJECT
 
@@ -124,8 +132,8 @@ class ProjectDocument : public QObject {
   std::string freeViewName(const std::string& stem) const;
 
   // ---- Applied by the undo commands; each emits changed(). -----------------------------------
-  void applyInsertView(size_t index, project::View view);
-  project::View applyTakeView(const std::string& name);
+  void applyInsertView(size_t index, TakenView taken);
+  TakenView applyTakeView(const std::string& name);
   void applyRename(const std::string& from, const std::string& to);
   void applyMove(const std::string& name, size_t index);
   void applyWeight(const std::string& name, float weight);
@@ -135,8 +143,9 @@ class ProjectDocument : public QObject {
   void applySettings(const project::Settings& settings);
   // Writes `pixels` (rect-sized, RGBA) into the view's layer at `rect`, saves the layer to a
   // session file and captures the view's samples again.
+  // `layerStays` false: the view had no paint before this stroke, and has none now.
   void applyPaint(const std::string& name, const paint::PixelRect& rect,
-                  const std::vector<float>& pixels);
+                  const std::vector<float>& pixels, bool layerStays = true);
   void applyLayerVisible(const std::string& name, bool paintLayer, bool visible);
   // Replaces the view's whole paint layer (nullopt: no paint) and captures again; returns the
   // layer it had (nullopt: none).
@@ -163,6 +172,7 @@ class ProjectDocument : public QObject {
   struct StrokeInProgress {
     std::string view;
     std::unique_ptr<paint::StrokePainter> painter;
+    bool viewHadPaint = false;  // undoing the stroke leaves the view without paint if not
   };
 
   workspace::Workspace workspace_;

@@ -2,6 +2,7 @@
 
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QOpenGLFunctions>
 #include <QPainter>
 #include <QPointingDevice>
 #include <QWheelEvent>
@@ -155,6 +156,15 @@ std::optional<Vec2> Viewport::viewPixelAt(const QPointF& p) const {
   const double ox = 0.5 * (shown.width() - scale * view.width());
   const double oy = 0.5 * (shown.height() - scale * view.height());
   return Vec2((p.x() * dpr - ox) / scale, (p.y() * dpr - oy) / scale);
+}
+
+QPointF Viewport::widgetPointOf(const camera::Camera& view, const Vec2& pixel) const {
+  const camera::Camera shown = camera();
+  const double scale =
+      std::min(double(shown.width()) / view.width(), double(shown.height()) / view.height());
+  const double dpr = devicePixelRatioF();
+  return QPointF((0.5 * (shown.width() - scale * view.width()) + scale * pixel.x()) / dpr,
+                 (0.5 * (shown.height() - scale * view.height()) + scale * pixel.y()) / dpr);
 }
 
 void Viewport::enterPaintView() {
@@ -369,6 +379,16 @@ void Viewport::paintGL() {
     painter.drawText(rect().adjusted(20, 20, -20, -20), Qt::AlignCenter | Qt::TextWordWrap, text);
     return;
   }
+  QElapsedTimer frameClock;
+  frameClock.start();
+  // The benchmark's split of a frame: uploads and the draw, each waited for (llvmpipe renders
+  // when the commands are flushed), apart from what Qt then does to put the frame on screen.
+  auto finished = [&](double& ms) {
+    if (!measuringFrames_) return;
+    context()->functions()->glFinish();
+    ms = frameClock.nsecsElapsed() / 1e6;
+    frameClock.restart();
+  };
   if (uploadAll_) {
     renderer_->uploadSlice(*preview_->slice, {});
     uploadAll_ = false;
@@ -377,6 +397,7 @@ void Viewport::paintGL() {
     renderer_->uploadSlice(*preview_->slice, pendingUpload_);
     pendingUpload_.clear();
   }
+  finished(lastFrame_.uploadMs);
   gpu::DrawSettings settings;
   settings.holeColour = kUnpainted;
   settings.background = kBackground;
@@ -385,6 +406,8 @@ void Viewport::paintGL() {
   if (!overlayNeeded()) {
     renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
                     settings);
+    finished(lastFrame_.drawMs);
+    lastFrame_.overlayMs = 0.0;
     return;
   }
   // Qt's way of mixing: the renderer's GL between begin and end of native painting, so neither
@@ -393,8 +416,11 @@ void Viewport::paintGL() {
   painter.beginNativePainting();
   renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
                   settings);
+  finished(lastFrame_.drawMs);
   painter.endNativePainting();
   paintOverlay(painter);
+  painter.end();
+  finished(lastFrame_.overlayMs);
 }
 
 bool Viewport::overlayNeeded() const {

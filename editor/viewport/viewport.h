@@ -57,11 +57,21 @@ class Viewport : public QOpenGLWidget {
   const paint::Brush& brush() const { return brush_; }
   // The view pixel under a point of the widget (while looking through a view).
   std::optional<Vec2> viewPixelAt(const QPointF& widgetPoint) const;
+  // ... and the widget point over a view pixel (where the view is shown, fitted and centred).
+  QPointF widgetPointOf(const camera::Camera& view, const Vec2& pixel) const;
 
   // How strongly the looked-through view's image shows over the model (0: not at all, 1:
   // opaque): for lining the image up with the model (dialogs/camera_dialog.h).
   void setImageOverlayOpacity(double opacity);
   double imageOverlayOpacity() const { return imageOverlayOpacity_; }
+
+  // For the benchmark: each frame then waits for OpenGL to finish its uploads, its draw and the
+  // overlay, and records how long each took (what Qt does after paintGL is not in them).
+  struct FrameTimes {
+    double uploadMs = 0.0, drawMs = 0.0, overlayMs = 0.0;
+  };
+  void setMeasuringFrames(bool on) { measuringFrames_ = on; }
+  const FrameTimes& lastFrame() const { return lastFrame_; }
 
   // True when the picture on screen is the slice filled for the current eye from the current
   // preview (nothing left to refill): what tests and the benchmark wait for.
@@ -136,6 +146,8 @@ class Viewport : public QOpenGLWidget {
   QImage imageOverlay_;  // the view's image, loaded while the opacity is above 0
   std::string imageOverlayPath_;
   double imageOverlayOpacity_ = 0.0;
+  bool measuringFrames_ = false;
+  FrameTimes lastFrame_;
   std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface
   bool stroking_ = false;
   QPointF mouse_;

@@ -8,12 +8,15 @@
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include "aspect/camera/camera.h"
 #include "aspect/camera/image_alignment.h"
+#include "aspect/camera/preset_views.h"
 #include "document/image_import.h"
 #include "test_meshes.h"
 
@@ -280,6 +283,7 @@ TEST_F(PaintingTest, AStrokeIsOneUndoStepAndBecomesTheViewsSamples) {
 
   doc->undoStack().undo();
   EXPECT_FALSE(layerIsRedAt(*doc, "left", 320, 250));
+  EXPECT_FALSE(doc->project().findView("left")->paint);  // the first stroke undone: no paint
   size_t redAfterUndo = 0;
   for (const samples::Sample& s : doc->project().findView("left")->samples)
     redAfterUndo += s.rgb[0] > 0.9f && s.rgb[1] < 0.1f;
@@ -293,6 +297,21 @@ TEST_F(PaintingTest, AStrokeIsOneUndoStepAndBecomesTheViewsSamples) {
   doc = ProjectDocument::open(dir / "painted.aspect").value();
   EXPECT_TRUE(layerIsRedAt(*doc, "left", 320, 250));
   EXPECT_EQ(doc->project().findView("left")->samples.size(), before.size());
+}
+
+// The layer's file keeps 8 bits; a deleted view's undo brings back the layer as it was painted
+// (the random replay below found it coming back from its file, rounded).
+TEST_F(PaintingTest, DeletingAPaintedViewAndUndoingBringsItsPaintBackExactly) {
+  ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
+  ASSERT_TRUE(doc->beginStroke("left", paint::Brush{Vec3(0.3, 0.6, 0.9), 12.0, 0.3, 0.37, false})
+                  .ok());
+  for (int x = 250; x <= 400; x += 20) doc->strokeTo({Vec2(x, 250), 0.8});
+  ASSERT_TRUE(doc->endStroke().ok());
+  const std::vector<float> painted = doc->paintLayer("left")->pixels;
+  ASSERT_TRUE(doc->removeView("left").ok());
+  doc->undoStack().undo();
+  ASSERT_TRUE(doc->paintLayer("left"));
+  EXPECT_TRUE(doc->paintLayer("left")->pixels == painted);
 }
 
 TEST_F(PaintingTest, LayersHideShowAndClearWithoutTouchingEachOther) {
@@ -383,6 +402,160 @@ TEST_F(ProjectDocumentTest, ANewCameraCapturesTheViewAgainAndOneDialogsChangesMe
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("640x480"), std::string::npos);
   EXPECT_EQ(doc->undoStack().count(), before + 2);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// One edit as the random session made it, to be made again on a fresh document.
+struct RecordedEdit {
+  enum class Kind { Add, Import, Paint, Remove } kind;
+  std::string view;
+  int preset = 0;      // Add: which of the nine
+  int image = 0;       // Import: which test image
+  paint::Brush brush;  // Paint
+  std::vector<paint::StrokePoint> points;
+};
+
+class EditReplayTest : public ProjectDocumentTest {
+ protected:
+  static constexpr int kWidth = 64, kHeight = 48;
+
+  void makeImages() {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int i = 0; i < 3; ++i) {
+      io::ImageRGBA image(kWidth, kHeight);
+      for (size_t p = 0; p < image.pixels.size(); ++p) image.pixels[p] = p % 4 == 3 ? 1.0f : u(rng);
+      images.push_back(dir / ("image" + std::to_string(i) + ".png"));
+      ASSERT_TRUE(io::writeImage(image, images.back()).ok());
+    }
+    presets =
+        camera::presetViews(doc->workspace().scene->tessellation().vertices(), kWidth, kHeight);
+    ASSERT_EQ(presets.size(), 9u);
+  }
+
+  // Makes the edit through the document's calls; true if it became one undo step.
+  bool apply(ProjectDocument& d, const RecordedEdit& e) {
+    const int before = d.undoStack().index();
+    switch (e.kind) {
+      case RecordedEdit::Kind::Add:
+        (void)d.addView(e.view, presets[size_t(e.preset)].camera);
+        break;
+      case RecordedEdit::Kind::Import: {
+        auto imported = importImage(d.workspace(), *d.project().findView(e.view),
+                                    images[size_t(e.image)], d.paintLayer(e.view));
+        if (imported) (void)d.setViewImage(e.view, std::move(imported->image), "import");
+        break;
+      }
+      case RecordedEdit::Kind::Paint:
+        if (!d.beginStroke(e.view, e.brush).ok()) break;
+        for (const paint::StrokePoint& p : e.points) d.strokeTo(p);
+        (void)d.endStroke();
+        break;
+      case RecordedEdit::Kind::Remove:
+        (void)d.removeView(e.view);
+        break;
+    }
+    return d.undoStack().index() == before + 1;
+  }
+
+  // Everything an edit can change, by view name: order, camera, image, paint and samples.
+  static std::string state(ProjectDocument& d) {
+    std::string text;
+    for (const project::View& v : d.project().views()) {
+      text += v.name + " " + v.camera.toJson().dump() + (v.image ? v.image->string() : "-");
+      const io::ImageRGBA* layer = v.paint ? d.paintLayer(v.name) : nullptr;
+      size_t paintHash = 0;
+      if (layer)
+        for (float x : layer->pixels) paintHash = paintHash * 1000003u ^ std::hash<float>()(x);
+      size_t sampleHash = v.samples.size();
+      for (const samples::Sample& s : v.samples)  // not the source id: the replay numbers anew
+        sampleHash = sampleHash * 1000003u ^ std::hash<float>()(s.s) ^ std::hash<float>()(s.t) ^
+                     s.chart ^ std::hash<float>()(s.rgb[0] + 3 * s.rgb[1] + 7 * s.rgb[2]);
+      text +=
+          " paint " + std::to_string(paintHash) + " samples " + std::to_string(sampleHash) + ";\n";
+    }
+    return text + "store " + std::to_string(d.store().sampleCount());
+  }
+
+  std::vector<fs::path> images;
+  std::vector<camera::PresetView> presets;
+};
+
+// Thousands of random edits, undos and redos end where making only the edits that survived,
+// from scratch, ends.
+TEST_F(EditReplayTest, ARandomSessionEndsAsItsSurvivingEditsReplayedFromScratch) {
+  makeImages();
+  const int edits =
+      std::getenv("ASPECT_REPLAY_EDITS") ? std::atoi(std::getenv("ASPECT_REPLAY_EDITS")) : 10000;
+  std::mt19937 rng(2026);
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  std::vector<RecordedEdit> done, undone;
+  int added = 0, counts[6] = {};
+  for (int step = 0; step < edits; ++step) {
+    const auto& views = doc->project().views();
+    int op = pick(100);
+    if (views.empty() && op >= 35) op = 40;  // nothing to import, paint or remove: add one
+    if (op < 20) {                           // undo
+      if (!doc->undoStack().canUndo()) continue;
+      doc->undoStack().undo();
+      undone.push_back(done.back());
+      done.pop_back();
+      ++counts[0];
+      continue;
+    }
+    if (op < 35) {  // redo
+      if (!doc->undoStack().canRedo()) continue;
+      doc->undoStack().redo();
+      done.push_back(undone.back());
+      undone.pop_back();
+      ++counts[1];
+      continue;
+    }
+    RecordedEdit e;
+    if (op < 45 && views.size() < 6) {
+      e.kind = RecordedEdit::Kind::Add;
+      e.view = "v" + std::to_string(added++);
+      e.preset = pick(9);
+    } else if (views.empty()) {
+      continue;
+    } else {
+      e.view = views[size_t(pick(int(views.size())))].name;
+      if (op < 60) {
+        e.kind = RecordedEdit::Kind::Import;
+        e.image = pick(3);
+      } else if (op < 92) {
+        e.kind = RecordedEdit::Kind::Paint;
+        e.brush = {Vec3(pick(2), pick(2), pick(2)), 1.0 + pick(6), 0.25 * pick(5),
+                   0.25 + 0.25 * pick(4), pick(5) == 0};
+        for (int n = 1 + pick(4); n > 0; --n)
+          e.points.push_back({Vec2(pick(kWidth), pick(kHeight)), 0.25 + 0.25 * pick(4)});
+      } else {
+        e.kind = RecordedEdit::Kind::Remove;
+      }
+    }
+    if (apply(*doc, e)) {
+      done.push_back(e);
+      undone.clear();
+      ++counts[2 + int(e.kind)];
+    }
+  }
+  std::printf(
+      "%d steps: %d undos, %d redos, %d adds, %d imports, %d strokes, %d deletes; %zu "
+      "edits survive\n",
+      edits, counts[0], counts[1], counts[2], counts[3], counts[4], counts[5], done.size());
+  EXPECT_GT(counts[4], edits / 10);  // the session really painted, imported and undid
+  EXPECT_GT(counts[3], edits / 50);
+  EXPECT_GT(counts[0], edits / 10);
+
+  auto fresh = ProjectDocument::create(test::examplePath("fish.obj")).value();
+  for (const RecordedEdit& e : done) ASSERT_TRUE(apply(*fresh, e)) << "a surviving edit failed";
+  EXPECT_EQ(state(*doc), state(*fresh));
+  EXPECT_EQ(doc->undoStack().index(), int(done.size()));
 }
 
 }  // namespace

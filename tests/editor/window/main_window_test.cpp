@@ -25,6 +25,7 @@
 #include "aspect/compress/representation_cache.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
+#include "bench/editor_bench.h"
 #include "dialogs/camera_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/paint_dock.h"
@@ -218,15 +219,6 @@ TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
 }
 
 // The widget point that shows a view pixel while the viewport looks through the view.
-QPointF widgetPointOf(const Viewport& viewport, const camera::Camera& view, const Vec2& pixel) {
-  const camera::Camera shown = viewport.camera();
-  const double scale =
-      std::min(double(shown.width()) / view.width(), double(shown.height()) / view.height());
-  const double dpr = viewport.devicePixelRatioF();
-  return QPointF((0.5 * (shown.width() - scale * view.width()) + scale * pixel.x()) / dpr,
-                 (0.5 * (shown.height() - scale * view.height()) + scale * pixel.y()) / dpr);
-}
-
 void sendMouse(Viewport& viewport, QEvent::Type type, const QPointF& at, Qt::MouseButtons held) {
   QMouseEvent event(type, at, viewport.mapToGlobal(at),
                     type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton, held,
@@ -258,9 +250,9 @@ TEST_F(MainWindowTest, AStrokeShowsAtOnceBecomesThePreviewAndUndoes) {
   EXPECT_EQ(viewport.tool(), Tool::Brush);
 
   const camera::Camera& cam = doc.project().findView("left")->camera;
-  const QPointF from = widgetPointOf(viewport, cam, Vec2(260, 250));
-  const QPointF to = widgetPointOf(viewport, cam, Vec2(380, 250));
-  const QPointF middle = widgetPointOf(viewport, cam, Vec2(320, 250));
+  const QPointF from = viewport.widgetPointOf(cam, Vec2(260, 250));
+  const QPointF to = viewport.widgetPointOf(cam, Vec2(380, 250));
+  const QPointF middle = viewport.widgetPointOf(cam, Vec2(320, 250));
   EXPECT_FALSE(redOnScreen(viewport, middle));
   const int steps = doc.undoStack().count();
   sendMouse(viewport, QEvent::MouseButtonPress, from, Qt::LeftButton);
@@ -362,6 +354,38 @@ TEST_F(MainWindowTest, TheCameraDialogLinesTheImageUpAndCancelTakesItBack) {
   EXPECT_NE(doc.project().findView("left")->camera.toJson().dump(), original);
   doc.undoStack().undo();
   EXPECT_EQ(doc.project().findView("left")->camera.toJson().dump(), original);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// aspect-editor --bench --quick on the test's fish: every figure the issue names, as a number,
+// with its baselines beside it (the speeds themselves are the benchmark's, not a test's).
+TEST_F(MainWindowTest, TheBenchmarkPrintsEveryFigureItNames) {
+  ASSERT_TRUE(fs::copy_file(*dir / "fish.aspect", *dir / "bench.aspect"));
+  fs::copy(*dir / "fish.aspect.d", *dir / "bench.aspect.d", fs::copy_options::recursive);
+  fs::remove(*dir / "bench.aspect.d" / ".lock");
+  EditorBenchOptions options;
+  options.project = *dir / "bench.aspect";
+  options.quick = true;
+  auto report = runEditorBench(*window, options);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ((*report)["benchmark"], "editor");
+  const nlohmann::json& figures = (*report)["figures"];
+  for (const char* name : {"open_fish_seconds", "orbit_fps_1280x800", "converged_after_stop_ms",
+                           "dab_to_pixel_ms", "undo_stroke_ms", "open_core_workspace_seconds",
+                           "draw_still_ms_1280x800", "slice_refill_all_charts_ms", "core_dab_ms"}) {
+    ASSERT_TRUE(figures.contains(name)) << name;
+    EXPECT_TRUE(figures[name].is_number()) << name;
+    EXPECT_GT(figures[name].get<double>(), 0.0) << name;
+  }
+  EXPECT_EQ((*report)["inputs"]["viewport"], nlohmann::json::array({1280, 800}));
+  // Every edit it made is undone: the project is as it was.
+  EXPECT_FALSE(window->document()->isModified());
+  EXPECT_TRUE(window->document()->project().findView("left")->paint == std::nullopt);
 }
 
 }  // namespace
