@@ -2,6 +2,8 @@
 
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QOpenGLExtraFunctions>
+#include <QOpenGLFramebufferObject>
 #include <QOpenGLFunctions>
 #include <QPainter>
 #include <QPointingDevice>
@@ -72,9 +74,10 @@ Viewport::~Viewport() {
 }
 
 void Viewport::releaseGl() {
-  if (!renderer_) return;
+  if (!renderer_ && !surfaceFrame_) return;
   makeCurrent();
   renderer_.reset();
+  surfaceFrame_.reset();
   doneCurrent();
 }
 
@@ -364,6 +367,7 @@ void Viewport::paintGL() {
     }
     rendererStale_ = false;
     uploadAll_ = true;
+    surfaceFrameStale_ = true;
   }
   if (!preview_ || !renderer_ || !filled_) {
     QPainter painter(this);
@@ -393,9 +397,11 @@ void Viewport::paintGL() {
     renderer_->uploadSlice(*preview_->slice, {});
     uploadAll_ = false;
     pendingUpload_.clear();
+    surfaceFrameStale_ = true;
   } else if (!pendingUpload_.empty()) {
     renderer_->uploadSlice(*preview_->slice, pendingUpload_);
     pendingUpload_.clear();
+    surfaceFrameStale_ = true;
   }
   finished(lastFrame_.uploadMs);
   gpu::DrawSettings settings;
@@ -403,9 +409,33 @@ void Viewport::paintGL() {
   settings.background = kBackground;
   settings.backgroundAlpha = 1.0f;
   settings.encodeSrgb = true;
+  // The surface is drawn into a frame of its own and copied to the screen: a frame in which only
+  // the overlay changed (a brush's dab, its outline) copies it again rather than drawing the
+  // surface, a few milliseconds instead of a whole pass on a CPU rasteriser.
+  const camera::Camera cam = orbit_.camera(w, h);
+  auto drawSurface = [&] {
+    auto* gl = context()->extraFunctions();
+    if (!surfaceFrame_ || surfaceFrame_->size() != QSize(w, h)) {
+      surfaceFrame_ = std::make_unique<QOpenGLFramebufferObject>(
+          w, h, QOpenGLFramebufferObject::Depth, GL_TEXTURE_2D, GL_RGBA8);
+      surfaceFrameStale_ = true;
+    }
+    const bool sameCamera =
+        surfaceFrameCamera_ && surfaceFrameCamera_->K() == cam.K() &&
+        surfaceFrameCamera_->cameraFromWorldRotation() == cam.cameraFromWorldRotation() &&
+        surfaceFrameCamera_->cameraFromWorldTranslation() == cam.cameraFromWorldTranslation();
+    if (surfaceFrameStale_ || !sameCamera) {
+      renderer_->draw(cam, gpu::Shading::Slice, surfaceFrame_->handle(), w, h, settings);
+      surfaceFrameCamera_ = cam;
+      surfaceFrameStale_ = false;
+    }
+    gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, surfaceFrame_->handle());
+    gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
+    gl->glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
+  };
   if (!overlayNeeded()) {
-    renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
-                    settings);
+    drawSurface();
     finished(lastFrame_.drawMs);
     lastFrame_.overlayMs = 0.0;
     return;
@@ -414,8 +444,7 @@ void Viewport::paintGL() {
   // QPainter nor the renderer finds the other's state.
   QPainter painter(this);
   painter.beginNativePainting();
-  renderer_->draw(orbit_.camera(w, h), gpu::Shading::Slice, defaultFramebufferObject(), w, h,
-                  settings);
+  drawSurface();
   finished(lastFrame_.drawMs);
   painter.endNativePainting();
   paintOverlay(painter);

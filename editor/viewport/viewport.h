@@ -9,11 +9,13 @@
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QImage>
+#include <QOpenGLFramebufferObject>
 #include <QOpenGLWidget>
 #include <QPainter>
 #include <QTimer>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "aspect/gpu/surface_renderer.h"
@@ -119,6 +121,10 @@ class Viewport : public QOpenGLWidget {
   std::shared_ptr<Preview> preview_;  // what the renderer was made from
   std::unique_ptr<gpu::SurfaceRenderer> renderer_;
   bool rendererStale_ = true;  // preview_ changed since the renderer was made
+  // The surface as last drawn, for the camera it was drawn with (see paintGL).
+  std::unique_ptr<QOpenGLFramebufferObject> surfaceFrame_;
+  std::optional<camera::Camera> surfaceFrameCamera_;
+  bool surfaceFrameStale_ = true;
   std::string glError_;
 
   // The slice refill on a worker: the preview it refills (kept alive; set from the start of a
