@@ -43,10 +43,12 @@ double median(std::vector<double> values) {
   return values.empty() ? 0.0 : values[values.size() / 2];
 }
 
-void sendMouse(Viewport& viewport, QEvent::Type type, const QPointF& at) {
+// A press, move or release of `button` at `at`, as the window system delivers it.
+void sendMouse(Viewport& viewport, QEvent::Type type, const QPointF& at,
+               Qt::MouseButton button = Qt::LeftButton) {
   QMouseEvent event(
-      type, at, viewport.mapToGlobal(at), type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton,
-      type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::LeftButton, Qt::NoModifier);
+      type, at, viewport.mapToGlobal(at), type == QEvent::MouseMove ? Qt::NoButton : button,
+      type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::MouseButtons(button), Qt::NoModifier);
   QApplication::sendEvent(&viewport, &event);
 }
 
@@ -97,18 +99,21 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   }
   figures["draw_still_ms_1280x800"] = median(still);
   figures["draw_still_gl_only_ms_1280x800"] = median(stillGl);  // without Qt's compositing
-  OrbitCamera orbit = viewport->orbitCamera();
+  // A middle-button drag, as an artist orbits: three pixels right and one down a frame.
+  QPointF mouse(viewport->width() / 2.0, viewport->height() / 2.0);
+  sendMouse(*viewport, QEvent::MouseButtonPress, mouse, Qt::MiddleButton);
   const auto orbitStart = Clock::now();
   std::vector<double> orbitUpload, orbitDraw;
   for (int i = 0; i < frames; ++i) {
-    orbit.orbit(0.004, 0.0015);  // a slow drag: about 20 degrees over the run
-    viewport->setOrbitCamera(orbit);
+    mouse += QPointF(3.0, 1.0);
+    sendMouse(*viewport, QEvent::MouseMove, mouse, Qt::MiddleButton);
     viewport->repaint();
     orbitUpload.push_back(viewport->lastFrame().uploadMs);
     orbitDraw.push_back(viewport->lastFrame().drawMs);
     QApplication::processEvents();
   }
   const double orbitSeconds = bench::secondsSince(orbitStart);
+  sendMouse(*viewport, QEvent::MouseButtonRelease, mouse, Qt::MiddleButton);
   figures["orbit_upload_ms"] = median(orbitUpload);
   figures["orbit_draw_gl_ms"] = median(orbitDraw);
   figures["orbit_fps_1280x800"] = frames / orbitSeconds;
@@ -189,7 +194,9 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
                            {"views", document.project().views().size()},
                            {"samples", document.store().sampleCount()},
                            {"viewport", {shown.width(), shown.height()}},
+                           {"triangles", engine->preview()->mesh.triangleCount()},
                            {"orbit_frames", frames},
+                           {"orbit_drag_pixels_per_frame", {3, 1}},
                            {"dabs", dabs + 1},
                            {"brush_radius", viewport->brush().radius},
                            {"quick", options.quick}};

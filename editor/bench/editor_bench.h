@@ -2,7 +2,8 @@
 // aspect-editor --bench: the editor's own figures, measured in a shown window on a project (the
 // fish by default), each beside the core's baseline for the same work in the same run:
 //   open_fish_seconds        opening the project until the preview has converged
-//   orbit_fps_1280x800       frames a second while orbiting, the viewport at 1280 x 800
+//   orbit_fps_1280x800       frames a second while orbiting (a middle-button drag), the
+//                            viewport at 1280 x 800
 //   converged_after_stop_ms  from the last orbit frame until the picture is exact again
 //   dab_to_pixel_ms          from a brush's mouse event to its pixels in the framebuffer
 //   undo_stroke_ms           from undoing a stroke to the pixels restored on screen

@@ -10,6 +10,8 @@
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrentRun>
 
+#include <tbb/task_arena.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -43,7 +45,7 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
     const double eased = t * t * (3.0 - 2.0 * t);
     orbit_ = OrbitCamera::between(animationFrom_, animationTo_, t >= 1.0 ? 1.0 : eased);
     if (t >= 1.0) animation_.stop();
-    moved();
+    moved();  // after the last step, a whole-resolution frame
   });
   setMouseTracking(true);
   connect(&document_, &ProjectDocument::paintChanged, this,
@@ -74,10 +76,11 @@ Viewport::~Viewport() {
 }
 
 void Viewport::releaseGl() {
-  if (!renderer_ && !surfaceFrame_) return;
+  if (!renderer_ && !surfaceFrame_ && !navigationFrame_) return;
   makeCurrent();
   renderer_.reset();
   surfaceFrame_.reset();
+  navigationFrame_.reset();
   doneCurrent();
 }
 
@@ -307,6 +310,10 @@ void Viewport::takePreview() {
   startRefill();
 }
 
+bool Viewport::navigating() const {
+  return animation_.isActive() || drag_ != Drag::None;
+}
+
 void Viewport::moved() {
   Q_EMIT cameraChanged();
   update();
@@ -316,7 +323,7 @@ void Viewport::moved() {
 void Viewport::startRefill() {
   if (!preview_ || refilling_) return;
   const drawable::Eye eye = drawable::Eye::of(camera());
-  const bool moving = animation_.isActive() || drag_ != Drag::None;
+  const bool moving = navigating();
   // Moving: refill the charts whose direction to the eye turned by more than the threshold. When
   // the camera stops, one pass refills every chart not filled for exactly this eye, so the
   // picture converges on the representation's own.
@@ -326,8 +333,12 @@ void Viewport::startRefill() {
   filledEye_ = eye;
   exact_ = !moving;
   std::shared_ptr<Preview> p = preview_;
-  refill_.setFuture(
-      QtConcurrent::run([p, eye, degrees] { return p->slice->update(eye, degrees); }));
+  refill_.setFuture(QtConcurrent::run([p, eye, degrees, moving] {
+    // While the camera moves, the refill keeps to one thread: the rasteriser (llvmpipe on a
+    // machine without a GPU) draws each frame with the others.
+    tbb::task_arena arena(moving ? 1 : tbb::task_arena::automatic);
+    return arena.execute([&] { return p->slice->update(eye, degrees); });
+  }));
 }
 
 void Viewport::refillFinished() {
@@ -347,6 +358,9 @@ void Viewport::initializeGL() {
   connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
     makeCurrent();
     renderer_.reset();
+    surfaceFrame_.reset();
+    navigationFrame_.reset();
+    surfaceFrameStale_ = true;
     rendererStale_ = true;
     doneCurrent();
   });
@@ -411,27 +425,39 @@ void Viewport::paintGL() {
   settings.encodeSrgb = true;
   // The surface is drawn into a frame of its own and copied to the screen: a frame in which only
   // the overlay changed (a brush's dab, its outline) copies it again rather than drawing the
-  // surface, a few milliseconds instead of a whole pass on a CPU rasteriser.
-  const camera::Camera cam = orbit_.camera(w, h);
+  // surface, a few milliseconds instead of a whole pass on a CPU rasteriser. While the camera is
+  // being moved (a drag, an animation) the surface is drawn at half the resolution and scaled up,
+  // as 3D viewports do on slow machines; the picture is whole again when the camera stops.
+  const bool reduced = navigating();
+  const int fw = reduced ? std::max(1, (w + 1) / 2) : w,
+            fh = reduced ? std::max(1, (h + 1) / 2) : h;
+  const camera::Camera cam = orbit_.camera(fw, fh);
   auto drawSurface = [&] {
     auto* gl = context()->extraFunctions();
-    if (!surfaceFrame_ || surfaceFrame_->size() != QSize(w, h)) {
-      surfaceFrame_ = std::make_unique<QOpenGLFramebufferObject>(
-          w, h, QOpenGLFramebufferObject::Depth, GL_TEXTURE_2D, GL_RGBA8);
+    std::unique_ptr<QOpenGLFramebufferObject>& frame = reduced ? navigationFrame_ : surfaceFrame_;
+    if (!frame || frame->size() != QSize(fw, fh)) {
+      frame = std::make_unique<QOpenGLFramebufferObject>(fw, fh, QOpenGLFramebufferObject::Depth,
+                                                         GL_TEXTURE_2D, GL_RGBA8);
       surfaceFrameStale_ = true;
     }
     const bool sameCamera =
-        surfaceFrameCamera_ && surfaceFrameCamera_->K() == cam.K() &&
+        !reduced && surfaceFrameCamera_ && surfaceFrameCamera_->width() == fw &&
+        surfaceFrameCamera_->K() == cam.K() &&
         surfaceFrameCamera_->cameraFromWorldRotation() == cam.cameraFromWorldRotation() &&
         surfaceFrameCamera_->cameraFromWorldTranslation() == cam.cameraFromWorldTranslation();
-    if (surfaceFrameStale_ || !sameCamera) {
-      renderer_->draw(cam, gpu::Shading::Slice, surfaceFrame_->handle(), w, h, settings);
-      surfaceFrameCamera_ = cam;
-      surfaceFrameStale_ = false;
+    if (reduced || surfaceFrameStale_ || !sameCamera) {
+      renderer_->draw(cam, gpu::Shading::Slice, frame->handle(), fw, fh, settings);
+      if (reduced) {
+        surfaceFrameCamera_.reset();  // the full frame is out of date now
+      } else {
+        surfaceFrameCamera_ = cam;
+        surfaceFrameStale_ = false;
+      }
     }
-    gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, surfaceFrame_->handle());
+    gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, frame->handle());
     gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
-    gl->glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl->glBlitFramebuffer(0, 0, fw, fh, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
+                          reduced ? GL_LINEAR : GL_NEAREST);
     gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
   };
   if (!overlayNeeded()) {
@@ -526,6 +552,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* event) {
   }
   if (drag_ == Drag::None) return QOpenGLWidget::mouseReleaseEvent(event);
   drag_ = Drag::None;
+  update();  // the whole resolution again
   startRefill();
 }
 

@@ -103,6 +103,8 @@ class Viewport : public QOpenGLWidget {
   void startRefill();
   void refillFinished();
   void moved();
+  // The camera is being moved by a drag or an animation.
+  bool navigating() const;
   void releaseGl();
   bool overlayNeeded() const;
   void paintOverlay(QPainter& painter);
@@ -123,6 +125,7 @@ class Viewport : public QOpenGLWidget {
   bool rendererStale_ = true;  // preview_ changed since the renderer was made
   // The surface as last drawn, for the camera it was drawn with (see paintGL).
   std::unique_ptr<QOpenGLFramebufferObject> surfaceFrame_;
+  std::unique_ptr<QOpenGLFramebufferObject> navigationFrame_;  // half size, while navigating
   std::optional<camera::Camera> surfaceFrameCamera_;
   bool surfaceFrameStale_ = true;
   std::string glError_;
