@@ -16,6 +16,7 @@ add_library(aspect_editor_lib STATIC
   docks/blend_dock.cpp
   docks/paint_dock.cpp
   dialogs/camera_dialog.cpp
+  dialogs/point_pairs_dialog.cpp
   bench/editor_bench.cpp
   window/main_window.cpp)
 target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "bench/editor_bench.h"
+#include "dialogs/camera_dialog.h"
 #include "docks/views_dock.h"
 #include "preview/preview_engine.h"
 #include "viewport/viewport.h"
@@ -68,7 +69,10 @@ int main(int argc, char** argv) {
   parser.addOption(screenshot);
   QCommandLineOption view("view", "Look through the camera of view NAME", "NAME");
   parser.addOption(view);
-  QCommandLineOption dialog("dialog", "Open a dialog on the view: camera", "NAME");
+  QCommandLineOption dialog("dialog",
+                            "Open a dialog on the view: camera, or points (the camera dialog's "
+                            "Solve From Points)",
+                            "NAME");
   parser.addOption(dialog);
   QCommandLineOption bench("bench",
                            "Measure the editor on the project (default examples/fish/fish.aspect, "
@@ -116,7 +120,19 @@ int main(int argc, char** argv) {
     }
     window.viewport()->goToView(parser.value(view).toStdString(), false);
     window.viewsDock()->select(parser.value(view).toStdString());
-    if (parser.value(dialog) == "camera") window.editCamera(parser.value(view).toStdString());
+    if (parser.value(dialog) == "camera" || parser.value(dialog) == "points") {
+      aspect::editor::CameraDialog* camera = window.editCamera(parser.value(view).toStdString());
+      // Once the preview is there: the pairs dialog shows the model as the view sees it.
+      if (camera && parser.value(dialog) == "points") {
+        auto* poll = new QTimer(camera);
+        QObject::connect(poll, &QTimer::timeout, camera, [camera, poll, &window] {
+          if (!window.previewEngine()->preview() || !window.viewport()->converged()) return;
+          poll->stop();
+          camera->solveFromPoints();
+        });
+        poll->start(100);
+      }
+    }
   }
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);

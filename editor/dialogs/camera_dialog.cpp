@@ -16,6 +16,7 @@
 #include <numbers>
 
 #include "aspect/camera/image_alignment.h"
+#include "dialogs/point_pairs_dialog.h"
 #include "document/project_document.h"
 #include "viewport/viewport.h"
 
@@ -150,6 +151,13 @@ CameraDialog::CameraDialog(ProjectDocument& document, Viewport& viewport, std::s
   scale_->setObjectName("scale");
   rotation_->setObjectName("rotation");
   opacity_->setObjectName("imageOpacity");
+  auto* solveFromPoints = new QPushButton(tr("Solve From Points\u2026"), alignBox);
+  solveFromPoints->setObjectName("solveFromPoints");
+  solveFromPoints->setToolTip(
+      tr("For a photograph: pick four or more features on the model and on the image, and solve "
+         "the camera that lines them up"));
+  alignForm->addRow(tr("Or:"), solveFromPoints);
+  connect(solveFromPoints, &QPushButton::clicked, this, &CameraDialog::solveFromPoints);
   auto* alignNote = new QLabel(tr("The image stays as it was drawn: the camera changes so that "
                                   "the model lies under the image where you put it."),
                                alignBox);
@@ -233,7 +241,11 @@ Expected<camera::Camera> CameraDialog::fieldsCamera() const {
 void CameraDialog::applyFields() {
   auto camera = fieldsCamera();
   if (!camera) return showProblem(QString::fromStdString(camera.error().message));
-  base_ = *camera;
+  startAlignmentFrom(*camera);
+}
+
+void CameraDialog::startAlignmentFrom(const camera::Camera& camera) {
+  base_ = camera;
   filling_ = true;
   offsetX_->setValue(0);
   offsetY_->setValue(0);
@@ -252,6 +264,17 @@ void CameraDialog::alignmentChanged() {
   auto camera = camera::aligned(base_, alignment);
   if (!camera) return showProblem(QString::fromStdString(camera.error().message));
   setCamera(*camera);
+}
+
+void CameraDialog::solveFromPoints() {
+  const project::View* v = document_.project().findView(view_);
+  if (!v || !v->image) return;
+  auto image = io::readImage(*v->image);
+  if (!image) return showProblem(QString::fromStdString(image.error().message));
+  PointPairsDialog pairs(*document_.workspace().scene, v->camera, viewport_.viewPicture(),
+                         displayImage(*image), this);
+  if (pairs.exec() != QDialog::Accepted || !pairs.solved()) return;
+  startAlignmentFrom(pairs.solved()->camera);
 }
 
 void CameraDialog::setCamera(const camera::Camera& camera) {

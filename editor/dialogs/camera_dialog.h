@@ -31,13 +31,18 @@ class CameraDialog : public QDialog {
   ~CameraDialog() override;
 
   void done(int result) override;
+  // Opens the point pairs dialog (dialogs/point_pairs_dialog.h) and applies its solved camera.
+  void solveFromPoints();
 
  private:
   void fillFrom(const camera::Camera& camera);
   // The camera the current tab's fields give, or the problem with them.
   Expected<camera::Camera> fieldsCamera() const;
   void applyFields();
+  // `camera` becomes the view's and the alignment starts again from it.
+  void startAlignmentFrom(const camera::Camera& camera);
   void alignmentChanged();
+
   void setCamera(const camera::Camera& camera);
   void showProblem(const QString& problem);
 

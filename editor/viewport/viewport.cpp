@@ -219,6 +219,39 @@ QRectF Viewport::viewRect(const camera::Camera& view) const {
                 scale * view.width(), scale * view.height());
 }
 
+QImage displayImage(const io::ImageRGBA& image) {
+  QImage shown(image.width, image.height, QImage::Format_ARGB32);
+  auto code = [](float c) {
+    return int(std::lround(255.0f * io::linearToSrgb(std::clamp(c, 0.0f, 1.0f))));
+  };
+  for (int y = 0; y < image.height; ++y) {
+    auto* row = reinterpret_cast<QRgb*>(shown.scanLine(y));
+    for (int x = 0; x < image.width; ++x) {
+      const float* p = image.at(x, y);
+      row[x] = qRgba(code(p[0]), code(p[1]), code(p[2]),
+                     int(std::lround(255.0f * std::clamp(p[3], 0.0f, 1.0f))));
+    }
+  }
+  return shown;
+}
+
+QImage Viewport::viewPicture() {
+  const std::string view = paintView();
+  if (view.empty()) return {};
+  const camera::Camera& cam = document_.project().findView(view)->camera;
+  // The model alone: without the image laid over it for lining up.
+  const double opacity = imageOverlayOpacity_;
+  imageOverlayOpacity_ = 0.0;
+  const QImage screen = grabFramebuffer();
+  imageOverlayOpacity_ = opacity;
+  const double dpr = devicePixelRatioF();
+  const QRectF r = viewRect(cam);
+  const QRect device(int(std::lround(r.x() * dpr)), int(std::lround(r.y() * dpr)),
+                     int(std::lround(r.width() * dpr)), int(std::lround(r.height() * dpr)));
+  return screen.copy(device).scaled(cam.width(), cam.height(), Qt::IgnoreAspectRatio,
+                                    Qt::SmoothTransformation);
+}
+
 void Viewport::setImageOverlayOpacity(double opacity) {
   imageOverlayOpacity_ = std::clamp(opacity, 0.0, 1.0);
   loadImageOverlay();
@@ -238,18 +271,7 @@ void Viewport::loadImageOverlay() {
   imageOverlayPath_ = v->image->string();
   imageOverlay_ = QImage();
   if (!image) return Q_EMIT hint(QString::fromStdString(image.error().message));
-  imageOverlay_ = QImage(image->width, image->height, QImage::Format_ARGB32);
-  for (int y = 0; y < image->height; ++y) {
-    auto* row = reinterpret_cast<QRgb*>(imageOverlay_.scanLine(y));
-    for (int x = 0; x < image->width; ++x) {
-      const float* p = image->at(x, y);
-      auto code = [](float c) {
-        return int(std::lround(255.0f * io::linearToSrgb(std::clamp(c, 0.0f, 1.0f))));
-      };
-      row[x] = qRgba(code(p[0]), code(p[1]), code(p[2]),
-                     int(std::lround(255.0f * std::clamp(p[3], 0.0f, 1.0f))));
-    }
-  }
+  imageOverlay_ = displayImage(*image);
 }
 
 void Viewport::paintOverlay(QPainter& painter) {

@@ -25,6 +25,9 @@
 
 namespace aspect::editor {
 
+// An image as the screen shows it: sRGB, 8 bits, straight alpha.
+QImage displayImage(const io::ImageRGBA& image);
+
 // What the left mouse button does in the viewport.
 enum class Tool { Navigate, Brush, Eraser, Eyedropper };
 
@@ -65,6 +68,9 @@ class Viewport : public QOpenGLWidget {
   // How strongly the looked-through view's image shows over the model (0: not at all, 1:
   // opaque): for lining the image up with the model (dialogs/camera_dialog.h).
   void setImageOverlayOpacity(double opacity);
+  // The picture on screen where the looked-through view is shown, at the view's own size (what
+  // the view's camera sees of the model now); null when not looking through a view.
+  QImage viewPicture();
   double imageOverlayOpacity() const { return imageOverlayOpacity_; }
 
   // For the benchmark: each frame then waits for OpenGL to finish its uploads, its draw and the

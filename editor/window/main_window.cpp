@@ -433,8 +433,8 @@ void MainWindow::addViewFromViewport(const std::string& name) {
   viewsDock_->select(name);
 }
 
-void MainWindow::editCamera(const std::string& name) {
-  if (!document_ || !viewport_ || !document_->project().findView(name)) return;
+CameraDialog* MainWindow::editCamera(const std::string& name) {
+  if (!document_ || !viewport_ || !document_->project().findView(name)) return nullptr;
   // Through the view's own camera, so that the image lies over the model as it will be captured.
   viewport_->goToView(name, false);
   auto* dialog = new CameraDialog(*document_, *viewport_, name, this);
@@ -444,6 +444,7 @@ void MainWindow::editCamera(const std::string& name) {
   const QRect frame = geometry();
   dialog->move(frame.right() - dialog->width() - 8, frame.top() + 48);
   dialog->open();  // window-modal: the viewport shows every change, nothing else edits meanwhile
+  return dialog;
 }
 
 void MainWindow::askAndAddView() {

@@ -19,6 +19,8 @@ class QProgressBar;
 
 namespace aspect::editor {
 
+class CameraDialog;
+
 class Autosaver;
 class BlendDock;
 class PaintDock;
@@ -42,7 +44,7 @@ class MainWindow : public QMainWindow {
   void importImage(const std::string& view, const std::filesystem::path& image);
   void addViewFromViewport(const std::string& name);
   // Opens the camera dialog on a view (dialogs/camera_dialog.h), looking through it.
-  void editCamera(const std::string& name);
+  CameraDialog* editCamera(const std::string& name);
 
   // Offers to recover what an editor that did not close normally autosaved; true when a project
   // was recovered (it is then the window's document).

@@ -99,10 +99,13 @@ Expected<Resection> solveCamera(const Camera& initial, std::span<const Correspon
     return Error{"the points picked on the surface lie on one line; pick points spread over it"};
 
   const Mat3& K = initial.K();
+  // The principal point at the image's centre, as a photograph's is near enough: the starting
+  // camera's may have been moved with its image (camera/image_alignment.h), which says nothing
+  // of where the lens's axis met the picture.
   const Model model{initial.cameraFromWorldRotation(),
                     initial.cameraFromWorldTranslation(),
                     K(0, 0),
-                    Vec2(K(0, 2), K(1, 2)),
+                    Vec2(0.5 * initial.width(), 0.5 * initial.height()),
                     K(1, 1) / K(0, 0),
                     K(0, 1) / K(0, 0)};
   const double scale = std::max(initial.width(), initial.height());

@@ -8,8 +8,10 @@
 #include <QApplication>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QLabel>
 #include <QListWidget>
 #include <QMouseEvent>
+#include <QPushButton>
 #include <QSlider>
 #include <QSurfaceFormat>
 
@@ -22,11 +24,13 @@
 
 #include <unistd.h>
 
+#include "aspect/camera/image_alignment.h"
 #include "aspect/compress/representation_cache.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
 #include "bench/editor_bench.h"
 #include "dialogs/camera_dialog.h"
+#include "dialogs/point_pairs_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/paint_dock.h"
 #include "docks/views_dock.h"
@@ -386,6 +390,56 @@ TEST_F(MainWindowTest, TheBenchmarkPrintsEveryFigureItNames) {
   // Every edit it made is undone: the project is as it was.
   EXPECT_FALSE(window->document()->isModified());
   EXPECT_TRUE(window->document()->project().findView("left")->paint == std::nullopt);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// A photograph's camera from picked pairs: features clicked on the model as a rough camera shows
+// it, and the same features on the image (here, where the true camera puts them).
+TEST_F(MainWindowTest, PickedPairsSolveAPhotographsCamera) {
+  auto doc = ProjectDocument::create(test::examplePath("fish.obj")).value();
+  const camera::Camera truth =
+      camera::Camera::load(test::examplePath("fish-views") / "left.camera.json").value();
+  camera::ImageAlignment off;
+  off.offset = Vec2(14, -9);
+  off.scale = 1.06;
+  off.rotationDegrees = 3.0;
+  const camera::Camera rough = camera::aligned(truth, off).value();
+  QImage blank(truth.width(), truth.height(), QImage::Format_ARGB32);
+  blank.fill(Qt::gray);
+  PointPairsDialog dialog(*doc->workspace().scene, rough, blank, blank);
+  // Six features spread over the body: points of a grid that the rough camera sees on the fish.
+  int picked = 0;
+  for (int y = 190; y <= 310 && picked < 6; y += 60)
+    for (int x = 170; x <= 470 && picked < 6; x += 75) {
+      const camera::CameraRay ray = rough.ray(x, y);
+      raycast::Ray r;
+      r.origin = ray.origin;
+      r.direction = ray.direction;
+      const auto hit = doc->workspace().scene->intersect(r);
+      if (!hit) continue;
+      Q_EMIT dialog.modelCanvas()->clicked(Vec2(x, y));
+      Q_EMIT dialog.imageCanvas()->clicked(truth.project(hit->position).value());
+      ASSERT_EQ(dialog.pairs().size(), size_t(++picked));
+    }
+  ASSERT_EQ(picked, 6);
+  EXPECT_FALSE(dialog.solved());
+  QPushButton* solve = nullptr;
+  for (QPushButton* b : dialog.findChildren<QPushButton*>())
+    if (b->text() == "Solve") solve = b;
+  ASSERT_TRUE(solve && solve->isEnabled());
+  solve->click();
+  ASSERT_TRUE(dialog.solved());
+  EXPECT_LT(dialog.solved()->rmsErrorPixels, 0.05);
+  EXPECT_LT((dialog.solved()->camera.position() - truth.position()).norm(), 0.02);
+  // A click on the image before one on the model is refused, saying so.
+  Q_EMIT dialog.imageCanvas()->clicked(Vec2(10, 10));
+  EXPECT_EQ(dialog.pairs().size(), 6u);
+  EXPECT_NE(dialog.findChild<QLabel*>("pointPairsStatus")->text().indexOf("model first"), -1);
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
 // A photograph's camera from points picked on it and on the model (camera resection): the pose
-// and focal length that put each surface point under its image point. Square pixels and the
-// starting camera's principal point are kept, so four points (eight equations, seven unknowns)
-// are enough; the starting camera is the view's own, usually roughly right already.
+// and focal length that put each surface point under its image point. The starting camera's
+// pixel shape is kept and the principal point is the image's centre, so four points (eight
+// equations, seven unknowns) are enough; the starting camera is the view's own, usually roughly
+// right already.
 
 #include <filesystem>
 #include <span>
