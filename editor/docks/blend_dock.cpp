@@ -5,6 +5,7 @@
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QSignalBlocker>
 #include <QSlider>
 
 #include <algorithm>
@@ -52,7 +53,35 @@ BlendDock::BlendDock(ProjectDocument& document, QWidget* parent)
       tr("Intensity from the samples facing the right way, colour from the samples "
          "nearest on the surface"));
   form->addRow(yiq_);
+
+  // The scrubber: from one view's camera to another's.
+  from_ = new QComboBox(body);
+  to_ = new QComboBox(body);
+  from_->setToolTip(tr("The view the scrubber starts from"));
+  to_->setToolTip(tr("The view the scrubber ends at"));
+  auto* views = new QHBoxLayout;
+  views->addWidget(from_, 1);
+  views->addWidget(new QLabel(tr("to"), body));
+  views->addWidget(to_, 1);
+  form->addRow(tr("Between views"), views);
+  between_ = new QSlider(Qt::Horizontal, body);
+  between_->setRange(0, 100);
+  between_->setToolTip(
+      tr("Moves the camera from the first view to the second: watch the drawings hand over"));
+  form->addRow(QString(), between_);
   setWidget(body);
+
+  auto scrub = [this] {
+    if (from_->currentIndex() < 0 || to_->currentIndex() < 0) return;
+    Q_EMIT betweenViewsRequested(from_->currentText().toStdString(),
+                                 to_->currentText().toStdString(), between_->value() / 100.0);
+  };
+  connect(between_, &QSlider::valueChanged, this, scrub);
+  connect(between_, &QSlider::sliderPressed, this, [this] { Q_EMIT scrubbing(true); });
+  connect(between_, &QSlider::sliderReleased, this, [this, scrub] {
+    Q_EMIT scrubbing(false);
+    scrub();
+  });
 
   connect(samples_, &QSlider::valueChanged, this, [this](int k) {
     samplesValue_->setText(QString::number(k));
@@ -74,8 +103,28 @@ BlendDock::BlendDock(ProjectDocument& document, QWidget* parent)
   });
   connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
     if (e.kind == ChangeEvent::Kind::Settings) showSettings();
+    if (e.kind == ChangeEvent::Kind::ViewAdded || e.kind == ChangeEvent::Kind::ViewRemoved ||
+        e.kind == ChangeEvent::Kind::ViewRenamed || e.kind == ChangeEvent::Kind::ViewMoved)
+      listViews();
   });
   showSettings();
+  listViews();
+}
+
+void BlendDock::listViews() {
+  // Keep the choices by name where they survive; otherwise the first two views.
+  const QString from = from_->currentText(), to = to_->currentText();
+  const QSignalBlocker blockFrom(from_), blockTo(to_);
+  from_->clear();
+  to_->clear();
+  for (const project::View& v : document_.project().views()) {
+    from_->addItem(QString::fromStdString(v.name));
+    to_->addItem(QString::fromStdString(v.name));
+  }
+  from_->setCurrentIndex(std::max(0, from_->findText(from)));
+  const int toIndex = to_->findText(to);
+  to_->setCurrentIndex(toIndex >= 0 ? toIndex : std::min(1, to_->count() - 1));
+  between_->setEnabled(to_->count() >= 2);
 }
 
 void BlendDock::apply(const project::Settings& settings) {

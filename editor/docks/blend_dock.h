@@ -3,7 +3,8 @@
 // colour to the next, 4 to 6 blend neighbours), the direction bins samples are sorted into, and
 // YIQ (intensity from the samples facing the right way, colour from those nearest on the
 // surface). Each change is one undo step (a slider drag merges into one) and the preview bakes
-// again in the background.
+// again in the background. A scrubber moves the viewport's camera between two chosen views, to
+// watch one view's drawing hand over to the next.
 
 #include <QDockWidget>
 
@@ -23,12 +24,20 @@ class BlendDock : public QDockWidget {
   explicit BlendDock(ProjectDocument& document, QWidget* parent = nullptr);
   QSlider* samplesSlider() const { return samples_; }
   QCheckBox* yiqBox() const { return yiq_; }
+  QSlider* scrubber() const { return between_; }
+  QComboBox* fromView() const { return from_; }
+  QComboBox* toView() const { return to_; }
 
  Q_SIGNALS:
   void errorOccurred(const QString& message);
+  // The scrubber moved: show the camera a fraction t of the way from view `from` to `to`.
+  void betweenViewsRequested(const std::string& from, const std::string& to, double t);
+  // The scrubber is being dragged (true) or let go (false).
+  void scrubbing(bool dragging);
 
  private:
   void showSettings();
+  void listViews();
   void apply(const project::Settings& settings);
 
   ProjectDocument& document_;
@@ -36,6 +45,8 @@ class BlendDock : public QDockWidget {
   QLabel* samplesValue_;
   QComboBox* bins_;
   QCheckBox* yiq_;
+  QComboBox *from_, *to_;
+  QSlider* between_;
   bool showing_ = false;
 };
 

@@ -333,7 +333,26 @@ void Viewport::takePreview() {
 }
 
 bool Viewport::navigating() const {
-  return animation_.isActive() || drag_ != Drag::None;
+  return animation_.isActive() || drag_ != Drag::None || externallyMoving_;
+}
+
+void Viewport::setExternallyMoving(bool moving) {
+  externallyMoving_ = moving;
+  update();
+  if (!moving) startRefill();  // converge on the camera where it stopped
+}
+
+void Viewport::showBetween(const std::string& from, const std::string& to, double t) {
+  const project::View* a = document_.project().findView(from);
+  const project::View* b = document_.project().findView(to);
+  if (!a || !b) return;
+  if (t <= 0.0) return goToView(from, false);
+  if (t >= 1.0) return goToView(to, false);
+  OrbitCamera start = orbit_, end = orbit_;
+  start.lock(a->camera, bounds_);
+  end.lock(b->camera, bounds_);
+  lockedView_.clear();  // between views the brush has no view to paint on
+  setOrbitCamera(OrbitCamera::between(start, end, t));
 }
 
 void Viewport::moved() {

@@ -53,6 +53,12 @@ class Viewport : public QOpenGLWidget {
   void goToView(const camera::Camera& camera, bool animate = true);
   // The same for a named view: the brush then paints on that view's layer.
   void goToView(const std::string& view, bool animate = true);
+  // The camera a fraction t of the way from view `from` to view `to` (the views' own cameras at
+  // 0 and 1, a turntable move between): the blend dock's scrubber.
+  void showBetween(const std::string& from, const std::string& to, double t);
+  // Motion driven from outside (the scrubber being dragged) counts as navigating: half
+  // resolution and light refills until it stops.
+  void setExternallyMoving(bool moving);
   // The view the brush paints on: the one the viewport looks through, if any.
   std::string paintView() const;
 
@@ -162,6 +168,7 @@ class Viewport : public QOpenGLWidget {
   std::string imageOverlayPath_;
   double imageOverlayOpacity_ = 0.0;
   bool measuringFrames_ = false;
+  bool externallyMoving_ = false;
   FrameTimes lastFrame_;
   std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface
   bool stroking_ = false;

@@ -294,6 +294,8 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
           [this](const std::string& name) { viewport_->goToView(name); });
   connect(viewsDock_, &ViewsDock::addViewRequested, this, &MainWindow::askAndAddView);
   connect(viewsDock_, &ViewsDock::editCameraRequested, this, &MainWindow::editCamera);
+  connect(blendDock_, &BlendDock::betweenViewsRequested, viewport_, &Viewport::showBetween);
+  connect(blendDock_, &BlendDock::scrubbing, viewport_, &Viewport::setExternallyMoving);
   connect(viewsDock_, &ViewsDock::importImageRequested, this, &MainWindow::chooseAndImport);
   connect(viewsDock_, &ViewsDock::errorOccurred, this, &MainWindow::showError);
   connect(blendDock_, &BlendDock::errorOccurred, this, &MainWindow::showError);

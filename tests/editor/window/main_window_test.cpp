@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QLabel>
@@ -440,6 +441,38 @@ TEST_F(MainWindowTest, PickedPairsSolveAPhotographsCamera) {
   Q_EMIT dialog.imageCanvas()->clicked(Vec2(10, 10));
   EXPECT_EQ(dialog.pairs().size(), 6u);
   EXPECT_NE(dialog.findChild<QLabel*>("pointPairsStatus")->text().indexOf("model first"), -1);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// The blend dock's scrubber moves the camera from one view to another: each view's own camera at
+// the ends, a turn between them in the middle.
+TEST_F(MainWindowTest, TheScrubberMovesTheCameraFromOneViewToAnother) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  BlendDock& blend = *window->findChild<BlendDock*>();
+  Viewport& viewport = *window->viewport();
+  const ProjectDocument& doc = *window->document();
+  blend.fromView()->setCurrentIndex(blend.fromView()->findText("left"));
+  blend.toView()->setCurrentIndex(blend.toView()->findText("top"));
+  blend.scrubber()->setValue(0);
+  blend.scrubber()->setValue(100);
+  EXPECT_EQ(viewport.paintView(), "top");
+  const Vec3 top = doc.project().findView("top")->camera.forward();
+  const Vec3 left = doc.project().findView("left")->camera.forward();
+  EXPECT_GT(viewport.camera().forward().dot(top), 1.0 - 1e-9);
+  blend.scrubber()->setValue(50);
+  EXPECT_EQ(viewport.paintView(), "");  // between views there is no view to paint on
+  const Vec3 middle = viewport.camera().forward();
+  const double half = 0.5 * std::acos(std::clamp(left.dot(top), -1.0, 1.0));
+  EXPECT_NEAR(std::acos(std::clamp(middle.dot(left), -1.0, 1.0)), half, 0.1);
+  EXPECT_NEAR(std::acos(std::clamp(middle.dot(top), -1.0, 1.0)), half, 0.1);
+  blend.scrubber()->setValue(0);
+  EXPECT_EQ(viewport.paintView(), "left");
+  EXPECT_GT(viewport.camera().forward().dot(left), 1.0 - 1e-9);
 }
 
 }  // namespace
