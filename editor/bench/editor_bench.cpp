@@ -38,6 +38,15 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
   return true;
 }
 
+// Asks for a frame and runs the event loop until the viewport has drawn one: Qt may put off a
+// repaint (while the last frame is still being put on screen), so a repaint() returning says
+// nothing. False after 10 s.
+bool drawFrame(Viewport& viewport) {
+  const uint64_t before = viewport.framesDrawn();
+  viewport.update();
+  return waitFor([&] { return viewport.framesDrawn() > before; }, 10.0);
+}
+
 double median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   return values.empty() ? 0.0 : values[values.size() / 2];
@@ -93,7 +102,7 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   std::vector<double> still, stillGl;
   for (int i = 0; i < frames / 3; ++i) {
     const auto start = Clock::now();
-    viewport->repaint();
+    if (!drawFrame(*viewport)) return Error{"the viewport stopped drawing"};
     still.push_back(msSince(start));
     stillGl.push_back(viewport->lastFrame().drawMs);
   }
@@ -107,7 +116,7 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   for (int i = 0; i < frames; ++i) {
     mouse += QPointF(3.0, 1.0);
     sendMouse(*viewport, QEvent::MouseMove, mouse, Qt::MiddleButton);
-    viewport->repaint();
+    if (!drawFrame(*viewport)) return Error{"the viewport stopped drawing"};
     orbitUpload.push_back(viewport->lastFrame().uploadMs);
     orbitDraw.push_back(viewport->lastFrame().drawMs);
     QApplication::processEvents();
@@ -144,7 +153,7 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
     const QPointF at = viewport->widgetPointOf(cam, centre + Vec2(2.0 * (i - dabs / 2), 0.0));
     const auto start = Clock::now();
     sendMouse(*viewport, i == 0 ? QEvent::MouseButtonPress : QEvent::MouseMove, at);
-    viewport->repaint();  // the framebuffer has the dab when this returns
+    if (!drawFrame(*viewport)) return Error{"the viewport stopped drawing"};
     dabMs.push_back(msSince(start));
     dabDraw.push_back(viewport->lastFrame().drawMs);
     dabOverlay.push_back(viewport->lastFrame().overlayMs);
@@ -177,7 +186,7 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   // ---- Undo the stroke: to the pixels restored on screen ----
   const auto undoStart = Clock::now();
   document.undoStack().undo();
-  viewport->repaint();
+  if (!drawFrame(*viewport)) return Error{"the viewport stopped drawing"};
   figures["undo_stroke_ms"] = msSince(undoStart);
   if (!waitFor(ready, 600)) return Error{name + ": the preview did not catch up with the undo"};
   figures["undo_to_preview_seconds"] = bench::secondsSince(undoStart);

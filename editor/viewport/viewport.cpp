@@ -501,6 +501,7 @@ void Viewport::paintGL() {
                           reduced ? GL_LINEAR : GL_NEAREST);
     gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
   };
+  ++framesDrawn_;
   if (!overlayNeeded()) {
     drawSurface();
     finished(lastFrame_.drawMs);

@@ -85,6 +85,8 @@ class Viewport : public QOpenGLWidget {
     double uploadMs = 0.0, drawMs = 0.0, overlayMs = 0.0;
   };
   void setMeasuringFrames(bool on) { measuringFrames_ = on; }
+  // Frames drawn so far (paintGL calls that drew the surface).
+  uint64_t framesDrawn() const { return framesDrawn_; }
   const FrameTimes& lastFrame() const { return lastFrame_; }
 
   // True when the picture on screen is the slice filled for the current eye from the current
@@ -168,6 +170,7 @@ class Viewport : public QOpenGLWidget {
   std::string imageOverlayPath_;
   double imageOverlayOpacity_ = 0.0;
   bool measuringFrames_ = false;
+  uint64_t framesDrawn_ = 0;
   bool externallyMoving_ = false;
   FrameTimes lastFrame_;
   std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface
