@@ -61,7 +61,7 @@ aspect_module(directions
   DEPS aspect::util)
 
 aspect_module(samples
-  SOURCES src/samples/sample_store.cpp
+  SOURCES src/samples/sample_store.cpp src/samples/coverage.cpp
   DEPS aspect::directions aspect::manifold
   PRIVATE_DEPS TBB::tbb)
 

@@ -80,6 +80,10 @@ int main(int argc, char** argv) {
   parser.addOption(bench);
   QCommandLineOption quick("quick", "With --bench: fewer frames and dabs");
   parser.addOption(quick);
+  QCommandLineOption coverage("coverage",
+                              "Show how many views saw each point instead of the blend "
+                              "(View > Show Coverage)");
+  parser.addOption(coverage);
   parser.process(app);
 
   aspect::editor::MainWindow window;
@@ -134,6 +138,7 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (parser.isSet(coverage) && window.viewport()) window.showCoverage(true);
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);
     screenshotWhenReady(window, parser.value(screenshot), 120000);

@@ -61,7 +61,7 @@ aspect_add_test(compress_tests
   SOURCES core/compress/image_representation_test.cpp core/compress/image_representation_file_test.cpp
   DEPS aspect::compress aspect::capture aspect::render nlohmann_json::nlohmann_json)
 aspect_add_test(samples_tests
-  SOURCES core/samples/sample_store_test.cpp
+  SOURCES core/samples/sample_store_test.cpp core/samples/coverage_test.cpp
   DEPS aspect::samples)
 aspect_add_test(capture_tests
   SOURCES core/capture/snapshot_test.cpp core/capture/uniform_test.cpp

@@ -142,6 +142,8 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   viewport->goToView(options.view, false);
   if (!waitFor([&] { return viewport->converged(); }, 120))
     return Error{name + ": the viewport did not converge at the view"};
+  // The artist's brush colour (kept in the settings) comes back at the end.
+  const Vec3 brushColour = viewport->brush().colour;
   window.paintDock()->setColour(QColor(255, 0, 0));
   window.paintDock()->setTool(Tool::Brush);
   const camera::Camera& cam = document.project().findView(options.view)->camera;
@@ -193,6 +195,11 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
 
   viewport->setMeasuringFrames(false);
   window.paintDock()->setTool(Tool::Navigate);
+  auto code = [](double linear) {
+    return int(std::lround(255.0 * io::linearToSrgb(float(linear))));
+  };
+  window.paintDock()->setColour(
+      QColor(code(brushColour.x()), code(brushColour.y()), code(brushColour.z())));
   viewport->setMinimumSize(0, 0);
   viewport->setMaximumSize(QWIDGETSIZE_MAX, QWIDGETSIZE_MAX);
   viewport->resize(before);

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "aspect/samples/coverage.h"
+
 namespace aspect::editor {
 namespace {
 
@@ -316,6 +318,10 @@ double Viewport::pressureOf(const QMouseEvent* event) const {
 
 bool Viewport::converged() const {
   if (!preview_) return !engine_.preview();
+  if (showCoverage_)  // the heat map does not depend on the eye
+    return preview_ == engine_.preview() && renderer_ && !rendererStale_ && filled_ &&
+           coverageSlice_ && coverageFor_ == preview_ &&
+           coverageRevision_ == document_.samplesRevision();
   return preview_ == engine_.preview() && renderer_ && !rendererStale_ && filled_ && exact_ &&
          !refilling_ && pendingUpload_.empty() && !uploadAll_ &&
          sameEye(filledEye_, drawable::Eye::of(camera()));
@@ -330,6 +336,44 @@ void Viewport::takePreview() {
   pendingUpload_.clear();
   update();
   startRefill();
+}
+
+void Viewport::setShowCoverage(bool on) {
+  if (on == showCoverage_) return;
+  showCoverage_ = on;
+  if (!on) {
+    coverageSlice_.reset();
+    coverageFor_.reset();
+    uploadAll_ = true;  // the preview's slice back, with what was refilled meanwhile
+  }
+  update();
+}
+
+QColor Viewport::coverageColour(int views) {
+  // One hue per count, dark to bright: the fewer views, the less a blend has to work with.
+  static const QColor ramp[] = {QColor(40, 70, 160), QColor(30, 150, 160), QColor(60, 170, 60),
+                                QColor(230, 200, 40), QColor(220, 60, 40)};
+  return views <= 0 ? QColor() : ramp[std::min(views, 5) - 1];
+}
+
+void Viewport::buildCoverage() {
+  // Each texel of the preview's layout coloured by how many views saw it (samples/coverage.h).
+  const samples::CoverageMap map(document_.store());
+  Vec3 linear[6];
+  for (int n = 1; n <= 5; ++n) {
+    const QColor c = coverageColour(n);
+    linear[n] = Vec3(io::srgbToLinear(float(c.redF())), io::srgbToLinear(float(c.greenF())),
+                     io::srgbToLinear(float(c.blueF())));
+  }
+  coverageSlice_ =
+      std::make_unique<drawable::EyeSlice>(*preview_->representation, preview_->slice->options());
+  coverageSlice_->fillWith([&](int chart, const Vec2& st) -> std::optional<Vec3> {
+    const int views = map.viewsSeeing(chart, st);
+    if (views <= 0) return std::nullopt;
+    return linear[std::min(views, 5)];
+  });
+  coverageFor_ = preview_;
+  coverageRevision_ = document_.samplesRevision();
 }
 
 bool Viewport::navigating() const {
@@ -448,8 +492,16 @@ void Viewport::paintGL() {
     ms = frameClock.nsecsElapsed() / 1e6;
     frameClock.restart();
   };
-  if (uploadAll_) {
-    renderer_->uploadSlice(*preview_->slice, {});
+  if (showCoverage_) {
+    // The heat map stands in for the preview; the preview's refills wait until it is gone.
+    if (!coverageSlice_ || coverageRevision_ != document_.samplesRevision() ||
+        coverageFor_ != preview_) {
+      buildCoverage();
+      renderer_->uploadSlice(*coverageSlice_, {}, true);
+      surfaceFrameStale_ = true;
+    }
+  } else if (uploadAll_) {
+    renderer_->uploadSlice(*preview_->slice, {}, true);
     uploadAll_ = false;
     pendingUpload_.clear();
     surfaceFrameStale_ = true;

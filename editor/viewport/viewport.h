@@ -79,6 +79,14 @@ class Viewport : public QOpenGLWidget {
   QImage viewPicture();
   double imageOverlayOpacity() const { return imageOverlayOpacity_; }
 
+  // Shows, instead of the blend, how many views saw each point of the surface (a heat map,
+  // samples/coverage.h), in the colours of coverageColour.
+  void setShowCoverage(bool on);
+  bool showingCoverage() const { return showCoverage_; }
+  // The heat map's colour for a point `views` views saw (1 to 5, 5 meaning 5 or more; invalid for
+  // 0).
+  static QColor coverageColour(int views);
+
   // For the benchmark: each frame then waits for OpenGL to finish its uploads, its draw and the
   // overlay, and records how long each took (what Qt does after paintGL is not in them).
   struct FrameTimes {
@@ -125,6 +133,7 @@ class Viewport : public QOpenGLWidget {
   void updateOverlay(const paint::PixelRect& rect);
   void enterPaintView();
   void loadImageOverlay();
+  void buildCoverage();
   // Where a view's picture lies in the widget (fitted and centred, as the view is shown).
   QRectF viewRect(const camera::Camera& view) const;
   double pressureOf(const QMouseEvent* event) const;
@@ -170,6 +179,11 @@ class Viewport : public QOpenGLWidget {
   std::string imageOverlayPath_;
   double imageOverlayOpacity_ = 0.0;
   bool measuringFrames_ = false;
+  // The coverage heat map, in the layout of the preview it was made for.
+  bool showCoverage_ = false;
+  std::unique_ptr<drawable::EyeSlice> coverageSlice_;
+  std::shared_ptr<Preview> coverageFor_;
+  uint64_t coverageRevision_ = 0;
   uint64_t framesDrawn_ = 0;
   bool externallyMoving_ = false;
   FrameTimes lastFrame_;

@@ -141,6 +141,10 @@ void MainWindow::buildMenus() {
     if (viewport_) viewport_->frameAll();
   });
   frame->setShortcut(Qt::Key_F);
+  coverage_ = view->addAction(tr("Show &Coverage"), this, &MainWindow::showCoverage);
+  coverage_->setCheckable(true);
+  coverage_->setShortcut(Qt::Key_C);
+  coverage_->setToolTip(tr("Instead of the blend, how many views saw each point of the surface"));
   view->addSeparator();
   struct AxisAction {
     const char* text;
@@ -229,6 +233,7 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
 
   engine_ = std::make_unique<PreviewEngine>(*document_);
   viewport_ = new Viewport(*document_, *engine_, this);
+  if (coverage_) coverage_->setChecked(false);  // a new viewport shows the blend
   setCentralWidget(viewport_);
   viewsDock_ = new ViewsDock(*document_, this);
   blendDock_ = new BlendDock(*document_, this);
@@ -433,6 +438,18 @@ void MainWindow::addViewFromViewport(const std::string& name) {
   const Status s = document_->addView(name, now.resized(width, height));
   if (!s.ok()) return showError(QString::fromStdString(s.error().message));
   viewsDock_->select(name);
+}
+
+void MainWindow::showCoverage(bool on) {
+  if (!viewport_) return;
+  viewport_->setShowCoverage(on);
+  coverage_->setChecked(on);
+  if (on)
+    statusBar()->showMessage(
+        tr("Coverage: how many views saw each point. Blue 1, teal 2, "
+           "green 3, yellow 4, red 5 or more; grey none"));
+  else
+    statusBar()->clearMessage();
 }
 
 CameraDialog* MainWindow::editCamera(const std::string& name) {

@@ -43,6 +43,8 @@ class MainWindow : public QMainWindow {
   // Imports an image into a view in the background; the edit lands when the capture is done.
   void importImage(const std::string& view, const std::filesystem::path& image);
   void addViewFromViewport(const std::string& name);
+  // Shows (or hides) the coverage heat map instead of the blend (View → Show Coverage).
+  void showCoverage(bool on);
   // Opens the camera dialog on a view (dialogs/camera_dialog.h), looking through it.
   CameraDialog* editCamera(const std::string& name);
 
@@ -92,6 +94,7 @@ class MainWindow : public QMainWindow {
 
   QMenu* recentMenu_ = nullptr;
   QAction *undo_ = nullptr, *redo_ = nullptr;
+  QAction* coverage_ = nullptr;  // View → Show Coverage
   QLabel* samplesLabel_ = nullptr;
   QLabel* workLabel_ = nullptr;
   QProgressBar* progress_ = nullptr;

@@ -157,7 +157,14 @@ void EyeSlice::fill(int chart, const Eye& eye) {
       }
     }
   }
-  // The gutter: columns, then rows (corners included).
+  fillGutter(chart);
+  state_[chart].filledFor = eye;
+  state_[chart].filled = true;
+}
+
+void EyeSlice::fillGutter(int chart) {
+  const SliceTile& t = tiles_[chart];
+  // Columns, then rows (corners included).
   auto texelAt = [&](int i, int j) {
     return texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x + i) * 4;
   };
@@ -167,8 +174,25 @@ void EyeSlice::fill(int chart, const Eye& eye) {
   }
   std::copy_n(texelAt(-1, 0), size_t(t.size + 2) * 4, texelAt(-1, -1));
   std::copy_n(texelAt(-1, t.size - 1), size_t(t.size + 2) * 4, texelAt(-1, t.size));
-  state_[chart].filledFor = eye;
-  state_[chart].filled = true;
+}
+
+void EyeSlice::fillWith(
+    const std::function<std::optional<Vec3>(int chart, const Vec2& st)>& colour) {
+  tbb::parallel_for(0, chartCount(), [&](int chart) {
+    const SliceTile& t = tiles_[chart];
+    for (int j = 0; j < t.size; ++j) {
+      float* row = texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x) * 4;
+      for (int i = 0; i < t.size; ++i) {
+        const TexelPoint& p = points_[pointOffset_[chart] + size_t(j) * t.size + i];
+        const std::optional<Vec3> c = p.valid ? colour(chart, p.st) : std::nullopt;
+        float* texel = row + size_t(i) * 4;
+        for (int k = 0; k < 3; ++k) texel[k] = c ? float((*c)[k]) : 0.0f;
+        texel[3] = c ? 1.0f : 0.0f;
+      }
+    }
+    if (t.size > 0) fillGutter(chart);
+    state_[chart].filled = false;  // no eye's colours: the next update fills it again
+  });
 }
 
 std::vector<int> EyeSlice::update(const Eye& eye, double angleDegrees) {

@@ -211,7 +211,8 @@ Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
 
 SurfaceRenderer::~SurfaceRenderer() = default;
 
-void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts) {
+void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts,
+                                  bool wholeAsked) {
   Gl& gl = *gl_;
   // A host (a QOpenGLWidget's QPainter) may leave unpack state behind: a pixel buffer bound
   // would make the uploads read from it.
@@ -221,8 +222,8 @@ void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::ve
   glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
   glActiveTexture(GL_TEXTURE0 + kSlice);
   glBindTexture(GL_TEXTURE_2D, gl.slice);
-  const bool whole =
-      !hasSlice_ || gl.sliceWidth != slice.atlasWidth() || gl.sliceHeight != slice.atlasHeight();
+  const bool whole = wholeAsked || !hasSlice_ || gl.sliceWidth != slice.atlasWidth() ||
+                     gl.sliceHeight != slice.atlasHeight();
   if (whole) {
     // Half floats keep 11 bits of mantissa (~66 dB), plenty for a picture, at half the memory.
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, slice.atlasWidth(), slice.atlasHeight(), 0, GL_RGBA,

@@ -132,6 +132,38 @@ TEST(EyeSlice, TexelsHoldTheLookupTowardTheEye) {
   EXPECT_GT(checked, 100);
 }
 
+// A colour that is the same from every eye (the editor's coverage heat map) fills every texel
+// of the surface, gutters included, and leaves the rest transparent.
+TEST(EyeSlice, AnEyeIndependentFillColoursEveryTexelOfTheSurface) {
+  BakedCube& c = cube();
+  ASSERT_TRUE(c.rep);
+  EyeSlice slice(*c.rep);
+  slice.fillWith([](int chart, const Vec2& st) -> std::optional<Vec3> {
+    if (chart % 2) return std::nullopt;
+    return Vec3(0.25, 0.5, std::clamp(st.x() * 0.0 + 0.75, 0.0, 1.0));
+  });
+  int coloured = 0, transparent = 0;
+  for (int chart = 0; chart < slice.chartCount(); ++chart) {
+    const int size = slice.tile(chart).size;
+    for (int j = -1; j <= size; j += std::max(1, size / 3))
+      for (int i = -1; i <= size; i += std::max(1, size / 3)) {
+        const float* t = texel(slice, chart, std::clamp(i, -1, size), std::clamp(j, -1, size));
+        if (chart % 2 || t[3] == 0.0f) {
+          EXPECT_EQ(t[3], 0.0f);
+          ++transparent;
+          continue;
+        }
+        EXPECT_EQ(t[0], 0.25f);
+        EXPECT_EQ(t[2], 0.75f);
+        ++coloured;
+      }
+  }
+  EXPECT_GT(coloured, 50);
+  EXPECT_GT(transparent, 50);
+  // The next update fills every facing chart with the eye's colours again.
+  EXPECT_FALSE(slice.update(Eye::of(orbitCamera(c.s, 20, 25)), 0.0).empty());
+}
+
 TEST(EyeSlice, RefillsOnlyTheFacingChartsTheEyeTurnedPast) {
   BakedCube& c = cube();
   ASSERT_TRUE(c.rep);

@@ -477,3 +477,48 @@ TEST_F(MainWindowTest, TheScrubberMovesTheCameraFromOneViewToAnother) {
 
 }  // namespace
 }  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// View → Show Coverage: instead of the blend, how many views saw each point, and the blend again
+// when it is off. The test fish has two views, left and top: the middle of the left flank is seen
+// by one or both.
+TEST_F(MainWindowTest, TheCoverageHeatMapShowsHowManyViewsSawEachPoint) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  Viewport& viewport = *window->viewport();
+  viewport.goToView("left", false);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+  const camera::Camera& cam = window->document()->project().findView("left")->camera;
+  const QPointF middle = viewport.widgetPointOf(cam, Vec2(300, 250));
+  const double dpr = viewport.devicePixelRatioF();
+  auto colourAt = [&] {
+    return viewport.grabFramebuffer().pixelColor(int(middle.x() * dpr), int(middle.y() * dpr));
+  };
+  auto isCoverage = [](const QColor& c, int views) {
+    const QColor want = Viewport::coverageColour(views);
+    return std::abs(c.red() - want.red()) <= 3 && std::abs(c.green() - want.green()) <= 3 &&
+           std::abs(c.blue() - want.blue()) <= 3;
+  };
+  const QColor blend = colourAt();
+  EXPECT_FALSE(isCoverage(blend, 1) || isCoverage(blend, 2));
+  window->showCoverage(true);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+  const QColor heat = colourAt();
+  EXPECT_TRUE(isCoverage(heat, 1) || isCoverage(heat, 2)) << heat.name().toStdString();
+  // Hiding the left view, which saw this point, takes one view off its count.
+  ASSERT_TRUE(window->document()->setViewWeight("left", 0.0f).ok());
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 300));
+  const QColor hidden = colourAt();
+  EXPECT_NE(hidden, heat) << hidden.name().toStdString();
+  if (isCoverage(heat, 2)) {
+    EXPECT_TRUE(isCoverage(hidden, 1)) << hidden.name().toStdString();
+  }
+  window->document()->undoStack().undo();
+  window->showCoverage(false);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 300));
+  EXPECT_FALSE(isCoverage(colourAt(), 1) || isCoverage(colourAt(), 2));
+}
+
+}  // namespace
+}  // namespace aspect::editor

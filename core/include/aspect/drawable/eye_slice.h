@@ -18,6 +18,8 @@
 // when its data changed, see invalidate). Charts facing away keep their old texels.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "aspect/camera/camera.h"
@@ -60,6 +62,10 @@ class EyeSlice {
   // `angleDegrees` since they were filled (0: every facing chart not filled for exactly this
   // eye). Returns the refilled charts, ascending. Parallel over charts.
   std::vector<int> update(const Eye& eye, double angleDegrees = 0.5);
+  // Fills every texel with a colour that does not depend on the eye (linear RGB at the texel's
+  // chart and grid point; nullopt: transparent), e.g. a heat map of coverage. Every chart is then
+  // refilled at the next update. Parallel over charts; `colour` is called concurrently.
+  void fillWith(const std::function<std::optional<Vec3>(int chart, const Vec2& st)>& colour);
   // Marks charts (or all) for refilling at the next update, whatever the eye: their data changed.
   void invalidate(const std::vector<int>& charts);
   void invalidateAll();
@@ -77,6 +83,7 @@ class EyeSlice {
 
  private:
   void fill(int chart, const Eye& eye);
+  void fillGutter(int chart);
   bool needsFill(int chart, const Eye& eye, double cosAngle) const;
 
   struct TexelPoint {

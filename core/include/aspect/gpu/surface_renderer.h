@@ -41,9 +41,11 @@ class SurfaceRenderer {
   SurfaceRenderer(const SurfaceRenderer&) = delete;
   SurfaceRenderer& operator=(const SurfaceRenderer&) = delete;
 
-  // The slice's texels: all of them at the first call (or when the atlas size changed), else
-  // only the tiles of `charts` (what EyeSlice::update returned).
-  void uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts);
+  // The slice's texels: all of them at the first call, when the atlas size changed, or when
+  // `whole` (another slice of the same layout, e.g. a heat map), else only the tiles of `charts`
+  // (what EyeSlice::update returned).
+  void uploadSlice(const drawable::EyeSlice& slice, const std::vector<int>& charts,
+                   bool whole = false);
   // The representation's pages, chart layouts and cell frames, for Shading::Full.
   Status uploadRepresentation(const compress::ImageRepresentation& representation);
 

@@ -1,0 +1,30 @@
+#pragma once
+// How many views saw a point of the surface: the distinct sources whose samples lie in the
+// store's cell at the point or next to it (a view's pixels land a cell apart at most, so the
+// neighbours close the gaps between them). Hidden sources (weight 0) do not count. What the
+// editor's coverage heat map shows.
+
+#include <vector>
+
+#include "aspect/samples/sample_store.h"
+
+namespace aspect::samples {
+
+class CoverageMap {
+ public:
+  // Each cell's sources, gathered once (parallel over charts); the store may change afterwards.
+  explicit CoverageMap(const SampleStore& store);
+
+  // The views that saw the point at grid coordinates `st` of `chart`. Thread-safe.
+  int viewsSeeing(int chart, const Vec2& st) const;
+
+ private:
+  struct Chart {
+    int gridSize = 0;
+    Vec2 lo = Vec2::Zero(), cellSize = Vec2::Ones();
+    std::vector<std::vector<SourceId>> cells;  // sorted, unique
+  };
+  std::vector<Chart> charts_;
+};
+
+}  // namespace aspect::samples

@@ -1,0 +1,56 @@
+#include "aspect/samples/coverage.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace aspect::samples {
+
+CoverageMap::CoverageMap(const SampleStore& store) : charts_(store.atlas().chartCount()) {
+  tbb::parallel_for(0, int(charts_.size()), [&](int c) {
+    const ChartBins& bins = store.chart(c);
+    Chart& chart = charts_[size_t(c)];
+    chart.gridSize = bins.gridSize;
+    chart.lo = bins.lo;
+    chart.cellSize = bins.cellSize;
+    chart.cells.resize(size_t(bins.gridSize) * bins.gridSize);
+    for (int y = 0; y < bins.gridSize; ++y)
+      for (int x = 0; x < bins.gridSize; ++x) {
+        std::vector<SourceId>& sources = chart.cells[size_t(y) * bins.gridSize + x];
+        for (const BinEntry& e : bins.cell(x, y)) {
+          if (e.filled) continue;  // propagated from elsewhere: not seen here
+          for (uint32_t i = 0; i < e.count; ++i) {
+            const SourceId s = bins.samples[e.first + i].source;
+            if (store.sourceWeight(s) > 0.0f) sources.push_back(s);
+          }
+        }
+        std::sort(sources.begin(), sources.end());
+        sources.erase(std::unique(sources.begin(), sources.end()), sources.end());
+      }
+  });
+}
+
+int CoverageMap::viewsSeeing(int chartIndex, const Vec2& st) const {
+  const Chart& chart = charts_[size_t(chartIndex)];
+  if (chart.gridSize == 0) return 0;
+  // Outside the samples' box (and its ring of neighbours) nothing was seen.
+  const Vec2 cell = (st - chart.lo).cwiseQuotient(chart.cellSize);
+  if ((cell.array() < -1.0).any() || (cell.array() > chart.gridSize + 1.0).any()) return 0;
+  const int n = chart.gridSize;
+  const int cx = std::clamp(int(std::floor(cell.x())), 0, n - 1);
+  const int cy = std::clamp(int(std::floor(cell.y())), 0, n - 1);
+  // A handful of views at most: a small sorted union.
+  SourceId seen[64];
+  int count = 0;
+  for (int y = std::max(0, cy - 1); y <= std::min(n - 1, cy + 1); ++y)
+    for (int x = std::max(0, cx - 1); x <= std::min(n - 1, cx + 1); ++x)
+      for (SourceId s : chart.cells[size_t(y) * n + x]) {
+        if (std::find(seen, seen + count, s) != seen + count) continue;
+        if (count == 64) return count;  // "64 or more" is all a heat map needs
+        seen[count++] = s;
+      }
+  return count;
+}
+
+}  // namespace aspect::samples
