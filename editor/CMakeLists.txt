@@ -15,6 +15,7 @@ add_library(aspect_editor_lib STATIC
   docks/views_dock.cpp
   docks/blend_dock.cpp
   docks/paint_dock.cpp
+  docks/direction_sphere.cpp
   dialogs/camera_dialog.cpp
   dialogs/point_pairs_dialog.cpp
   bench/editor_bench.cpp

@@ -2,6 +2,7 @@
 // the editor's window on a project, a new project on a mesh, or nothing.
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDockWidget>
 #include <QElapsedTimer>
 #include <QSurfaceFormat>
 #include <QTimer>
@@ -80,6 +81,8 @@ int main(int argc, char** argv) {
   parser.addOption(bench);
   QCommandLineOption quick("quick", "With --bench: fewer frames and dabs");
   parser.addOption(quick);
+  QCommandLineOption dock("dock", "Bring a dock to the front: paint or blend", "NAME");
+  parser.addOption(dock);
   QCommandLineOption coverage("coverage",
                               "Show how many views saw each point instead of the blend "
                               "(View > Show Coverage)");
@@ -139,6 +142,11 @@ int main(int argc, char** argv) {
     }
   }
   if (parser.isSet(coverage) && window.viewport()) window.showCoverage(true);
+  if (parser.isSet(dock)) {
+    auto* shown = window.findChild<QDockWidget*>(parser.value(dock) + "Dock");
+    // Once the window has laid out its tabbed docks.
+    if (shown) QTimer::singleShot(0, shown, [shown] { shown->raise(); });
+  }
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);
     screenshotWhenReady(window, parser.value(screenshot), 120000);

@@ -12,6 +12,8 @@
 #include <iterator>
 #include <set>
 
+#include "docks/direction_sphere.h"
+
 namespace aspect::editor {
 namespace {
 
@@ -69,6 +71,8 @@ BlendDock::BlendDock(ProjectDocument& document, QWidget* parent)
   between_->setToolTip(
       tr("Moves the camera from the first view to the second: watch the drawings hand over"));
   form->addRow(QString(), between_);
+  sphere_ = new DirectionSphere(body);
+  form->addRow(tr("Directions"), sphere_);
   setWidget(body);
 
   auto scrub = [this] {
@@ -103,12 +107,23 @@ BlendDock::BlendDock(ProjectDocument& document, QWidget* parent)
   });
   connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
     if (e.kind == ChangeEvent::Kind::Settings) showSettings();
+    if (e.kind == ChangeEvent::Kind::Settings || e.kind == ChangeEvent::Kind::ViewSamples ||
+        e.kind == ChangeEvent::Kind::ViewAdded || e.kind == ChangeEvent::Kind::ViewRemoved)
+      showDirections();
     if (e.kind == ChangeEvent::Kind::ViewAdded || e.kind == ChangeEvent::Kind::ViewRemoved ||
         e.kind == ChangeEvent::Kind::ViewRenamed || e.kind == ChangeEvent::Kind::ViewMoved)
       listViews();
   });
   showSettings();
   listViews();
+  showDirections();
+}
+
+void BlendDock::showDirections() {
+  const samples::SampleStore& store = document_.store();
+  std::vector<Vec3> centres(size_t(store.bins().count()));
+  for (int b = 0; b < store.bins().count(); ++b) centres[size_t(b)] = store.bins().centre(b);
+  sphere_->setDirections(std::move(centres), samples::directionStates(store));
 }
 
 void BlendDock::listViews() {

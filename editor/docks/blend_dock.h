@@ -4,7 +4,7 @@
 // YIQ (intensity from the samples facing the right way, colour from those nearest on the
 // surface). Each change is one undo step (a slider drag merges into one) and the preview bakes
 // again in the background. A scrubber moves the viewport's camera between two chosen views, to
-// watch one view's drawing hand over to the next.
+// watch one view's drawing hand over to the next; a sphere shows which directions hold data.
 
 #include <QDockWidget>
 
@@ -17,6 +17,8 @@ class QSlider;
 
 namespace aspect::editor {
 
+class DirectionSphere;
+
 class BlendDock : public QDockWidget {
   Q_OBJECT
 
@@ -27,6 +29,7 @@ class BlendDock : public QDockWidget {
   QSlider* scrubber() const { return between_; }
   QComboBox* fromView() const { return from_; }
   QComboBox* toView() const { return to_; }
+  DirectionSphere* directionSphere() const { return sphere_; }
 
  Q_SIGNALS:
   void errorOccurred(const QString& message);
@@ -38,6 +41,7 @@ class BlendDock : public QDockWidget {
  private:
   void showSettings();
   void listViews();
+  void showDirections();
   void apply(const project::Settings& settings);
 
   ProjectDocument& document_;
@@ -47,6 +51,7 @@ class BlendDock : public QDockWidget {
   QCheckBox* yiq_;
   QComboBox *from_, *to_;
   QSlider* between_;
+  DirectionSphere* sphere_;
   bool showing_ = false;
 };
 

@@ -22,6 +22,7 @@
 #include "aspect/camera/preset_views.h"
 #include "dialogs/camera_dialog.h"
 #include "docks/blend_dock.h"
+#include "docks/direction_sphere.h"
 #include "docks/paint_dock.h"
 #include "docks/views_dock.h"
 #include "document/autosave.h"
@@ -301,6 +302,12 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   connect(viewsDock_, &ViewsDock::editCameraRequested, this, &MainWindow::editCamera);
   connect(blendDock_, &BlendDock::betweenViewsRequested, viewport_, &Viewport::showBetween);
   connect(blendDock_, &BlendDock::scrubbing, viewport_, &Viewport::setExternallyMoving);
+  auto showEye = [this] {
+    const Vec3 toward = viewport_->camera().position() - viewport_->bounds().center();
+    if (toward.norm() > 0.0) blendDock_->directionSphere()->setEye(toward);
+  };
+  connect(viewport_, &Viewport::cameraChanged, blendDock_, showEye);
+  showEye();
   connect(viewsDock_, &ViewsDock::importImageRequested, this, &MainWindow::chooseAndImport);
   connect(viewsDock_, &ViewsDock::errorOccurred, this, &MainWindow::showError);
   connect(blendDock_, &BlendDock::errorOccurred, this, &MainWindow::showError);

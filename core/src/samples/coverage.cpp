@@ -53,4 +53,23 @@ int CoverageMap::viewsSeeing(int chartIndex, const Vec2& st) const {
   return count;
 }
 
+std::vector<DirectionState> directionStates(const SampleStore& store) {
+  std::vector<DirectionState> states(size_t(store.bins().count()), DirectionState::Empty);
+  for (int c = 0; c < store.atlas().chartCount(); ++c) {
+    const ChartBins& bins = store.chart(c);
+    for (const BinEntry& e : bins.entries) {
+      DirectionState& state = states[e.bin];
+      if (state == DirectionState::Seen) continue;
+      if (e.filled) {
+        state = DirectionState::Filled;
+        continue;
+      }
+      for (uint32_t i = 0; i < e.count && state != DirectionState::Seen; ++i)
+        if (store.sourceWeight(bins.samples[e.first + i].source) > 0.0f)
+          state = DirectionState::Seen;
+    }
+  }
+  return states;
+}
+
 }  // namespace aspect::samples

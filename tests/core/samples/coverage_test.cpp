@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "test_meshes.h"
 
 namespace aspect::samples {
@@ -52,6 +54,26 @@ TEST(Coverage, CountsTheVisibleViewsThatSawEachPoint) {
   EXPECT_EQ(at(CoverageMap(store), 0.2, 0.5), 2);
   // Another chart nobody saw.
   EXPECT_EQ(all.viewsSeeing(chart == 0 ? 1 : 0, Vec2::Zero()), 0);
+}
+
+// The directions a view saw are "seen"; the opposite side of the sphere is not.
+TEST(Coverage, DirectionBinsTowardAViewAreSeenAndTheOthersNot) {
+  const subd::LimitSurface limit =
+      std::move(subd::LimitSurface::create(test::loadExample("cube.obj"))).value();
+  const manifold::Atlas atlas = manifold::Atlas::create(limit);
+  SampleStore store(atlas);
+  int chart = 0;
+  while (atlas.kind(chart) != manifold::ChartKind::Face) ++chart;
+  ASSERT_TRUE(store.setSource(1, viewOf(atlas, chart, 1, 0.0, 1.0)));
+  const Vec3 toward = Vec3(0.2, 0.3, 1).normalized();  // viewOf's direction
+  std::vector<DirectionState> states = directionStates(store);
+  ASSERT_EQ(states.size(), size_t(store.bins().count()));
+  EXPECT_EQ(states[size_t(store.bins().nearest(toward))], DirectionState::Seen);
+  EXPECT_NE(states[size_t(store.bins().nearest(-toward))], DirectionState::Seen);
+  EXPECT_EQ(std::count(states.begin(), states.end(), DirectionState::Seen), 1);
+  store.setSourceWeight(1, 0.0f);  // hidden: nothing is seen
+  states = directionStates(store);
+  EXPECT_EQ(std::count(states.begin(), states.end(), DirectionState::Seen), 0);
 }
 
 }  // namespace

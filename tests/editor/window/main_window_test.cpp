@@ -33,6 +33,7 @@
 #include "dialogs/camera_dialog.h"
 #include "dialogs/point_pairs_dialog.h"
 #include "docks/blend_dock.h"
+#include "docks/direction_sphere.h"
 #include "docks/paint_dock.h"
 #include "docks/views_dock.h"
 #include "document/image_import.h"
@@ -518,6 +519,31 @@ TEST_F(MainWindowTest, TheCoverageHeatMapShowsHowManyViewsSawEachPoint) {
   window->showCoverage(false);
   ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 300));
   EXPECT_FALSE(isCoverage(colourAt(), 1) || isCoverage(colourAt(), 2));
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// The blend dock's direction sphere: the directions the two test views saw are "seen", the eye
+// follows the camera.
+TEST_F(MainWindowTest, TheDirectionSphereShowsTheSeenDirectionsAndTheEye) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  const DirectionSphere& sphere = *window->findChild<BlendDock*>()->directionSphere();
+  const int seen = sphere.count(samples::DirectionState::Seen);
+  EXPECT_GT(seen, 0);
+  EXPECT_GT(sphere.count(samples::DirectionState::Empty), seen);  // two views, many directions
+  window->viewport()->goToView("top", false);
+  const Vec3 up = sphere.eye();
+  EXPECT_GT(up.y(), 0.95);  // the top view looks down: the eye is above
+  window->viewport()->goToView("left", false);
+  EXPECT_LT(sphere.eye().z(), -0.95);  // the fish's left side faces -z
+  // Hiding both views leaves nothing seen.
+  ASSERT_TRUE(window->document()->setViewWeight("left", 0.0f).ok());
+  ASSERT_TRUE(window->document()->setViewWeight("top", 0.0f).ok());
+  EXPECT_EQ(sphere.count(samples::DirectionState::Seen), 0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // neighbours close the gaps between them). Hidden sources (weight 0) do not count. What the
 // editor's coverage heat map shows.
 
+#include <cstdint>
 #include <vector>
 
 #include "aspect/samples/sample_store.h"
@@ -26,5 +27,11 @@ class CoverageMap {
   };
   std::vector<Chart> charts_;
 };
+
+// What the store holds toward each of its direction bins, over the whole surface: samples of a
+// visible view (seen), only samples propagated from neighbouring bins (filled), or nothing
+// (empty). What the editor's direction sphere shows.
+enum class DirectionState : uint8_t { Empty, Filled, Seen };
+std::vector<DirectionState> directionStates(const SampleStore& store);
 
 }  // namespace aspect::samples
