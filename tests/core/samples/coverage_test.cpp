@@ -31,14 +31,26 @@ std::vector<Sample> viewOf(const manifold::Atlas& atlas, int chart, SourceId sou
   return out;
 }
 
-TEST(Coverage, CountsTheVisibleViewsThatSawEachPoint) {
-  const subd::LimitSurface limit =
+// The cube's surface with an empty store, and its first face chart.
+struct CubeStore {
+  subd::LimitSurface limit =
       std::move(subd::LimitSurface::create(test::loadExample("cube.obj"))).value();
-  const manifold::Atlas atlas = manifold::Atlas::create(limit);
-  SampleStore store(atlas);
+  manifold::Atlas atlas = manifold::Atlas::create(limit);
+  SampleStore store{atlas};
+  int chart = firstFaceChart(atlas);
+  static int firstFaceChart(const manifold::Atlas& atlas) {
+    int c = 0;
+    while (atlas.kind(c) != manifold::ChartKind::Face) ++c;
+    return c;
+  }
+};
+
+TEST(Coverage, CountsTheVisibleViewsThatSawEachPoint) {
+  CubeStore cube;
+  const manifold::Atlas& atlas = cube.atlas;
+  SampleStore& store = cube.store;
+  const int chart = cube.chart;
   // A face chart: the whole of it seen by view 2, its first half also by view 1 and view 3.
-  int chart = 0;
-  while (atlas.kind(chart) != manifold::ChartKind::Face) ++chart;
   ASSERT_TRUE(store.setSource(1, viewOf(atlas, chart, 1, 0.0, 0.5)));
   ASSERT_TRUE(store.setSource(2, viewOf(atlas, chart, 2, 0.0, 1.0)));
   ASSERT_TRUE(store.setSource(3, viewOf(atlas, chart, 3, 0.0, 0.5)));
@@ -58,13 +70,9 @@ TEST(Coverage, CountsTheVisibleViewsThatSawEachPoint) {
 
 // The directions a view saw are "seen"; the opposite side of the sphere is not.
 TEST(Coverage, DirectionBinsTowardAViewAreSeenAndTheOthersNot) {
-  const subd::LimitSurface limit =
-      std::move(subd::LimitSurface::create(test::loadExample("cube.obj"))).value();
-  const manifold::Atlas atlas = manifold::Atlas::create(limit);
-  SampleStore store(atlas);
-  int chart = 0;
-  while (atlas.kind(chart) != manifold::ChartKind::Face) ++chart;
-  ASSERT_TRUE(store.setSource(1, viewOf(atlas, chart, 1, 0.0, 1.0)));
+  CubeStore cube;
+  SampleStore& store = cube.store;
+  ASSERT_TRUE(store.setSource(1, viewOf(cube.atlas, cube.chart, 1, 0.0, 1.0)));
   const Vec3 toward = Vec3(0.2, 0.3, 1).normalized();  // viewOf's direction
   std::vector<DirectionState> states = directionStates(store);
   ASSERT_EQ(states.size(), size_t(store.bins().count()));
