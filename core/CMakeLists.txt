@@ -97,13 +97,13 @@ aspect_module(compress PARSES
   PRIVATE_DEPS TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json)
 
 aspect_module(drawable
-  SOURCES src/drawable/chart_mesh.cpp src/drawable/eye_slice.cpp
+  SOURCES src/drawable/chart_mesh.cpp src/drawable/eye_slice.cpp src/drawable/overlay_geometry.cpp
   DEPS aspect::compress aspect::raycast aspect::camera
   PRIVATE_DEPS TBB::tbb)
 
 # The shaders in resources/shaders become string constants of the gpu module (shader_sources.h).
 # Read at configure time; editing a shader re-runs CMake.
-set(ASPECT_SHADERS surface.vert chart_table.glsl slice.frag full.frag)
+set(ASPECT_SHADERS surface.vert chart_table.glsl slice.frag full.frag overlay.vert overlay.frag)
 set(shader_table "")
 foreach(shader ${ASPECT_SHADERS})
   set(shader_path ${PROJECT_SOURCE_DIR}/resources/shaders/${shader})

@@ -1,4 +1,5 @@
-// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME [--dialog camera]] [--screenshot OUT.png]:
+// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME [--dialog camera]] [--overlay LIST]
+// [--screenshot OUT.png]:
 // the editor's window on a project, a new project on a mesh, or nothing.
 #include <QApplication>
 #include <QCommandLineParser>
@@ -87,6 +88,11 @@ int main(int argc, char** argv) {
                               "Show how many views saw each point instead of the blend "
                               "(View > Show Coverage)");
   parser.addOption(coverage);
+  QCommandLineOption overlay("overlay",
+                             "Show overlays over the surface: a comma-separated list of charts, "
+                             "mesh and samples (the selected view's; View > Show ...)",
+                             "LIST");
+  parser.addOption(overlay);
   parser.process(app);
 
   aspect::editor::MainWindow window;
@@ -142,6 +148,21 @@ int main(int argc, char** argv) {
     }
   }
   if (parser.isSet(coverage) && window.viewport()) window.showCoverage(true);
+  for (const QString& name : parser.value(overlay).split(',', Qt::SkipEmptyParts)) {
+    using aspect::editor::SurfaceOverlay;
+    const std::optional<SurfaceOverlay> which =
+        name == "charts"    ? std::optional(SurfaceOverlay::ChartBoundaries)
+        : name == "mesh"    ? std::optional(SurfaceOverlay::ControlMesh)
+        : name == "samples" ? std::optional(SurfaceOverlay::ViewSamples)
+                            : std::nullopt;
+    if (!which) {
+      std::fprintf(stderr, "aspect-editor: --overlay: \"%s\" is none of charts, mesh, samples\n",
+                   name.toLocal8Bit().constData());
+      return 2;
+    }
+    if (QAction* action = window.overlayAction(*which)) action->setChecked(true);
+    if (window.viewport()) window.viewport()->setOverlayShown(*which, true);
+  }
   if (parser.isSet(dock)) {
     auto* shown = window.findChild<QDockWidget*>(parser.value(dock) + "Dock");
     // Once the window has laid out its tabbed docks.

@@ -85,7 +85,7 @@ aspect_add_test(paint_tests
   SOURCES core/paint/brush_test.cpp
   DEPS aspect::paint)
 aspect_add_test(drawable_tests
-  SOURCES core/drawable/chart_mesh_test.cpp core/drawable/eye_slice_test.cpp
+  SOURCES core/drawable/chart_mesh_test.cpp core/drawable/eye_slice_test.cpp core/drawable/overlay_geometry_test.cpp
   DEPS aspect::drawable aspect::capture)
 # Labelled apart: OpenGL (Mesa) is not built for the sanitizers' run (.ci/run runs -L core).
 aspect_add_test(gpu_tests

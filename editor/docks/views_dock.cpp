@@ -5,6 +5,7 @@
 #include <QListWidget>
 #include <QMenu>
 #include <QPainter>
+#include <QTimer>
 #include <QToolButton>
 #include <QVBoxLayout>
 
@@ -177,7 +178,13 @@ std::string ViewsDock::selectedView() const {
 
 void ViewsDock::select(const std::string& name) {
   for (int i = 0; i < list_->count(); ++i)
-    if (list_->item(i)->data(kNameRole).toString().toStdString() == name) list_->setCurrentRow(i);
+    if (list_->item(i)->data(kNameRole).toString().toStdString() == name) {
+      list_->setCurrentRow(i);
+      // In sight, also when selected before the dock is laid out (at start).
+      QTimer::singleShot(0, list_, [list = list_] {
+        if (list->currentItem()) list->scrollToItem(list->currentItem());
+      });
+    }
   updateButtons();
 }
 

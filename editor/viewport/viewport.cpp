@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "aspect/drawable/overlay_geometry.h"
 #include "aspect/samples/coverage.h"
 
 namespace aspect::editor {
@@ -58,6 +59,8 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
     if (e.kind == ChangeEvent::Kind::ViewRenamed && e.previousName == lockedView_)
       lockedView_ = e.view;
     if (e.kind == ChangeEvent::Kind::ViewRemoved && e.view == lockedView_) lockedView_.clear();
+    if (e.kind == ChangeEvent::Kind::ViewRenamed && e.previousName == sitesView_)
+      sitesView_ = e.view;
     // Looking through a view whose camera changed (an alignment): keep looking through it.
     if (e.kind == ChangeEvent::Kind::ViewCamera && e.view == lockedView_ && orbit_.locked() &&
         !animation_.isActive()) {
@@ -376,6 +379,83 @@ void Viewport::buildCoverage() {
   coverageRevision_ = document_.samplesRevision();
 }
 
+QColor Viewport::overlayColour(SurfaceOverlay overlay) {
+  switch (overlay) {
+    case SurfaceOverlay::ChartBoundaries:
+      return QColor(235, 235, 235);
+    case SurfaceOverlay::ControlMesh:
+      return QColor(255, 150, 40);
+    case SurfaceOverlay::ViewSamples:
+      return QColor(40, 220, 255);
+  }
+  return {};
+}
+
+void Viewport::setOverlayShown(SurfaceOverlay overlay, bool shown) {
+  if (overlays_[int(overlay)] == shown) return;
+  overlays_[int(overlay)] = shown;
+  overlaysUploaded_[int(overlay)] = false;
+  surfaceFrameStale_ = true;
+  update();
+}
+
+void Viewport::setSampleSitesView(const std::string& view) {
+  if (view == sitesView_) return;
+  sitesView_ = view;
+  overlaysUploaded_[int(SurfaceOverlay::ViewSamples)] = false;
+  if (overlays_[int(SurfaceOverlay::ViewSamples)]) {
+    surfaceFrameStale_ = true;
+    update();
+  }
+}
+
+void Viewport::updateSurfaceOverlays() {
+  auto styleOf = [this](SurfaceOverlay overlay) {
+    const QColor c = overlayColour(overlay);
+    gpu::OverlayStyle style;
+    style.colour = Vec3(io::srgbToLinear(float(c.redF())), io::srgbToLinear(float(c.greenF())),
+                        io::srgbToLinear(float(c.blueF())));
+    return style;
+  };
+  // The samples' sites follow the samples.
+  const int sites = int(SurfaceOverlay::ViewSamples);
+  if (overlays_[sites] && sitesRevision_ != document_.samplesRevision())
+    overlaysUploaded_[sites] = false;
+  for (int k = 0; k < 3; ++k) {
+    if (overlaysUploaded_[k]) continue;
+    overlaysUploaded_[k] = true;
+    surfaceFrameStale_ = true;
+    if (!overlays_[k]) {
+      renderer_->clearOverlay(k);
+      continue;
+    }
+    const auto overlay = SurfaceOverlay(k);
+    gpu::OverlayStyle style = styleOf(overlay);
+    if (overlay == SurfaceOverlay::ChartBoundaries) {
+      // Thin and half transparent: the picture under them is what matters.
+      style.opacity = 0.55f;
+      renderer_->setOverlay(k, gpu::OverlayPrimitive::Lines,
+                            drawable::chartBoundarySegments(preview_->mesh), style);
+    } else if (overlay == SurfaceOverlay::ControlMesh) {
+      style.opacity = 0.9f;
+      style.hiddenOpacity = 0.25f;  // the whole cage, its far side faint
+      renderer_->setOverlay(k, gpu::OverlayPrimitive::Lines,
+                            drawable::controlMeshSegments(document_.workspace().surface.mesh()),
+                            style);
+    } else {
+      style.pointSize = float(2.0 * devicePixelRatioF());
+      const project::View* view =
+          sitesView_.empty() ? nullptr : document_.project().findView(sitesView_);
+      renderer_->setOverlay(
+          k, gpu::OverlayPrimitive::Points,
+          view ? samples::sourceSites(document_.store(), view->source, kMaxSampleSites)
+               : std::vector<Vec3>{},
+          style);
+      sitesRevision_ = document_.samplesRevision();
+    }
+  }
+}
+
 bool Viewport::navigating() const {
   return animation_.isActive() || drag_ != Drag::None || externallyMoving_;
 }
@@ -467,6 +547,7 @@ void Viewport::paintGL() {
     rendererStale_ = false;
     uploadAll_ = true;
     surfaceFrameStale_ = true;
+    for (bool& uploaded : overlaysUploaded_) uploaded = false;
   }
   if (!preview_ || !renderer_ || !filled_) {
     QPainter painter(this);
@@ -510,6 +591,7 @@ void Viewport::paintGL() {
     pendingUpload_.clear();
     surfaceFrameStale_ = true;
   }
+  updateSurfaceOverlays();
   finished(lastFrame_.uploadMs);
   gpu::DrawSettings settings;
   settings.holeColour = kUnpainted;

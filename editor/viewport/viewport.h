@@ -28,6 +28,10 @@ namespace aspect::editor {
 // An image as the screen shows it: sRGB, 8 bits, straight alpha.
 QImage displayImage(const io::ImageRGBA& image);
 
+// What the viewport can draw over the surface: where each chart takes over from its neighbours,
+// the control mesh (its hidden edges faint), and where one view's samples lie.
+enum class SurfaceOverlay : int { ChartBoundaries, ControlMesh, ViewSamples };
+
 // What the left mouse button does in the viewport.
 enum class Tool { Navigate, Brush, Eraser, Eyedropper };
 
@@ -87,6 +91,16 @@ class Viewport : public QOpenGLWidget {
   // 0).
   static QColor coverageColour(int views);
 
+  void setOverlayShown(SurfaceOverlay overlay, bool shown);
+  bool overlayShown(SurfaceOverlay overlay) const { return overlays_[int(overlay)]; }
+  // The view whose samples SurfaceOverlay::ViewSamples shows (empty: none).
+  void setSampleSitesView(const std::string& view);
+  const std::string& sampleSitesView() const { return sitesView_; }
+  // At most this many points show a view's samples (evenly thinned).
+  static constexpr size_t kMaxSampleSites = 6000;
+  // The overlays' colours (sRGB), for the legend in the status bar and the tests.
+  static QColor overlayColour(SurfaceOverlay overlay);
+
   // For the benchmark: each frame then waits for OpenGL to finish its uploads, its draw and the
   // overlay, and records how long each took (what Qt does after paintGL is not in them).
   struct FrameTimes {
@@ -134,6 +148,8 @@ class Viewport : public QOpenGLWidget {
   void enterPaintView();
   void loadImageOverlay();
   void buildCoverage();
+  // Gives the renderer the overlays' geometry where it is out of date.
+  void updateSurfaceOverlays();
   // Where a view's picture lies in the widget (fitted and centred, as the view is shown).
   QRectF viewRect(const camera::Camera& view) const;
   double pressureOf(const QMouseEvent* event) const;
@@ -185,6 +201,11 @@ class Viewport : public QOpenGLWidget {
   std::shared_ptr<Preview> coverageFor_;
   uint64_t coverageRevision_ = 0;
   uint64_t framesDrawn_ = 0;
+  // Overlays: which are shown, and what the renderer holds (cleared when it is made again).
+  bool overlays_[3] = {false, false, false};
+  bool overlaysUploaded_[3] = {false, false, false};
+  std::string sitesView_;
+  uint64_t sitesRevision_ = 0;  // the samples revision of the uploaded sites
   bool externallyMoving_ = false;
   FrameTimes lastFrame_;
   std::vector<uint8_t> coverage_;  // per view pixel: 1 where its ray hits the surface

@@ -146,6 +146,28 @@ void MainWindow::buildMenus() {
   coverage_->setCheckable(true);
   coverage_->setShortcut(Qt::Key_C);
   coverage_->setToolTip(tr("Instead of the blend, how many views saw each point of the surface"));
+  const struct {
+    const char* text;
+    SurfaceOverlay overlay;
+    Qt::Key key;
+    const char* tip;
+  } overlayActions[] = {
+      {"Show Chart &Boundaries", SurfaceOverlay::ChartBoundaries, Qt::Key_G,
+       "Lines where each chart of the atlas takes over from its neighbours"},
+      {"Show Control &Mesh", SurfaceOverlay::ControlMesh, Qt::Key_M,
+       "The control mesh the smooth surface is made from; its hidden edges faint"},
+      {"Show the Selected View's &Samples", SurfaceOverlay::ViewSamples, Qt::Key_S,
+       "Dots where the samples of the view selected in Views lie on the surface"},
+  };
+  for (const auto& o : overlayActions) {
+    QAction* action = view->addAction(tr(o.text), this, [this, overlay = o.overlay](bool on) {
+      if (viewport_) viewport_->setOverlayShown(overlay, on);
+    });
+    action->setCheckable(true);
+    action->setShortcut(o.key);
+    action->setToolTip(tr(o.tip));
+    overlayActions_[int(o.overlay)] = action;
+  }
   view->addSeparator();
   struct AxisAction {
     const char* text;
@@ -254,9 +276,16 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   });
   connect(viewport_, &Viewport::hint, this,
           [this](const QString& text) { statusBar()->showMessage(text, 5000); });
-  connect(viewsDock_->list(), &QListWidget::currentItemChanged, paintDock_,
-          [this] { paintDock_->setView(viewsDock_->selectedView()); });
+  connect(viewsDock_->list(), &QListWidget::currentItemChanged, paintDock_, [this] {
+    paintDock_->setView(viewsDock_->selectedView());
+    viewport_->setSampleSitesView(viewsDock_->selectedView());
+  });
   paintDock_->setView(viewsDock_->selectedView());
+  viewport_->setSampleSitesView(viewsDock_->selectedView());
+  // A new viewport shows the overlays the menu has on.
+  for (int k = 0; k < 3; ++k)
+    if (overlayActions_[k])
+      viewport_->setOverlayShown(SurfaceOverlay(k), overlayActions_[k]->isChecked());
   if (QMenu* viewMenu = menuBar()->findChild<QMenu*>("viewMenu")) {
     for (QAction* a : viewMenu->actions())
       if (a->property("dockToggle").toBool()) viewMenu->removeAction(a);

@@ -27,6 +27,7 @@ class PaintDock;
 class PreviewEngine;
 class ViewsDock;
 class Viewport;
+enum class SurfaceOverlay : int;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -45,6 +46,8 @@ class MainWindow : public QMainWindow {
   void addViewFromViewport(const std::string& name);
   // Shows (or hides) the coverage heat map instead of the blend (View → Show Coverage).
   void showCoverage(bool on);
+  // View → Show Chart Boundaries, Show Control Mesh, Show the Selected View's Samples.
+  QAction* overlayAction(SurfaceOverlay overlay) const { return overlayActions_[int(overlay)]; }
   // Opens the camera dialog on a view (dialogs/camera_dialog.h), looking through it.
   CameraDialog* editCamera(const std::string& name);
 
@@ -94,7 +97,8 @@ class MainWindow : public QMainWindow {
 
   QMenu* recentMenu_ = nullptr;
   QAction *undo_ = nullptr, *redo_ = nullptr;
-  QAction* coverage_ = nullptr;  // View → Show Coverage
+  QAction* coverage_ = nullptr;      // View → Show Coverage
+  QAction* overlayActions_[3] = {};  // View → Show Chart Boundaries, Control Mesh, Samples
   QLabel* samplesLabel_ = nullptr;
   QLabel* workLabel_ = nullptr;
   QProgressBar* progress_ = nullptr;

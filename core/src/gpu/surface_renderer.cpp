@@ -87,7 +87,14 @@ GLuint makeTexture(GLenum target, GLint filter) {
 }  // namespace
 
 struct SurfaceRenderer::Gl {
-  GLuint sliceProgram = 0, fullProgram = 0;
+  struct Overlay {
+    GLuint vao = 0, vbo = 0;
+    GLsizei vertices = 0;
+    OverlayPrimitive primitive = OverlayPrimitive::Lines;
+    OverlayStyle style;
+  };
+  GLuint sliceProgram = 0, fullProgram = 0, overlayProgram = 0;
+  Overlay overlays[kOverlaySlots];
   GLuint vao = 0, vbo = 0, ibo = 0, sliceVbo = 0;
   GLsizei indices = 0;
   std::vector<drawable::ChartVertex> vertices;  // for the slice's texture coordinates
@@ -99,8 +106,12 @@ struct SurfaceRenderer::Gl {
   int outputWidth = 0, outputHeight = 0;
 
   ~Gl() {
-    for (GLuint p : {sliceProgram, fullProgram})
+    for (GLuint p : {sliceProgram, fullProgram, overlayProgram})
       if (p) glDeleteProgram(p);
+    for (Overlay& o : overlays) {
+      glDeleteBuffers(1, &o.vbo);
+      glDeleteVertexArrays(1, &o.vao);
+    }
     const GLuint buffers[] = {vbo, ibo, sliceVbo};
     glDeleteBuffers(3, buffers);
     glDeleteVertexArrays(1, &vao);
@@ -162,6 +173,9 @@ Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
   auto full = link(vertex, common + source("full.frag"), "full");
   if (!full) return full.error();
   gl.fullProgram = *full;
+  auto overlay = link(header + source("overlay.vert"), header + source("overlay.frag"), "overlay");
+  if (!overlay) return overlay.error();
+  gl.overlayProgram = *overlay;
 
   glGenVertexArrays(1, &gl.vao);
   glBindVertexArray(gl.vao);
@@ -267,6 +281,35 @@ void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::ve
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
   }
   hasSlice_ = true;
+}
+
+void SurfaceRenderer::setOverlay(int slot, OverlayPrimitive primitive,
+                                 const std::vector<Vec3>& world, const OverlayStyle& style) {
+  if (slot < 0 || slot >= kOverlaySlots) return;
+  Gl::Overlay& o = gl_->overlays[slot];
+  o.primitive = primitive;
+  o.style = style;
+  o.vertices = GLsizei(primitive == OverlayPrimitive::Lines ? world.size() / 2 * 2 : world.size());
+  if (o.vertices == 0) return;
+  // Relative to the mesh's origin in float, as the surface's own vertices are.
+  std::vector<float> local(size_t(o.vertices) * 3);
+  for (GLsizei i = 0; i < o.vertices; ++i)
+    for (int c = 0; c < 3; ++c) local[size_t(i) * 3 + c] = float(world[size_t(i)][c] - origin_[c]);
+  if (!o.vao) {
+    glGenVertexArrays(1, &o.vao);
+    glGenBuffers(1, &o.vbo);
+  }
+  glBindVertexArray(o.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, o.vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(local.size() * sizeof(float)), local.data(),
+               GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glBindVertexArray(0);
+}
+
+bool SurfaceRenderer::hasOverlay(int slot) const {
+  return slot >= 0 && slot < kOverlaySlots && gl_->overlays[slot].vertices > 0;
 }
 
 Status SurfaceRenderer::uploadRepresentation(const compress::ImageRepresentation& rep) {
@@ -420,6 +463,7 @@ void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsign
   glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
   glBindVertexArray(gl.vao);
   glDrawElements(GL_TRIANGLES, gl.indices, GL_UNSIGNED_INT, nullptr);
+  drawOverlays(camera, clip, settings);
   // What a host drawing after us (QPainter over the editor's viewport) expects to find.
   glBindVertexArray(0);
   glUseProgram(0);
@@ -431,6 +475,52 @@ void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsign
   glActiveTexture(GL_TEXTURE0 + kPages);
   glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
   glActiveTexture(GL_TEXTURE0);
+}
+
+void SurfaceRenderer::drawOverlays(const camera::Camera& camera, const Eigen::Matrix4f& clip,
+                                   const DrawSettings& settings) {
+  Gl& gl = *gl_;
+  bool any = false;
+  for (const Gl::Overlay& o : gl.overlays) any = any || o.vertices > 0;
+  if (!any) return;
+  const GLuint program = gl.overlayProgram;
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "clipFromLocal"), 1, GL_FALSE, clip.data());
+  const Vec3f eyeLocal = (camera.position() - origin_).cast<float>();
+  const Vec3f towardEye = (-camera.forward()).normalized().cast<float>();
+  glUniform3fv(glGetUniformLocation(program, "eyeLocal"), 1, eyeLocal.data());
+  glUniform3fv(glGetUniformLocation(program, "towardEye"), 1, towardEye.data());
+  glUniform1i(glGetUniformLocation(program, "orthographic"), camera.orthographic() ? 1 : 0);
+  const double size = localBounds_.empty() ? 1.0 : localBounds_.diagonal();
+  glUniform1f(glGetUniformLocation(program, "nudge"), float(1e-3 * size));
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glEnable(GL_BLEND);
+  // Straight alpha over the picture; the target's alpha (render()'s coverage) gains the lines'.
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  for (const Gl::Overlay& o : gl.overlays) {
+    if (o.vertices == 0) continue;
+    Vec3 c = o.style.colour;
+    if (settings.encodeSrgb)
+      for (int k = 0; k < 3; ++k) c[k] = io::linearToSrgb(float(c[k]));
+    const bool points = o.primitive == OverlayPrimitive::Points;
+    glUniform1f(glGetUniformLocation(program, "pointSize"), o.style.pointSize);
+    glUniform1i(glGetUniformLocation(program, "roundPoints"), points ? 1 : 0);
+    glBindVertexArray(o.vao);
+    // The hidden parts first (where the surface is nearer), then the visible ones over them.
+    for (const bool hidden : {true, false}) {
+      const float alpha = hidden ? o.style.hiddenOpacity : o.style.opacity;
+      if (alpha <= 0.0f) continue;
+      glDepthFunc(hidden ? GL_GREATER : GL_LEQUAL);
+      glUniform4f(glGetUniformLocation(program, "overlayColour"), float(c.x()), float(c.y()),
+                  float(c.z()), std::min(alpha, 1.0f));
+      glDrawArrays(points ? GL_POINTS : GL_LINES, 0, o.vertices);
+    }
+  }
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glDisable(GL_PROGRAM_POINT_SIZE);
 }
 
 void SurfaceRenderer::drawOffscreen(const camera::Camera& camera, Shading shading,

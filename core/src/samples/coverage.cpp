@@ -72,4 +72,30 @@ std::vector<DirectionState> directionStates(const SampleStore& store) {
   return states;
 }
 
+std::vector<Vec3> sourceSites(const SampleStore& store, SourceId source, size_t maxSites) {
+  const manifold::Atlas& atlas = store.atlas();
+  std::vector<int> charts;
+  size_t total = 0;
+  for (int c = 0; c < atlas.chartCount(); ++c) {
+    if (atlas.kind(c) != manifold::ChartKind::Face) continue;
+    const ChartBins& bins = store.chart(c);
+    if (!std::binary_search(bins.sources.begin(), bins.sources.end(), source)) continue;
+    charts.push_back(c);
+    for (const BinnedSample& s : bins.samples) total += s.source == source;
+  }
+  if (total == 0 || maxSites == 0) return {};
+  // Every stride-th sample in the store's order (cell by cell), so the thinning is even.
+  const size_t stride = (total + maxSites - 1) / maxSites;
+  std::vector<Vec3> sites;
+  sites.reserve(total / stride + 1);
+  size_t index = 0;
+  for (int c : charts)
+    for (const BinnedSample& s : store.chart(c).samples) {
+      if (s.source != source) continue;
+      if (index++ % stride != 0) continue;
+      if (auto e = atlas.embed(c, store.chart(c).st(s))) sites.push_back(e->position);
+    }
+  return sites;
+}
+
 }  // namespace aspect::samples

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "aspect/capture/snapshot.h"
+#include "aspect/drawable/overlay_geometry.h"
 #include "aspect/gpu/headless_context.h"
 #include "aspect/gpu/shader_sources.h"
 #include "aspect/io/image_metrics.h"
@@ -86,7 +87,8 @@ io::ImageRGBA cpuImage(const BakedFish& f, const camera::Camera& cam) {
 }
 
 TEST(SurfaceRenderer, EveryShaderIsEmbedded) {
-  for (const char* name : {"surface.vert", "chart_table.glsl", "slice.frag", "full.frag"})
+  for (const char* name : {"surface.vert", "chart_table.glsl", "slice.frag", "full.frag",
+                           "overlay.vert", "overlay.frag"})
     EXPECT_FALSE(shaderSource(name).empty()) << name;
   EXPECT_TRUE(shaderSource("missing.frag").empty());
 }
@@ -150,6 +152,71 @@ TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
       EXPECT_LT(differentCoverage, covered / 200) << "silhouettes differ by more than a pixel";
     }
   }
+}
+
+// An overlay point on the surface shows; one behind it shows only at its hidden opacity; a
+// cleared slot draws nothing.
+TEST(SurfaceRenderer, OverlaysShowWhereTheSurfaceDoesNotHideThem) {
+  REQUIRE_GL();
+  BakedFish& f = fish();
+  ASSERT_TRUE(f.rep);
+  const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(*f.s.atlas);
+  auto made = SurfaceRenderer::create(mesh);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  SurfaceRenderer& renderer = **made;
+  drawable::EyeSlice slice(*f.rep);
+  const camera::Camera cam = orbitCamera(f.s, 0.0, 10, 160, 120);
+  renderer.uploadSlice(slice, slice.update(drawable::Eye::of(cam), 0.0));
+  const int cx = 80, cy = 60;
+  const camera::CameraRay ray = cam.ray(cx + 0.5, cy + 0.5);
+  const auto hit = f.s.scene->intersect({ray.origin, ray.direction});
+  ASSERT_TRUE(hit);
+  const double diagonal = f.s.scene->tessellation().bounds().diagonal();
+  // Behind: where the ray leaves the fish again (inside the depth range, unlike a point past it).
+  raycast::Ray further{ray.origin, ray.direction};
+  further.tNear = hit->t + 1e-3 * diagonal;
+  const auto exit = f.s.scene->intersect(further);
+  ASSERT_TRUE(exit);
+  const Vec3 front = hit->position, behind = exit->position;
+  auto centre = [&](const std::vector<Vec3>& points, float hiddenOpacity) {
+    OverlayStyle style;
+    style.colour = Vec3(1, 0, 0);
+    style.hiddenOpacity = hiddenOpacity;
+    style.pointSize = 5.0f;
+    renderer.setOverlay(2, OverlayPrimitive::Points, points, style);
+    auto image = renderer.render(cam, Shading::Slice);
+    EXPECT_TRUE(image.ok());
+    const float* p = image->at(cx, cy);
+    return Vec3(p[0], p[1], p[2]);
+  };
+  const Vec3 plain = centre({}, 0.0f);
+  EXPECT_FALSE(renderer.hasOverlay(2));
+  EXPECT_LT((centre({front}, 0.0f) - Vec3(1, 0, 0)).norm(), 1e-3);
+  EXPECT_TRUE(renderer.hasOverlay(2));
+  EXPECT_LT((centre({behind}, 0.0f) - plain).norm(), 1e-4);
+  const Vec3 halfHidden = centre({behind}, 0.5f);
+  EXPECT_LT((halfHidden - 0.5 * (plain + Vec3(1, 0, 0))).norm(), 2e-2)
+      << halfHidden.transpose() << " from " << plain.transpose();
+  renderer.clearOverlay(2);
+  EXPECT_FALSE(renderer.hasOverlay(2));
+  EXPECT_LT((centre({}, 0.0f) - plain).norm(), 1e-6);
+
+  // The control mesh's edges, all drawn (hidden ones too): they change pixels all over the fish.
+  OverlayStyle cage;
+  cage.colour = Vec3(0, 1, 0);
+  cage.hiddenOpacity = 1.0f;
+  renderer.setOverlay(0, OverlayPrimitive::Lines, drawable::controlMeshSegments(f.s.limit->mesh()),
+                      cage);
+  auto withCage = renderer.render(cam, Shading::Slice);
+  renderer.clearOverlay(0);
+  auto without = renderer.render(cam, Shading::Slice);
+  ASSERT_TRUE(withCage.ok() && without.ok());
+  long green = 0;
+  for (int y = 0; y < cam.height(); ++y)
+    for (int x = 0; x < cam.width(); ++x)
+      green += withCage->at(x, y)[1] > 0.99f && withCage->at(x, y)[0] < 0.01f &&
+               !(without->at(x, y)[1] > 0.99f && without->at(x, y)[0] < 0.01f);
+  EXPECT_GT(green, 300);
 }
 
 }  // namespace

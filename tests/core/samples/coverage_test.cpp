@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <random>
 
 #include "test_meshes.h"
 
@@ -29,6 +31,12 @@ std::vector<Sample> viewOf(const manifold::Atlas& atlas, int chart, SourceId sou
       out.push_back(s);
     }
   return out;
+}
+
+double controlDiagonal(const subd::LimitSurface& limit) {
+  Bounds3 b;
+  for (const Vec3& p : limit.mesh().positions()) b.add(p);
+  return b.diagonal();
 }
 
 // The cube's surface with an empty store, and its first face chart.
@@ -82,6 +90,62 @@ TEST(Coverage, DirectionBinsTowardAViewAreSeenAndTheOthersNot) {
   store.setSourceWeight(1, 0.0f);  // hidden: nothing is seen
   states = directionStates(store);
   EXPECT_EQ(std::count(states.begin(), states.end(), DirectionState::Seen), 0);
+}
+
+// Every point of the surface lies in exactly one face chart: what lets sourceSites take each
+// sample once.
+TEST(Coverage, EveryPointLiesInExactlyOneFaceChart) {
+  for (const char* example : {"cube.obj", "fish.obj"}) {
+    const subd::LimitSurface limit =
+        std::move(subd::LimitSurface::create(test::loadExample(example))).value();
+    const manifold::Atlas atlas = manifold::Atlas::create(limit);
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int i = 0; i < 400; ++i) {
+      const subd::PtexCoord p{int(random() % uint32_t(limit.ptexFaceCount())), unit(random),
+                              unit(random)};
+      int faceCharts = 0;
+      for (const manifold::ChartPoint& c : atlas.chartsAt(p))
+        faceCharts += atlas.kind(c.chart) == manifold::ChartKind::Face;
+      EXPECT_EQ(faceCharts, 1) << example << " ptex " << p.face << " (" << p.u << ", " << p.v
+                               << ")";
+    }
+  }
+}
+
+// A source's sites are its samples' surface points, each once, thinned to the number asked for.
+TEST(Coverage, SourceSitesAreWhereTheSourcesSamplesLie) {
+  CubeStore cube;
+  const manifold::Atlas& atlas = cube.atlas;
+  std::vector<Sample> samples = viewOf(atlas, cube.chart, 4, 0.0, 1.0);
+  const size_t onFace = samples.size();
+  // The same source's samples in a vertex chart as well (a capture puts a pixel's sample in
+  // every chart there): not counted again.
+  int vertexChart = 0;
+  while (atlas.kind(vertexChart) != manifold::ChartKind::Vertex) ++vertexChart;
+  for (const Sample& s : viewOf(atlas, vertexChart, 4, 0.0, 1.0)) samples.push_back(s);
+  ASSERT_TRUE(cube.store.setSource(4, samples));
+  ASSERT_TRUE(cube.store.setSource(5, viewOf(atlas, cube.chart, 5, 0.0, 0.3)));
+
+  const std::vector<Vec3> all = sourceSites(cube.store, 4, 1'000'000);
+  EXPECT_EQ(all.size(), onFace);
+  // Each is one of the face chart's samples' points (to the store's 16-bit quantisation).
+  const double diagonal = controlDiagonal(cube.limit);
+  for (size_t i = 0; i < all.size(); i += 37) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < onFace; ++k)
+      nearest = std::min(
+          nearest,
+          (atlas.embed(cube.chart, Vec2(samples[k].s, samples[k].t))->position - all[i]).norm());
+    EXPECT_LT(nearest, 1e-3 * diagonal);
+  }
+  const std::vector<Vec3> thinned = sourceSites(cube.store, 4, 200);
+  EXPECT_LE(thinned.size(), 200u);
+  EXPECT_GE(thinned.size(), 100u);
+  EXPECT_TRUE(sourceSites(cube.store, 9, 200).empty());  // no such source
+  cube.store.removeSource(4);
+  EXPECT_TRUE(sourceSites(cube.store, 4, 200).empty());
+  EXPECT_FALSE(sourceSites(cube.store, 5, 200).empty());
 }
 
 }  // namespace

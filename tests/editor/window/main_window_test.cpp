@@ -548,3 +548,53 @@ TEST_F(MainWindowTest, TheDirectionSphereShowsTheSeenDirectionsAndTheEye) {
 
 }  // namespace
 }  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// View → Show Chart Boundaries, Show Control Mesh and Show the Selected View's Samples each draw
+// over the picture and leave it as it was when turned off; the samples follow the selected view.
+TEST_F(MainWindowTest, OverlaysDrawOverThePictureAndTheSamplesFollowTheSelectedView) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  Viewport& viewport = *window->viewport();
+  viewport.goToView("left", false);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+  const QImage plain = viewport.grabFramebuffer();
+  auto changedPixels = [&](const QImage& a, const QImage& b) {
+    long n = 0;
+    for (int y = 0; y < a.height(); ++y)
+      for (int x = 0; x < a.width(); ++x) {
+        const QColor p = a.pixelColor(x, y), q = b.pixelColor(x, y);
+        n += std::max({std::abs(p.red() - q.red()), std::abs(p.green() - q.green()),
+                       std::abs(p.blue() - q.blue())}) > 24;
+      }
+    return n;
+  };
+  window->viewsDock()->select("left");
+  for (SurfaceOverlay overlay : {SurfaceOverlay::ChartBoundaries, SurfaceOverlay::ControlMesh,
+                                 SurfaceOverlay::ViewSamples}) {
+    QAction* action = window->overlayAction(overlay);
+    ASSERT_TRUE(action && action->isCheckable());
+    action->trigger();
+    EXPECT_TRUE(viewport.overlayShown(overlay));
+    EXPECT_GT(changedPixels(plain, viewport.grabFramebuffer()), 500) << int(overlay);
+    action->trigger();
+    EXPECT_FALSE(viewport.overlayShown(overlay));
+    EXPECT_LT(changedPixels(plain, viewport.grabFramebuffer()), 10) << int(overlay);
+  }
+  // The left view's samples cover the flank it looks at; the top view saw less of it.
+  window->overlayAction(SurfaceOverlay::ViewSamples)->trigger();
+  const long left = changedPixels(plain, viewport.grabFramebuffer());
+  window->viewsDock()->select("top");
+  EXPECT_EQ(viewport.sampleSitesView(), "top");
+  const long top = changedPixels(plain, viewport.grabFramebuffer());
+  EXPECT_GT(top, 0);
+  EXPECT_LT(top, left / 2);
+  // A renamed view keeps its dots.
+  ASSERT_TRUE(window->document()->renameView("top", "dorsal").ok());
+  EXPECT_EQ(viewport.sampleSitesView(), "dorsal");
+  EXPECT_EQ(changedPixels(plain, viewport.grabFramebuffer()), top);
+}
+
+}  // namespace
+}  // namespace aspect::editor

@@ -32,6 +32,16 @@ struct DrawSettings {
   bool encodeSrgb = false;  // true for 8-bit targets (a window): linear colour is encoded
 };
 
+// Lines or round points drawn over the surface (the editor's chart boundaries, control mesh and
+// a view's sample sites).
+enum class OverlayPrimitive { Lines, Points };
+struct OverlayStyle {
+  Vec3 colour = Vec3::Ones();  // linear
+  float opacity = 1.0f;
+  float hiddenOpacity = 0.0f;  // for the parts the surface hides (0: not drawn)
+  float pointSize = 3.0f;      // pixels across, for points
+};
+
 class SurfaceRenderer {
  public:
   // Uploads the mesh's geometry and compiles the shaders; fails with the GL's message when the
@@ -48,6 +58,16 @@ class SurfaceRenderer {
                    bool whole = false);
   // The representation's pages, chart layouts and cell frames, for Shading::Full.
   Status uploadRepresentation(const compress::ImageRepresentation& representation);
+
+  // Sets overlay `slot` (0 to kOverlaySlots - 1): world positions, two per segment for lines.
+  // Every draw() then draws it after the surface, slots in order, moved toward the eye by a
+  // thousandth of the surface's size so that what lies on the surface is not buried by it.
+  // No positions clears the slot.
+  static constexpr int kOverlaySlots = 8;
+  void setOverlay(int slot, OverlayPrimitive primitive, const std::vector<Vec3>& world,
+                  const OverlayStyle& style = {});
+  void clearOverlay(int slot) { setOverlay(slot, OverlayPrimitive::Lines, {}); }
+  bool hasOverlay(int slot) const;
 
   // Draws into framebuffer `target` (0: the default one; a QOpenGLWidget passes its own) at
   // width x height, viewport from (0, 0). The camera's image maps onto the whole target.
@@ -72,6 +92,8 @@ class SurfaceRenderer {
 
  private:
   SurfaceRenderer() = default;
+  void drawOverlays(const camera::Camera& camera, const Eigen::Matrix4f& clip,
+                    const DrawSettings& settings);
   struct Gl;
   std::unique_ptr<Gl> gl_;
   Vec3 origin_ = Vec3::Zero();

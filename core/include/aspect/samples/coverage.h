@@ -34,4 +34,9 @@ class CoverageMap {
 enum class DirectionState : uint8_t { Empty, Filled, Seen };
 std::vector<DirectionState> directionStates(const SampleStore& store);
 
+// Where a source's samples lie on the surface (world positions), thinned evenly to at most
+// `maxSites`: what the editor draws to show where a view's samples landed. Each point of the
+// surface lies in exactly one face chart, so the face charts' samples are each sample once.
+std::vector<Vec3> sourceSites(const SampleStore& store, SourceId source, size_t maxSites);
+
 }  // namespace aspect::samples
