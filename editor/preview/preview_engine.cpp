@@ -50,8 +50,10 @@ std::shared_ptr<Preview> bakePreview(BakeInput input, std::shared_ptr<std::atomi
   }
   if (*cancel) return nullptr;
   const compress::ImageRepresentation& rep = *preview->representation;
-  preview->mesh =
-      drawable::ChartMesh::buildForDisplay(atlas, [&](int c) { return rep.chart(c).cells > 0; });
+  auto hasData = [&](int c) { return rep.chart(c).cells > 0; };
+  preview->mesh = drawable::ChartMesh::buildForDisplay(atlas, hasData);
+  preview->navigationMesh =
+      drawable::ChartMesh::buildForDisplay(atlas, hasData, drawable::kNavigationRelativeTolerance);
   preview->slice = std::make_unique<drawable::EyeSlice>(rep);
   return preview;
 }

@@ -22,7 +22,8 @@ namespace aspect::editor {
 
 struct Preview {
   std::shared_ptr<const compress::ImageRepresentation> representation;
-  drawable::ChartMesh mesh;  // the charts with data
+  drawable::ChartMesh mesh;            // the charts with data
+  drawable::ChartMesh navigationMesh;  // the same, coarser: drawn while the camera moves
   std::unique_ptr<drawable::EyeSlice> slice;
   uint64_t revision = 0;  // the document's samplesRevision() it shows
   compress::BakeStats stats;

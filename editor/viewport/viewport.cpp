@@ -42,6 +42,8 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
   orbit_.frame(bounds_);
   connect(&engine_, &PreviewEngine::previewReady, this, &Viewport::takePreview);
   connect(&refill_, &QFutureWatcher<std::vector<int>>::finished, this, &Viewport::refillFinished);
+  refillPause_.setSingleShot(true);
+  connect(&refillPause_, &QTimer::timeout, this, &Viewport::startRefill);
   animation_.setInterval(15);
   connect(&animation_, &QTimer::timeout, this, [this] {
     const double t = std::min(1.0, animationClock_.elapsed() / double(kAnimationMs));
@@ -493,11 +495,22 @@ void Viewport::startRefill() {
   // the camera stops, one pass refills every chart not filled for exactly this eye, so the
   // picture converges on the representation's own.
   if (filled_ && sameEye(eye, filledEye_) && (moving || exact_)) return;
+  // While moving, a refill waits as long after the last one as that one took: on two cores the
+  // rasteriser draws each frame with the core a refill would take, so the frame rate halves while
+  // one runs. The colours follow the eye a few times a second; at the stop they converge.
+  if (moving && filled_ && refillClock_.isValid() &&
+      refillClock_.elapsed() < qint64(lastRefillMs_)) {
+    if (!refillPause_.isActive())
+      refillPause_.start(int(lastRefillMs_ - refillClock_.elapsed()) + 1);
+    return;
+  }
+  refillPause_.stop();
   const double degrees = moving ? kRefillDegrees : 0.0;
   refilling_ = preview_;  // also: a refill is under way until refillFinished()
   filledEye_ = eye;
   exact_ = !moving;
   std::shared_ptr<Preview> p = preview_;
+  refillClock_.start();
   refill_.setFuture(QtConcurrent::run([p, eye, degrees, moving] {
     // While the camera moves, the refill keeps to one thread: the rasteriser (llvmpipe on a
     // machine without a GPU) draws each frame with the others.
@@ -507,6 +520,8 @@ void Viewport::startRefill() {
 }
 
 void Viewport::refillFinished() {
+  lastRefillMs_ = double(refillClock_.elapsed());
+  refillClock_.start();  // from now, the pause
   std::vector<int> charts = refill_.result();
   const bool current = refilling_ == preview_;
   refilling_.reset();
@@ -537,7 +552,7 @@ void Viewport::paintGL() {
   const int h = std::max(1, int(std::lround(height() * dpr)));
   if (rendererStale_ && preview_) {
     renderer_.reset();
-    auto created = gpu::SurfaceRenderer::create(preview_->mesh);
+    auto created = gpu::SurfaceRenderer::create(preview_->mesh, &preview_->navigationMesh);
     if (created) {
       renderer_ = std::move(*created);
       glError_.clear();
@@ -607,6 +622,7 @@ void Viewport::paintGL() {
   const int fw = reduced ? std::max(1, (w + 1) / 2) : w,
             fh = reduced ? std::max(1, (h + 1) / 2) : h;
   const camera::Camera cam = orbit_.camera(fw, fh);
+  settings.coarse = reduced;
   auto drawSurface = [&] {
     auto* gl = context()->extraFunctions();
     std::unique_ptr<QOpenGLFramebufferObject>& frame = reduced ? navigationFrame_ : surfaceFrame_;

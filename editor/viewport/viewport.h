@@ -179,6 +179,10 @@ class Viewport : public QOpenGLWidget {
   drawable::Eye filledEye_;  // the eye of the last refill
   bool filled_ = false;      // the slice has been refilled since the preview arrived
   bool exact_ = false;       // ... and the last refill was for exactly filledEye_
+  // How long the last refill took, and the time since it ended (or since this one started).
+  QElapsedTimer refillClock_;
+  double lastRefillMs_ = 0.0;
+  QTimer refillPause_;  // starts the next refill while moving once the pause is over
 
   // Mouse navigation.
   enum class Drag { None, Orbit, Pan };

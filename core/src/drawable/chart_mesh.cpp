@@ -132,9 +132,10 @@ ChartMesh ChartMesh::build(const manifold::Atlas& atlas, const raycast::Tessella
 }
 
 ChartMesh ChartMesh::buildForDisplay(const manifold::Atlas& atlas,
-                                     const std::function<bool(int chart)>& drawsChart) {
+                                     const std::function<bool(int chart)>& drawsChart,
+                                     double relativeTolerance) {
   raycast::TessellationOptions options;
-  options.relativeTolerance = kDisplayRelativeTolerance;
+  options.relativeTolerance = relativeTolerance;
   return build(atlas, raycast::Tessellation::build(atlas.surface(), options), drawsChart);
 }
 

@@ -93,11 +93,15 @@ struct SurfaceRenderer::Gl {
     OverlayPrimitive primitive = OverlayPrimitive::Lines;
     OverlayStyle style;
   };
+  // A mesh's triangles as uploaded; the slice's texture coordinates go in sliceVbo.
+  struct Geometry {
+    GLuint vao = 0, vbo = 0, ibo = 0, sliceVbo = 0;
+    GLsizei indices = 0;
+    std::vector<drawable::ChartVertex> vertices;  // for the slice's texture coordinates
+  };
   GLuint sliceProgram = 0, fullProgram = 0, overlayProgram = 0;
   Overlay overlays[kOverlaySlots];
-  GLuint vao = 0, vbo = 0, ibo = 0, sliceVbo = 0;
-  GLsizei indices = 0;
-  std::vector<drawable::ChartVertex> vertices;  // for the slice's texture coordinates
+  Geometry geometry[2];  // the mesh, and the coarse one (if any)
   GLuint chartTable = 0, cellFrames = 0, slice = 0, pages = 0;
   std::vector<float> chartTableTexels;  // 3 RGBA texels per chart, see chart_table.glsl
   int sliceWidth = 0, sliceHeight = 0;
@@ -112,13 +116,52 @@ struct SurfaceRenderer::Gl {
       glDeleteBuffers(1, &o.vbo);
       glDeleteVertexArrays(1, &o.vao);
     }
-    const GLuint buffers[] = {vbo, ibo, sliceVbo};
-    glDeleteBuffers(3, buffers);
-    glDeleteVertexArrays(1, &vao);
+    for (Geometry& g : geometry) {
+      const GLuint buffers[] = {g.vbo, g.ibo, g.sliceVbo};
+      glDeleteBuffers(3, buffers);
+      glDeleteVertexArrays(1, &g.vao);
+    }
     const GLuint textures[] = {chartTable, cellFrames, slice, pages, output};
     glDeleteTextures(5, textures);
     glDeleteRenderbuffers(1, &outputDepth);
     glDeleteFramebuffers(1, &outputFbo);
+  }
+
+  void upload(Geometry& g, const drawable::ChartMesh& mesh, const Vec3f& shift) {
+    g.vertices = mesh.vertices();
+    for (drawable::ChartVertex& v : g.vertices)
+      for (int c = 0; c < 3; ++c) v.position[c] += shift[c];
+    const auto& v = g.vertices;
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    glGenBuffers(1, &g.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(drawable::ChartVertex)), v.data(),
+                 GL_STATIC_DRAW);
+    using V = drawable::ChartVertex;
+    const GLsizei stride = sizeof(V);
+    auto at = [](size_t offset) { return reinterpret_cast<const void*>(offset); };
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, position)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, grid)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
+                          at(offsetof(V, grid) + 4 * sizeof(float)));
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, weight)));
+    glEnableVertexAttribArray(4);
+    glVertexAttribIPointer(4, 4, GL_INT, stride, at(offsetof(V, chart)));
+    glGenBuffers(1, &g.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.indices().size() * sizeof(uint32_t)),
+                 mesh.indices().data(), GL_STATIC_DRAW);
+    g.indices = GLsizei(mesh.indices().size());
+    // The slice's texture coordinates come with the slice (uploadSlice); until then, none.
+    glGenBuffers(1, &g.sliceVbo);
+    glVertexAttrib4f(5, -1.0f, -1.0f, -1.0f, -1.0f);
+    glVertexAttrib4f(6, -1.0f, -1.0f, -1.0f, -1.0f);
+    glBindVertexArray(0);
   }
 
   void uploadChartTable() {
@@ -152,7 +195,7 @@ struct SurfaceRenderer::Gl {
 };
 
 Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
-    const drawable::ChartMesh& mesh) {
+    const drawable::ChartMesh& mesh, const drawable::ChartMesh* coarse) {
   if (epoxy_gl_version() < 33)
     return Error{"OpenGL: version 3.3 core is needed, the context has " +
                  std::to_string(epoxy_gl_version() / 10) + "." +
@@ -177,38 +220,9 @@ Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
   if (!overlay) return overlay.error();
   gl.overlayProgram = *overlay;
 
-  glGenVertexArrays(1, &gl.vao);
-  glBindVertexArray(gl.vao);
-  glGenBuffers(1, &gl.vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, gl.vbo);
-  const auto& v = mesh.vertices();
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(drawable::ChartVertex)), v.data(),
-               GL_STATIC_DRAW);
-  using V = drawable::ChartVertex;
-  const GLsizei stride = sizeof(V);
-  auto at = [](size_t offset) { return reinterpret_cast<const void*>(offset); };
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, position)));
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, grid)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
-                        at(offsetof(V, grid) + 4 * sizeof(float)));
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(V, weight)));
-  glEnableVertexAttribArray(4);
-  glVertexAttribIPointer(4, 4, GL_INT, stride, at(offsetof(V, chart)));
-  glGenBuffers(1, &gl.ibo);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.indices().size() * sizeof(uint32_t)),
-               mesh.indices().data(), GL_STATIC_DRAW);
-  gl.indices = GLsizei(mesh.indices().size());
-  // The slice's texture coordinates come with the slice (uploadSlice); until then, none.
-  glGenBuffers(1, &gl.sliceVbo);
-  glVertexAttrib4f(5, -1.0f, -1.0f, -1.0f, -1.0f);
-  glVertexAttrib4f(6, -1.0f, -1.0f, -1.0f, -1.0f);
-  glBindVertexArray(0);
-  gl.vertices = v;
+  gl.upload(gl.geometry[0], mesh, Vec3f::Zero());
+  // The coarse mesh's positions relative to the mesh's origin, as every draw's matrix expects.
+  if (coarse) gl.upload(gl.geometry[1], *coarse, (coarse->origin() - mesh.origin()).cast<float>());
 
   gl.chartTable = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
   gl.cellFrames = makeTexture(GL_TEXTURE_2D, GL_NEAREST);
@@ -247,26 +261,30 @@ void SurfaceRenderer::uploadSlice(const drawable::EyeSlice& slice, const std::ve
     // Every corner's texture coordinate in each of its charts' tiles: texel i of a tile of size T
     // lies at grid (i + 1/2) / T.
     const float sx = 1.0f / float(slice.atlasWidth()), sy = 1.0f / float(slice.atlasHeight());
-    std::vector<float> uv(gl.vertices.size() * 8, -1.0f);
-    for (size_t i = 0; i < gl.vertices.size(); ++i) {
-      const drawable::ChartVertex& v = gl.vertices[i];
-      for (int k = 0; k < drawable::kChartsPerVertex; ++k) {
-        if (v.chart[k] < 0 || v.chart[k] >= slice.chartCount()) continue;
-        const drawable::SliceTile& t = slice.tile(v.chart[k]);
-        if (t.size == 0) continue;
-        uv[i * 8 + 2 * k] = (float(t.x) + v.grid[k][0] * float(t.size)) * sx;
-        uv[i * 8 + 2 * k + 1] = (float(t.y) + v.grid[k][1] * float(t.size)) * sy;
+    for (Gl::Geometry& g : gl.geometry) {
+      if (!g.vao) continue;
+      std::vector<float> uv(g.vertices.size() * 8, -1.0f);
+      for (size_t i = 0; i < g.vertices.size(); ++i) {
+        const drawable::ChartVertex& v = g.vertices[i];
+        for (int k = 0; k < drawable::kChartsPerVertex; ++k) {
+          if (v.chart[k] < 0 || v.chart[k] >= slice.chartCount()) continue;
+          const drawable::SliceTile& t = slice.tile(v.chart[k]);
+          if (t.size == 0) continue;
+          uv[i * 8 + 2 * k] = (float(t.x) + v.grid[k][0] * float(t.size)) * sx;
+          uv[i * 8 + 2 * k + 1] = (float(t.y) + v.grid[k][1] * float(t.size)) * sy;
+        }
       }
+      glBindVertexArray(g.vao);
+      glBindBuffer(GL_ARRAY_BUFFER, g.sliceVbo);
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uv.size() * sizeof(float)), uv.data(),
+                   GL_STATIC_DRAW);
+      glEnableVertexAttribArray(5);
+      glVertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), nullptr);
+      glEnableVertexAttribArray(6);
+      glVertexAttribPointer(6, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float),
+                            reinterpret_cast<const void*>(4 * sizeof(float)));
+      glBindVertexArray(0);
     }
-    glBindVertexArray(gl.vao);
-    glBindBuffer(GL_ARRAY_BUFFER, gl.sliceVbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uv.size() * sizeof(float)), uv.data(), GL_STATIC_DRAW);
-    glEnableVertexAttribArray(5);
-    glVertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), nullptr);
-    glEnableVertexAttribArray(6);
-    glVertexAttribPointer(6, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float),
-                          reinterpret_cast<const void*>(4 * sizeof(float)));
-    glBindVertexArray(0);
   } else {
     glPixelStorei(GL_UNPACK_ROW_LENGTH, slice.atlasWidth());
     for (int c : charts) {
@@ -461,8 +479,10 @@ void SurfaceRenderer::draw(const camera::Camera& camera, Shading shading, unsign
   glBindTexture(GL_TEXTURE_2D, gl.slice);
   glActiveTexture(GL_TEXTURE0 + kPages);
   glBindTexture(GL_TEXTURE_2D_ARRAY, gl.pages);
-  glBindVertexArray(gl.vao);
-  glDrawElements(GL_TRIANGLES, gl.indices, GL_UNSIGNED_INT, nullptr);
+  const Gl::Geometry& geometry =
+      settings.coarse && gl.geometry[1].vao ? gl.geometry[1] : gl.geometry[0];
+  glBindVertexArray(geometry.vao);
+  glDrawElements(GL_TRIANGLES, geometry.indices, GL_UNSIGNED_INT, nullptr);
   drawOverlays(camera, clip, settings);
   // What a host drawing after us (QPainter over the editor's viewport) expects to find.
   glBindVertexArray(0);

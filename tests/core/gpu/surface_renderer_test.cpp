@@ -154,6 +154,35 @@ TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
   }
 }
 
+// The coarse mesh (DrawSettings::coarse, while a camera moves) draws the same picture to within
+// its tolerance: the same colours inside, silhouettes a few pixels apart.
+TEST(SurfaceRenderer, TheCoarseMeshDrawsThePictureToWithinItsTolerance) {
+  REQUIRE_GL();
+  BakedFish& f = fish();
+  ASSERT_TRUE(f.rep);
+  auto hasData = [&](int c) { return f.rep->chart(c).cells > 0; };
+  const drawable::ChartMesh fine = drawable::ChartMesh::buildForDisplay(*f.s.atlas, hasData);
+  const drawable::ChartMesh coarse = drawable::ChartMesh::buildForDisplay(
+      *f.s.atlas, hasData, drawable::kNavigationRelativeTolerance);
+  EXPECT_LT(coarse.triangleCount(), fine.triangleCount() / 2);
+  auto made = SurfaceRenderer::create(fine, &coarse);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  drawable::EyeSlice slice(*f.rep);
+  const camera::Camera cam = orbitCamera(f.s, 25.0, 10, 320, 240);
+  (*made)->uploadSlice(slice, slice.update(drawable::Eye::of(cam), 0.0));
+  DrawSettings settings;
+  auto exact = (*made)->render(cam, Shading::Slice, 1, settings);
+  settings.coarse = true;
+  auto rough = (*made)->render(cam, Shading::Slice, 1, settings);
+  ASSERT_TRUE(exact.ok() && rough.ok());
+  io::CompareOptions options;
+  options.silhouetteMargin = 3;
+  auto cmp = io::compareImages(*rough, *exact, options);
+  ASSERT_TRUE(cmp.ok()) << cmp.error().message;
+  EXPECT_GT(cmp->psnr, 30.0);
+  EXPECT_LT(cmp->psnr, 200.0);  // it is another mesh: not the same picture
+}
+
 // An overlay point on the surface shows; one behind it shows only at its hidden opacity; a
 // cleared slot draws nothing.
 TEST(SurfaceRenderer, OverlaysShowWhereTheSurfaceDoesNotHideThem) {

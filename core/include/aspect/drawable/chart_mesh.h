@@ -43,6 +43,9 @@ inline constexpr float kDomainWeight = 1e-6f;
 // parameter): a tolerance of 1e-3 of the bounding-box diagonal is under two pixels for a model
 // filling a 1280 x 800 view, and on the fish it is 85,000 triangles instead of 338,000.
 inline constexpr double kDisplayRelativeTolerance = 1e-3;
+// While the camera moves: on the fish 30,000 triangles, a silhouette within four pixels, and a
+// frame in half the time on a CPU rasteriser (triangles cost as much there as pixels).
+inline constexpr double kNavigationRelativeTolerance = 4e-3;
 
 class ChartMesh {
  public:
@@ -50,9 +53,10 @@ class ChartMesh {
   // out, which the division by the summed weights absorbs. Runs in parallel.
   static ChartMesh build(const manifold::Atlas& atlas, const raycast::Tessellation& tessellation,
                          const std::function<bool(int chart)>& drawsChart = {});
-  // build() on the atlas's surface tessellated at kDisplayRelativeTolerance.
+  // build() on the atlas's surface tessellated at `relativeTolerance`.
   static ChartMesh buildForDisplay(const manifold::Atlas& atlas,
-                                   const std::function<bool(int chart)>& drawsChart = {});
+                                   const std::function<bool(int chart)>& drawsChart = {},
+                                   double relativeTolerance = kDisplayRelativeTolerance);
 
   const Vec3& origin() const { return origin_; }
   // The corners, shared by the triangles of one quadrant (which have the same charts), and

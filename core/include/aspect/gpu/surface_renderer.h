@@ -30,6 +30,9 @@ struct DrawSettings {
   Vec3 background = Vec3::Zero();
   float backgroundAlpha = 0.0f;
   bool encodeSrgb = false;  // true for 8-bit targets (a window): linear colour is encoded
+  // Draw the coarse mesh given to create(), if any: while a camera moves, where a frame's time
+  // matters more than its silhouette.
+  bool coarse = false;
 };
 
 // Lines or round points drawn over the surface (the editor's chart boundaries, control mesh and
@@ -44,9 +47,11 @@ struct OverlayStyle {
 
 class SurfaceRenderer {
  public:
-  // Uploads the mesh's geometry and compiles the shaders; fails with the GL's message when the
+  // Uploads the mesh's geometry (and a coarser tessellation of the same charts, to draw with
+  // DrawSettings::coarse) and compiles the shaders; fails with the GL's message when the
   // context lacks something (no 3.3 core, a shader that does not compile).
-  static Expected<std::unique_ptr<SurfaceRenderer>> create(const drawable::ChartMesh& mesh);
+  static Expected<std::unique_ptr<SurfaceRenderer>> create(
+      const drawable::ChartMesh& mesh, const drawable::ChartMesh* coarse = nullptr);
   ~SurfaceRenderer();
   SurfaceRenderer(const SurfaceRenderer&) = delete;
   SurfaceRenderer& operator=(const SurfaceRenderer&) = delete;
