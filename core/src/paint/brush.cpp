@@ -237,12 +237,26 @@ io::ImageRGBA composite(const io::ImageRGBA* image, const io::ImageRGBA* paint) 
   if (!paint) return *image;
   if (!image) return *paint;
   io::ImageRGBA out = *image;
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x) {
-      const float* p = paint->at(x, y);
-      if (p[3] > 0.0f) over(out.at(x, y), Vec3(p[0], p[1], p[2]), p[3]);
-    }
+  compositeInto(out, image, paint, {0, 0, out.width, out.height});
   return out;
+}
+
+void compositeInto(io::ImageRGBA& out, const io::ImageRGBA* image, const io::ImageRGBA* paint,
+                   const PixelRect& rect) {
+  const int x0 = std::max(rect.x0, 0), x1 = std::min(rect.x1, out.width);
+  for (int y = std::max(rect.y0, 0); y < std::min(rect.y1, out.height); ++y)
+    for (int x = x0; x < x1; ++x) {
+      // Exactly as composite() has it: one layer alone is copied as it is.
+      float* o = out.at(x, y);
+      const float* under = image ? image->at(x, y) : paint ? paint->at(x, y) : nullptr;
+      if (under)
+        std::copy_n(under, 4, o);
+      else
+        std::fill_n(o, 4, 0.0f);
+      if (!image || !paint) continue;
+      const float* p = paint->at(x, y);
+      if (p[3] > 0.0f) over(o, Vec3(p[0], p[1], p[2]), p[3]);
+    }
 }
 
 }  // namespace aspect::paint

@@ -266,12 +266,16 @@ void tracePackets(RTCScene scene, const camera::Camera& camera, const RayGenerat
 }  // namespace
 
 bool RayScene::castImage(const camera::Camera& camera,
-                         const std::function<bool(const TileHits&)>& onTile) const {
+                         const std::function<bool(const TileHits&)>& onTile,
+                         const PixelRect* region) const {
   std::atomic<bool> cancelled{false};
   const Tessellation& tess = impl_->tessellation;
   const RayGenerator rays(camera);
   forEachTile(camera, [&](const PixelRect& rect, RTCIntersectContext* context, Packet* packet) {
     if (cancelled.load(std::memory_order_relaxed)) return false;
+    if (region && (rect.x1 <= region->x0 || region->x1 <= rect.x0 || rect.y1 <= region->y0 ||
+                   region->y1 <= rect.y0))
+      return true;
     std::array<std::optional<SurfaceHit>, kTileSize * kTileSize> hits;
     const int stride = rect.width();
     tracePackets(

@@ -299,6 +299,22 @@ ChartBins binChart(const manifold::Atlas& atlas, int chart, std::vector<BinnedSa
 
 bool SampleStore::setSource(SourceId source, std::span<const Sample> samples,
                             const ProgressCallback& progress) {
+  return replace(source, samples, nullptr, progress);
+}
+
+void SampleStore::setSourceInCharts(SourceId source, std::span<const int> charts,
+                                    std::span<const Sample> samples) {
+  std::vector<int> within(charts.begin(), charts.end());
+  std::sort(within.begin(), within.end());
+  within.erase(std::unique(within.begin(), within.end()), within.end());
+  for (const Sample& s : samples)
+    ASPECT_CHECK_MSG(std::binary_search(within.begin(), within.end(), int(s.chart)),
+                     "sample outside the charts being replaced");
+  replace(source, samples, &within, {});
+}
+
+bool SampleStore::replace(SourceId source, std::span<const Sample> samples,
+                          const std::vector<int>* within, const ProgressCallback& progress) {
   const int chartCount = atlas_->chartCount();
   // Bucket the new samples by chart (a counting sort), binning their directions on the way.
   std::vector<uint32_t> start(chartCount + 1, 0);
@@ -328,15 +344,24 @@ bool SampleStore::setSource(SourceId source, std::span<const Sample> samples,
     });
   }
 
-  // The charts that lose or gain samples.
+  // The charts that lose or gain samples (all of them within `within`, if given).
   std::vector<int> touched;
-  if (source < sourceCharts_.size()) touched = sourceCharts_[source];
+  if (within) {
+    touched = *within;
+  } else if (source < sourceCharts_.size()) {
+    touched = sourceCharts_[source];
+  }
   std::vector<int> gained;
   for (int c = 0; c < chartCount; ++c)
     if (start[c + 1] > start[c]) gained.push_back(c);
   touched.insert(touched.end(), gained.begin(), gained.end());
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  // Only some charts replaced: the source keeps its charts outside them.
+  if (within && source < sourceCharts_.size())
+    for (int c : sourceCharts_[source])
+      if (!std::binary_search(within->begin(), within->end(), c)) gained.push_back(c);
+  std::sort(gained.begin(), gained.end());
 
   // Re-bin into new chart records first, so a cancelled rebuild leaves the store as it was.
   std::vector<ChartBins> rebuilt(touched.size());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "test_scene.h"
 
 namespace aspect::capture {
@@ -64,6 +66,51 @@ TEST(Snapshot, OneSamplePerChartAtEveryCoveredPixel) {
     EXPECT_NEAR(sample.rgb[0], std::floor(pixel->x()) / cam.width(), 1.01 / cam.width());
     EXPECT_NEAR(sample.rgb[1], std::floor(pixel->y()) / cam.height(), 1.01 / cam.height());
   }
+}
+
+// A region's capture is exactly the whole image's samples of the pixels in it, pixel by pixel
+// (what a stroke's samples as it goes are spliced from); a region that sees nothing is no error.
+TEST(Snapshot, ARegionGivesTheWholeImagesSamplesOfItsPixels) {
+  test::SurfaceScene s("torus.obj");
+  const camera::Camera cam = frontCamera(s);
+  const io::ImageRGBA image = gradientImage(cam.width(), cam.height());
+  std::vector<uint32_t> allPixels, regionPixels;
+  SnapshotOptions whole;
+  whole.samplePixels = &allPixels;
+  auto all = captureSnapshot(*s.atlas, *s.scene, cam, image, 3, "view.png", whole);
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  ASSERT_EQ(allPixels.size(), all->size());
+  const raycast::PixelRect rect{23, 17, 51, 38};  // not on the ray caster's 16-pixel tiles
+  SnapshotOptions part;
+  part.region = rect;
+  part.samplePixels = &regionPixels;
+  auto region = captureSnapshot(*s.atlas, *s.scene, cam, image, 3, "view.png", part);
+  ASSERT_TRUE(region.ok()) << region.error().message;
+  ASSERT_EQ(regionPixels.size(), region->size());
+  std::vector<samples::Sample> expected;
+  std::vector<uint32_t> expectedPixels;
+  for (size_t i = 0; i < all->size(); ++i) {
+    const int x = int(allPixels[i] % uint32_t(cam.width())), y = int(allPixels[i] / cam.width());
+    // Each sample's colour tells its pixel (gradientImage).
+    EXPECT_FLOAT_EQ((*all)[i].rgb[0], float(x) / cam.width());
+    if (x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1) continue;
+    expected.push_back((*all)[i]);
+    expectedPixels.push_back(allPixels[i]);
+  }
+  ASSERT_GT(expected.size(), 100u);
+  ASSERT_EQ(region->size(), expected.size());
+  EXPECT_EQ(regionPixels, expectedPixels);
+  for (size_t i = 0; i < expected.size(); ++i)
+    EXPECT_EQ(std::memcmp(&(*region)[i], &expected[i], sizeof(samples::Sample)), 0) << i;
+  // Off the surface (a corner of the view) and off the image: nothing, and no error.
+  part.region = raycast::PixelRect{0, 0, 2, 2};
+  auto corner = captureSnapshot(*s.atlas, *s.scene, cam, image, 3, "view.png", part);
+  ASSERT_TRUE(corner.ok()) << corner.error().message;
+  EXPECT_TRUE(corner->empty());
+  part.region = raycast::PixelRect{-50, -50, -10, -10};
+  auto outside = captureSnapshot(*s.atlas, *s.scene, cam, image, 3, "view.png", part);
+  ASSERT_TRUE(outside.ok() && outside->empty());
+  EXPECT_TRUE(regionPixels.empty());
 }
 
 TEST(Snapshot, IsDeterministic) {

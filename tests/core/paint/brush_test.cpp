@@ -116,6 +116,30 @@ TEST(Brush, CompositeIsPaintOverTheImage) {
   EXPECT_EQ(composite(nullptr, nullptr).width, 0);
 }
 
+// A rectangle composited in place is the whole composite there; elsewhere it stays.
+TEST(Brush, CompositingARectangleIsTheWholeCompositeThere) {
+  io::ImageRGBA image(6, 5), paint(6, 5);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 6; ++x)
+      for (int c = 0; c < 4; ++c) {
+        image.at(x, y)[c] = float((x * 7 + y * 3 + c) % 5) / 4.0f;
+        paint.at(x, y)[c] = float((x * 2 + y * 5 + c) % 7) / 6.0f;
+      }
+  for (const io::ImageRGBA* under :
+       {static_cast<const io::ImageRGBA*>(&image), static_cast<const io::ImageRGBA*>(nullptr)}) {
+    io::ImageRGBA partial(image.width, image.height);
+    const PixelRect rect{1, 2, 5, 9};  // clipped to the image
+    compositeInto(partial, under, &paint, rect);
+    const io::ImageRGBA whole = composite(under, &paint);
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x)
+        for (int c = 0; c < 4; ++c) {
+          const bool in = x >= rect.x0 && x < rect.x1 && y >= rect.y0 && y < rect.y1;
+          EXPECT_EQ(partial.at(x, y)[c], in ? whole.at(x, y)[c] : 0.0f) << x << "," << y;
+        }
+  }
+}
+
 TEST(Brush, StrokesRoundTripThroughJson) {
   std::vector<Stroke> strokes(2);
   strokes[0].brush = Brush{Vec3(0.5, 0.25, 0.0), 7.5, 0.3, 0.8, false};

@@ -221,6 +221,39 @@ TEST(SampleStore, ReplacingAndRemovingASourceMatchesBuildingWithoutIt) {
   for (int c = 0; c < cube.atlas.chartCount(); ++c) EXPECT_EQ(store.chart(c).gridSize, 0);
 }
 
+// Replacing a source's samples in some charts gives the same store as setting all of them anew,
+// and leaves its samples in the other charts alone.
+TEST(SampleStore, ReplacingASourceInSomeChartsMatchesSettingItAnew) {
+  Cube cube;
+  const std::vector<Sample> a = randomSamples(cube.atlas, 1, 4000, 11);
+  const std::vector<Sample> b = randomSamples(cube.atlas, 2, 3000, 12);
+  SampleStore store(cube.atlas);
+  ASSERT_TRUE(store.setSource(1, a));
+  ASSERT_TRUE(store.setSource(2, b));
+  // Source 2 changes in charts 3 and 5 (and newly gains chart 7's samples of another set).
+  const std::vector<int> charts = {3, 5, 7};
+  std::vector<Sample> replacement, changed;
+  for (const Sample& s : randomSamples(cube.atlas, 2, 3000, 13))
+    if (s.chart == 3 || s.chart == 5 || s.chart == 7) replacement.push_back(s);
+  for (const Sample& s : b)
+    if (s.chart != 3 && s.chart != 5 && s.chart != 7) changed.push_back(s);
+  changed.insert(changed.end(), replacement.begin(), replacement.end());
+  ASSERT_FALSE(replacement.empty());
+  store.setSourceInCharts(2, charts, replacement);
+
+  SampleStore anew(cube.atlas);
+  ASSERT_TRUE(anew.setSource(1, a));
+  ASSERT_TRUE(anew.setSource(2, changed));
+  EXPECT_EQ(contents(store), contents(anew));
+  for (int c = 0; c < cube.atlas.chartCount(); ++c)
+    EXPECT_EQ(store.chart(c).contentHash, anew.chart(c).contentHash) << "chart " << c;
+  // Its charts are still known: removing the source removes every sample of it.
+  store.removeSource(2);
+  SampleStore onlyA(cube.atlas);
+  ASSERT_TRUE(onlyA.setSource(1, a));
+  EXPECT_EQ(contents(store), contents(onlyA));
+}
+
 TEST(SampleStore, ACancelledRebuildLeavesTheStoreAsItWas) {
   Cube cube;
   SampleStore store(cube.atlas);

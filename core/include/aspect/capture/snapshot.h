@@ -3,6 +3,8 @@
 // sample per covered pixel for each chart containing the surface point the pixel's centre ray
 // hits first (so occluded surface gets nothing).
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,10 @@ struct SnapshotOptions {
   float alphaThreshold = 0.5f;          // in [0, 1]
   const io::ImageRGBA* mask = nullptr;  // same size as the image
   std::string maskName;                 // the mask's file, for messages
+  // Only the pixels inside (a stroke's latest dabs); an empty result is then no error.
+  std::optional<raycast::PixelRect> region;
+  // When set, receives each sample's pixel (y * width + x), in the samples' order.
+  std::vector<uint32_t>* samplePixels = nullptr;
 };
 
 struct SnapshotStats {

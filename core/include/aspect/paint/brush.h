@@ -90,5 +90,9 @@ std::string strokesToJson(const std::vector<Stroke>& strokes);
 // `paint` over `image` (straight alpha, linear, the same size): what a view's samples are
 // captured from. Either may be absent; with neither the result is empty (0 x 0).
 io::ImageRGBA composite(const io::ImageRGBA* image, const io::ImageRGBA* paint);
+// The same for the pixels of `rect` only, written into `out` (of the images' size): a stroke's
+// dabs as they come.
+void compositeInto(io::ImageRGBA& out, const io::ImageRGBA* image, const io::ImageRGBA* paint,
+                   const PixelRect& rect);
 
 }  // namespace aspect::paint

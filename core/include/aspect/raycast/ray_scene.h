@@ -53,9 +53,10 @@ class RayScene {
 
   // Casts one ray through every pixel centre of `camera` in coherent 4x4 packets, tiles in
   // parallel; calls `onTile` (concurrently, from worker threads) with each tile's hits.
+  // With a `region`, only the tiles that overlap it (their rays exactly as a whole image's).
   // Returns false if `onTile` returned false (cancelled).
-  bool castImage(const camera::Camera& camera,
-                 const std::function<bool(const TileHits&)>& onTile) const;
+  bool castImage(const camera::Camera& camera, const std::function<bool(const TileHits&)>& onTile,
+                 const PixelRect* region = nullptr) const;
 
   // The same rays without mapping hits back to the surface: the raw Embree ceiling, for
   // benchmarks. Returns the number of hits.

@@ -113,6 +113,11 @@ class SampleStore {
   // parallel. Returns false if cancelled (the store is then unchanged).
   bool setSource(SourceId source, std::span<const Sample> samples,
                  const ProgressCallback& progress = {});
+  // Replaces the source's samples in `charts` only with `samples` (each in one of them: checked);
+  // its samples in other charts stay. For a source changing in a small region (a brush stroke as
+  // it goes), far cheaper than setSource, and the same store as setSource with all of them.
+  void setSourceInCharts(SourceId source, std::span<const int> charts,
+                         std::span<const Sample> samples);
   void removeSource(SourceId source);
   bool hasSource(SourceId source) const;
   // A source's weight in reconstruction (1 by default; 0 hides it without re-binning).
@@ -126,6 +131,9 @@ class SampleStore {
   StoreStatistics statistics() const;
 
  private:
+  bool replace(SourceId source, std::span<const Sample> samples, const std::vector<int>* within,
+               const ProgressCallback& progress);
+
   const manifold::Atlas* atlas_;
   BinningOptions options_;
   directions::IcosahedralBins bins_;
