@@ -170,6 +170,18 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
     return Error{"the brush's dabs did not reach the screen (the benchmark measured nothing)"};
   figures["dab_to_pixel_ms"] = median(dabMs);
   figures["dab_to_pixel_worst_ms"] = *std::max_element(dabMs.begin(), dabMs.end());
+  // Samples as the stroke goes: the latest dabs captured and spliced into the view's samples
+  // and the store (what the document's timer does every kStrokeFlushMs while stroking).
+  document.flushStroke();
+  sendMouse(*viewport, QEvent::MouseMove,
+            viewport->widgetPointOf(cam, centre + Vec2(2.0 * (dabs / 2 + 3), 0.0)));
+  const uint64_t revision = document.samplesRevision();
+  const auto flushStart = Clock::now();
+  document.flushStroke();
+  figures["stroke_flush_ms"] = msSince(flushStart);
+  if (document.samplesRevision() == revision)
+    return Error{
+        "the stroke's latest dabs did not become samples (the benchmark measured nothing)"};
   const auto release = Clock::now();
   sendMouse(*viewport, QEvent::MouseButtonRelease, viewport->widgetPointOf(cam, centre));
   figures["stroke_end_capture_ms"] = msSince(release);

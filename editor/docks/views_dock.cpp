@@ -159,7 +159,9 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
   });
   connect(list_, &QListWidget::currentItemChanged, this, &ViewsDock::updateButtons);
   connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
-    if (e.kind == ChangeEvent::Kind::Settings || e.kind == ChangeEvent::Kind::Saved) return;
+    if (e.kind == ChangeEvent::Kind::Settings || e.kind == ChangeEvent::Kind::Saved ||
+        e.kind == ChangeEvent::Kind::StrokeSamples)
+      return;
     const std::string keep =
         e.kind == ChangeEvent::Kind::ViewAdded || e.kind == ChangeEvent::Kind::ViewRenamed
             ? e.view

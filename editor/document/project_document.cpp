@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "aspect/camera/preset_views.h"
+#include "aspect/capture/snapshot.h"
 #include "aspect/util/check.h"
 #include "document/commands.h"
 
@@ -21,6 +22,9 @@ std::string quoted(const std::string& name) {
 ProjectDocument::ProjectDocument(workspace::Workspace workspace,
                                  std::optional<project::ProjectLock> lock)
     : workspace_(std::move(workspace)), lock_(std::move(lock)) {
+  strokeFlush_.setSingleShot(true);
+  strokeFlush_.setInterval(kStrokeFlushMs);
+  connect(&strokeFlush_, &QTimer::timeout, this, &ProjectDocument::flushStroke);
   connect(&undoStack_, &QUndoStack::cleanChanged, this, [this] {
     notify({ChangeEvent::Kind::Saved, {}, {}});
   });
@@ -245,21 +249,122 @@ Status ProjectDocument::beginStroke(const std::string& name, const paint::Brush&
   std::string problem;
   if (!paintLayer(name, &problem)) return Error{problem};
   project::View& v = view(name);
-  stroke_ = StrokeInProgress{name, std::make_unique<paint::StrokePainter>(layers_[v.source], brush),
-                             v.paint.has_value()};
+  stroke_.emplace();
+  stroke_->view = name;
+  stroke_->painter = std::make_unique<paint::StrokePainter>(layers_[v.source], brush);
+  stroke_->viewHadPaint = v.paint.has_value();
   strokeBrush_ = brush;
+  startLiveSamples(v);
   return {};
+}
+
+void ProjectDocument::prepareStroke(const std::string& name) {
+  project::View* v = workspace_.project.findView(name);
+  if (!v) return;
+  if (v->image) {
+    StrokeImage& cached = strokeImages_[v->source];
+    if (cached.path != *v->image || !cached.image) {
+      auto image = io::readImage(*v->image);
+      cached.path = *v->image;
+      cached.image = image ? std::make_shared<const io::ImageRGBA>(std::move(*image)) : nullptr;
+    }
+  }
+  // Splicing a stroke's samples needs each sample's pixel: known after the editor's own
+  // captures; after an open or an import the view is captured once more (the same samples, with
+  // their pixels).
+  auto pixels = samplePixels_.find(v->source);
+  if (v->samples.empty()) {
+    samplePixels_[v->source].clear();
+  } else if (pixels == samplePixels_.end() || pixels->second.size() != v->samples.size()) {
+    std::vector<uint32_t> found;
+    const auto layer = layers_.find(v->source);
+    auto captured = workspace::captureView(
+        *workspace_.surface.atlas, *workspace_.scene, *v,
+        layer != layers_.end() && v->paint ? &layer->second : nullptr, {}, &found);
+    if (!captured) return;
+    v->samples = std::move(*captured);
+    samplePixels_[v->source] = std::move(found);
+  }
+}
+
+void ProjectDocument::startLiveSamples(project::View& v) {
+  if (!v.paintVisible) return;  // the paint takes no part in the samples
+  StrokeInProgress& stroke = *stroke_;
+  prepareStroke(v.name);
+  if (v.image && v.imageVisible) {
+    stroke.image = strokeImages_[v.source].image;
+    if (!stroke.image || stroke.image->width != v.camera.width() ||
+        stroke.image->height != v.camera.height())
+      return;
+  }
+  const auto pixels = samplePixels_.find(v.source);
+  if (pixels == samplePixels_.end() || pixels->second.size() != v.samples.size()) return;
+  stroke.composite = paint::composite(stroke.image.get(), &layers_[v.source]);
+  stroke.live = true;
+}
+
+void ProjectDocument::flushStroke() {
+  strokeFlush_.stop();
+  if (!stroke_ || !stroke_->live || stroke_->pending.empty()) return;
+  StrokeInProgress& stroke = *stroke_;
+  const paint::PixelRect rect = stroke.pending;
+  stroke.pending = {};
+  project::View& v = view(stroke.view);
+  paint::compositeInto(stroke.composite, stroke.image.get(), &layers_[v.source], rect);
+  capture::SnapshotOptions options;
+  options.region = raycast::PixelRect{rect.x0, rect.y0, rect.x1, rect.y1};
+  std::vector<uint32_t> newPixels;
+  options.samplePixels = &newPixels;
+  auto captured = capture::captureSnapshot(*workspace_.surface.atlas, *workspace_.scene, v.camera,
+                                           stroke.composite, v.source, v.name, options);
+  if (!captured) return;  // the stroke's end captures the whole view again anyway
+  // The view's samples outside the region stay; those inside are the region's new ones.
+  std::vector<uint32_t>& pixels = samplePixels_[v.source];
+  const uint32_t width = uint32_t(v.camera.width());
+  std::vector<samples::Sample> kept;
+  std::vector<uint32_t> keptPixels;
+  kept.reserve(v.samples.size() + captured->size());
+  keptPixels.reserve(kept.capacity());
+  std::vector<int> charts;
+  for (size_t i = 0; i < v.samples.size(); ++i) {
+    const int x = int(pixels[i] % width), y = int(pixels[i] / width);
+    if (x >= rect.x0 && x < rect.x1 && y >= rect.y0 && y < rect.y1) {
+      charts.push_back(int(v.samples[i].chart));
+      continue;
+    }
+    kept.push_back(v.samples[i]);
+    keptPixels.push_back(pixels[i]);
+  }
+  for (const samples::Sample& s : *captured) charts.push_back(int(s.chart));
+  kept.insert(kept.end(), captured->begin(), captured->end());
+  keptPixels.insert(keptPixels.end(), newPixels.begin(), newPixels.end());
+  v.samples = std::move(kept);
+  pixels = std::move(keptPixels);
+  // The store: the view's samples in the charts the region touches, re-binned there alone.
+  std::sort(charts.begin(), charts.end());
+  charts.erase(std::unique(charts.begin(), charts.end()), charts.end());
+  std::vector<samples::Sample> inCharts;
+  for (const samples::Sample& s : v.samples)
+    if (std::binary_search(charts.begin(), charts.end(), int(s.chart))) inCharts.push_back(s);
+  workspace_.store->setSourceInCharts(v.source, charts, inCharts);
+  notify({ChangeEvent::Kind::StrokeSamples, v.name, {}});
 }
 
 paint::PixelRect ProjectDocument::strokeTo(const paint::StrokePoint& point) {
   if (!stroke_) return {};
   const paint::PixelRect changed = stroke_->painter->addPoint(point);
-  if (!changed.empty()) Q_EMIT paintChanged(stroke_->view, changed);
+  if (changed.empty()) return changed;
+  Q_EMIT paintChanged(stroke_->view, changed);
+  if (stroke_->live) {
+    stroke_->pending.unite(changed);
+    if (!strokeFlush_.isActive()) strokeFlush_.start();
+  }
   return changed;
 }
 
 Status ProjectDocument::endStroke() {
   if (!stroke_) return Error{"no stroke is under way"};
+  strokeFlush_.stop();  // the command captures the whole view
   StrokeInProgress stroke = std::move(*stroke_);
   stroke_.reset();
   const paint::PixelRect rect = stroke.painter->changed();
@@ -298,7 +403,8 @@ project::View& ProjectDocument::view(const std::string& name) {
 
 void ProjectDocument::notify(ChangeEvent event) {
   if (event.kind == ChangeEvent::Kind::ViewAdded || event.kind == ChangeEvent::Kind::ViewRemoved ||
-      event.kind == ChangeEvent::Kind::ViewSamples || event.kind == ChangeEvent::Kind::Settings)
+      event.kind == ChangeEvent::Kind::ViewSamples || event.kind == ChangeEvent::Kind::Settings ||
+      event.kind == ChangeEvent::Kind::StrokeSamples)
     ++samplesRevision_;
   if (event.kind != ChangeEvent::Kind::Saved) ++editRevision_;
   Q_EMIT changed(event);
@@ -322,6 +428,8 @@ TakenView ProjectDocument::applyTakeView(const std::string& name) {
   std::optional<project::View> v = workspace_.project.takeView(name);
   ASPECT_CHECK_MSG(v.has_value(), "the undo stack refers to a view the project lacks: " + name);
   workspace_.store->removeSource(v->source);
+  samplePixels_.erase(v->source);
+  strokeImages_.erase(v->source);
   // The layer leaves with the view: its source id may be given to a new view.
   TakenView taken{std::move(*v), std::nullopt};
   if (auto layer = layers_.find(taken.view.source); layer != layers_.end()) {
@@ -362,6 +470,7 @@ ViewImage ProjectDocument::applyViewImage(const std::string& name, ViewImage ima
   ViewImage previous{std::move(v.image), std::move(v.samples)};
   v.image = std::move(image.image);
   v.samples = std::move(image.samples);
+  samplePixels_.erase(v.source);  // captured elsewhere: found again at the next stroke
   workspace_.store->setSource(v.source, v.samples);
   notify({ChangeEvent::Kind::ViewSamples, name, {}});
   return previous;
@@ -391,11 +500,16 @@ Status ProjectDocument::storeLayer(project::View& v) {
 
 void ProjectDocument::recapture(project::View& v) {
   const auto layer = layers_.find(v.source);
-  auto captured =
-      workspace::captureView(*workspace_.surface.atlas, *workspace_.scene, v,
-                             layer != layers_.end() && v.paint ? &layer->second : nullptr);
+  std::vector<uint32_t> pixels;
+  auto captured = workspace::captureView(
+      *workspace_.surface.atlas, *workspace_.scene, v,
+      layer != layers_.end() && v.paint ? &layer->second : nullptr, {}, &pixels);
   captureProblem_ = captured ? std::string() : captured.error().message;
   v.samples = captured ? std::move(*captured) : std::vector<samples::Sample>();
+  if (captured)
+    samplePixels_[v.source] = std::move(pixels);
+  else
+    samplePixels_.erase(v.source);
   workspace_.store->setSource(v.source, v.samples);
   notify({ChangeEvent::Kind::ViewSamples, v.name, {}});
 }

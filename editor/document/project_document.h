@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <QTemporaryDir>
+#include <QTimer>
 
 #include <map>
 
@@ -30,14 +31,15 @@ namespace aspect::editor {
 
 struct ChangeEvent {
   enum class Kind {
-    ViewAdded,    // view: its name
-    ViewRemoved,  // view: the name it had
-    ViewRenamed,  // view: the new name, previousName: the old
-    ViewMoved,    // the order of the views changed
-    ViewSamples,  // a view's image, samples or weight changed
-    ViewCamera,   // a view's camera changed (its samples follow with ViewSamples)
-    Settings,     // samples per direction, YIQ, direction bins
-    Saved,        // path() or the clean state changed
+    ViewAdded,      // view: its name
+    ViewRemoved,    // view: the name it had
+    ViewRenamed,    // view: the new name, previousName: the old
+    ViewMoved,      // the order of the views changed
+    ViewSamples,    // a view's image, samples or weight changed
+    StrokeSamples,  // a stroke under way changed a view's samples (ViewSamples follows at its end)
+    ViewCamera,     // a view's camera changed (its samples follow with ViewSamples)
+    Settings,       // samples per direction, YIQ, direction bins
+    Saved,          // path() or the clean state changed
   };
   Kind kind;
   std::string view;
@@ -122,8 +124,18 @@ class ProjectDocument : public QObject {
   // the error in `problem`) when its file no longer reads.
   const io::ImageRGBA* paintLayer(const std::string& name, std::string* problem = nullptr);
   Status beginStroke(const std::string& name, const paint::Brush& brush);
-  // Dabs to `point` (view pixels); returns the pixels changed, and emits paintChanged.
+  // What beginStroke needs to know of the view's samples, found ahead (a capture of the view
+  // after an open or an import, ~0.1 s): called when the viewport starts looking through it.
+  void prepareStroke(const std::string& name);
+  // Dabs to `point` (view pixels); returns the pixels changed, and emits paintChanged. The
+  // stroke becomes samples as it goes: its latest dabs are captured a moment later
+  // (flushStroke, kStrokeFlushMs), so the blend, the coverage and the bake follow the stroke.
   paint::PixelRect strokeTo(const paint::StrokePoint& point);
+  // Captures the dabs since the last flush into the view's samples now: the region under them
+  // only (capture::SnapshotOptions::region), spliced into the view's samples and the store's
+  // charts there (samples::SampleStore::setSourceInCharts). Emits StrokeSamples.
+  void flushStroke();
+  static constexpr int kStrokeFlushMs = 100;
   // Pushes the stroke as one command; the view's samples are captured from the new layer.
   Status endStroke();
   bool stroking() const { return stroke_.has_value(); }
@@ -168,11 +180,20 @@ class ProjectDocument : public QObject {
   Status storeLayer(project::View& view);
   // The view's samples from its visible layers.
   void recapture(project::View& view);
+  // Readies a stroke's samples as it goes (StrokeInProgress::live).
+  void startLiveSamples(project::View& view);
 
   struct StrokeInProgress {
     std::string view;
     std::unique_ptr<paint::StrokePainter> painter;
     bool viewHadPaint = false;  // undoing the stroke leaves the view without paint if not
+    // Samples as the stroke goes (flushStroke): whether its paint takes part in the view's
+    // samples, the view's image (read once) and its layers composited, and the dabs since the
+    // last flush.
+    bool live = false;
+    std::shared_ptr<const io::ImageRGBA> image;
+    io::ImageRGBA composite;
+    paint::PixelRect pending;
   };
 
   workspace::Workspace workspace_;
@@ -187,6 +208,16 @@ class ProjectDocument : public QObject {
   std::unique_ptr<QTemporaryDir> paintFolder_;
   int paintFiles_ = 0;
   std::optional<StrokeInProgress> stroke_;
+  QTimer strokeFlush_;
+  // Each view's samples' pixels (y * width + x), in the order of View::samples, by source, as the
+  // last capture gave them; a stroke splices its samples by them.
+  std::map<samples::SourceId, std::vector<uint32_t>> samplePixels_;
+  // The image file a view's strokes composite over, read once (prepareStroke).
+  struct StrokeImage {
+    std::filesystem::path path;
+    std::shared_ptr<const io::ImageRGBA> image;
+  };
+  std::map<samples::SourceId, StrokeImage> strokeImages_;
   paint::Brush strokeBrush_;
   std::string captureProblem_;
 };

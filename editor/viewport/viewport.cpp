@@ -196,6 +196,7 @@ void Viewport::enterPaintView() {
   overlay_ = QImage(cam.width(), cam.height(), QImage::Format_ARGB32_Premultiplied);
   overlay_.fill(Qt::transparent);
   updateOverlay({0, 0, cam.width(), cam.height()});
+  document_.prepareStroke(lockedView_);
 }
 
 void Viewport::updateOverlay(const paint::PixelRect& rect) {

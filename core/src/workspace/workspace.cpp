@@ -65,7 +65,8 @@ Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
                                                    const raycast::RayScene& scene,
                                                    const project::View& view,
                                                    const io::ImageRGBA* paintLayer,
-                                                   const ProgressCallback& progress) {
+                                                   const ProgressCallback& progress,
+                                                   std::vector<uint32_t>* samplePixels) {
   std::optional<io::ImageRGBA> image, paint;
   if (view.image && view.imageVisible) {
     auto read = io::readImage(*view.image);
@@ -81,6 +82,7 @@ Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
       paint = std::move(*read);
     }
   }
+  if (samplePixels) samplePixels->clear();
   if (!image && !paint) return std::vector<samples::Sample>();
   std::string name = image ? view.image->string() : std::string();
   if (paint) {
@@ -99,7 +101,9 @@ Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
   }
   const io::ImageRGBA composite =
       paint::composite(image ? &*image : nullptr, paint ? &*paint : nullptr);
-  return capture::captureSnapshot(atlas, scene, view.camera, composite, view.source, name, {},
+  capture::SnapshotOptions options;
+  options.samplePixels = samplePixels;
+  return capture::captureSnapshot(atlas, scene, view.camera, composite, view.source, name, options,
                                   progress);
 }
 

@@ -2,16 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include <QCoreApplication>
 #include <QSignalSpy>
+#include <QThread>
 #include <QUndoStack>
 
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <span>
 #include <string>
 
 #include "aspect/camera/camera.h"
@@ -299,12 +303,96 @@ TEST_F(PaintingTest, AStrokeIsOneUndoStepAndBecomesTheViewsSamples) {
   EXPECT_EQ(doc->project().findView("left")->samples.size(), before.size());
 }
 
+// Samples in a canonical order, to compare two captures as sets.
+std::vector<samples::Sample> sorted(std::vector<samples::Sample> samples) {
+  auto key = [](const samples::Sample& a) {
+    return std::tie(a.chart, a.s, a.t, a.direction, a.rgb[0], a.rgb[1], a.rgb[2], a.source);
+  };
+  std::sort(samples.begin(), samples.end(),
+            [&](const samples::Sample& a, const samples::Sample& b) { return key(a) < key(b); });
+  return samples;
+}
+
+bool sameSamples(const std::vector<samples::Sample>& a, const std::vector<samples::Sample>& b) {
+  const auto x = sorted(a), y = sorted(b);
+  return x.size() == y.size() &&
+         std::equal(x.begin(), x.end(), y.begin(), [](const auto& p, const auto& q) {
+           return std::memcmp(&p, &q, sizeof(samples::Sample)) == 0;
+         });
+}
+
+// A stroke becomes samples as it goes: each flush of its latest dabs leaves the view's samples
+// exactly what capturing the whole view would give, and the store holds them; the stroke's end
+// changes nothing more.
+TEST_F(PaintingTest, AStrokeBecomesSamplesAsItGoes) {
+  ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
+  importFish("left");
+  auto view = [&] { return doc->project().findView("left"); };
+  auto red = [](std::span<const samples::Sample> samples) {
+    size_t n = 0;
+    for (const samples::Sample& s : samples) n += s.rgb[0] > 0.9f && s.rgb[1] < 0.1f;
+    return n;
+  };
+  auto redInStore = [&] {
+    size_t n = 0;
+    for (int c = 0; c < doc->store().atlas().chartCount(); ++c)
+      for (const samples::BinnedSample& s : doc->store().chart(c).samples)
+        n += s.source == view()->source && s.rgb[0] > 0.9f && s.rgb[1] < 0.1f;
+    return n;
+  };
+  auto wholeCapture = [&] {
+    return workspace::captureView(*doc->workspace().surface.atlas, *doc->workspace().scene, *view(),
+                                  doc->paintLayer("left"))
+        .value();
+  };
+  const size_t samplesBefore = view()->samples.size();
+
+  ASSERT_TRUE(doc->beginStroke("left", paint::Brush{Vec3(1, 0, 0), 10.0, 1.0, 1.0, false}).ok());
+  for (int x = 250; x <= 320; x += 10) doc->strokeTo({Vec2(x, 250), 1.0});
+  const uint64_t revision = doc->samplesRevision();
+  doc->flushStroke();
+  EXPECT_GT(doc->samplesRevision(), revision);
+  const size_t first = red(view()->samples);
+  EXPECT_GT(first, 300u);
+  EXPECT_EQ(redInStore(), first);
+  EXPECT_TRUE(sameSamples(view()->samples, wholeCapture()));
+  EXPECT_EQ(view()->samples.size(), samplesBefore);  // the same pixels, recoloured
+
+  // The next dabs come in on their own, a moment later.
+  for (int x = 330; x <= 400; x += 10) doc->strokeTo({Vec2(x, 262), 1.0});
+  for (int i = 0; i < 100 && red(view()->samples) == first; ++i) {
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    QThread::msleep(10);
+  }
+  const size_t second = red(view()->samples);
+  EXPECT_GT(second, first + 300);
+  EXPECT_EQ(redInStore(), second);
+  EXPECT_TRUE(sameSamples(view()->samples, wholeCapture()));
+
+  ASSERT_TRUE(doc->endStroke().ok());
+  EXPECT_EQ(red(view()->samples), second);
+  EXPECT_EQ(redInStore(), second);
+
+  // Painting from nothing (a view without an image): the dabs alone become its samples.
+  ASSERT_TRUE(doc->addView("top", fishCamera("top")).ok());
+  ASSERT_TRUE(doc->beginStroke("top", paint::Brush{Vec3(0, 0, 1), 14.0, 1.0, 1.0, false}).ok());
+  for (int x = 250; x <= 400; x += 10) doc->strokeTo({Vec2(x, 240), 1.0});
+  doc->flushStroke();
+  const project::View& top = *doc->project().findView("top");
+  EXPECT_GT(top.samples.size(), 1000u);
+  EXPECT_TRUE(sameSamples(
+      top.samples, workspace::captureView(*doc->workspace().surface.atlas, *doc->workspace().scene,
+                                          top, doc->paintLayer("top"))
+                       .value()));
+  ASSERT_TRUE(doc->endStroke().ok());
+}
+
 // The layer's file keeps 8 bits; a deleted view's undo brings back the layer as it was painted
 // (the random replay below found it coming back from its file, rounded).
 TEST_F(PaintingTest, DeletingAPaintedViewAndUndoingBringsItsPaintBackExactly) {
   ASSERT_TRUE(doc->addView("left", fishCamera("left")).ok());
-  ASSERT_TRUE(doc->beginStroke("left", paint::Brush{Vec3(0.3, 0.6, 0.9), 12.0, 0.3, 0.37, false})
-                  .ok());
+  ASSERT_TRUE(
+      doc->beginStroke("left", paint::Brush{Vec3(0.3, 0.6, 0.9), 12.0, 0.3, 0.37, false}).ok());
   for (int x = 250; x <= 400; x += 20) doc->strokeTo({Vec2(x, 250), 0.8});
   ASSERT_TRUE(doc->endStroke().ok());
   const std::vector<float> painted = doc->paintLayer("left")->pixels;

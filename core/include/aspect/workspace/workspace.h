@@ -52,12 +52,14 @@ struct Workspace {
 // composited and captured from its camera (capture/snapshot.h). No visible layer gives no
 // samples. Refuses, naming the file, a layer that does not read or is not the camera's size, and
 // a composite in which no pixel sees the surface. `paintLayer`, when given, is used instead of
-// reading the view's paint file (an editor's layer being painted).
+// reading the view's paint file (an editor's layer being painted). `samplePixels`, when given,
+// receives each sample's pixel (capture::SnapshotOptions::samplePixels).
 Expected<std::vector<samples::Sample>> captureView(const manifold::Atlas& atlas,
                                                    const raycast::RayScene& scene,
                                                    const project::View& view,
                                                    const io::ImageRGBA* paintLayer = nullptr,
-                                                   const ProgressCallback& progress = {});
+                                                   const ProgressCallback& progress = {},
+                                                   std::vector<uint32_t>* samplePixels = nullptr);
 
 // Why `camera` cannot be the view's (its image and paint are at the view's camera's size, and
 // stay as they are), or nothing.
