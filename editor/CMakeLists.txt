@@ -21,6 +21,21 @@ add_library(aspect_editor_lib STATIC
   bench/editor_bench.cpp
   window/main_window.cpp)
 target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The icons (SVG, drawn by Qt's SVG icon engine, libqt6svg6) inside the program, as :/icons/NAME.
+qt_add_resources(aspect_editor_lib "icons"
+  PREFIX "/icons"
+  BASE ${PROJECT_SOURCE_DIR}/resources/icons
+  FILES ${PROJECT_SOURCE_DIR}/resources/icons/aspect.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/navigate.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/brush.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/eraser.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/eyedropper.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/add.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/camera.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/import.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/up.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/down.svg
+        ${PROJECT_SOURCE_DIR}/resources/icons/delete.svg)
 target_link_libraries(aspect_editor_lib
   PUBLIC aspect::core Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
   PRIVATE aspect_warnings TBB::tbb nlohmann_json::nlohmann_json)

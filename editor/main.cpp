@@ -5,6 +5,7 @@
 #include <QCommandLineParser>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QIcon>
 #include <QSurfaceFormat>
 #include <QTimer>
 
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   QApplication::setApplicationName("Aspect");
   QApplication::setApplicationVersion(ASPECT_VERSION);
 
+  QApplication::setWindowIcon(QIcon(":/icons/aspect.svg"));
   QCommandLineParser parser;
   parser.setApplicationDescription(
       "Aspect: paint and import view-dependent textures onto a model from chosen views.");

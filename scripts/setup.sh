@@ -11,6 +11,7 @@ packages=(
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   clang-14 libclang-rt-14-dev  # the sanitize preset and the fuzz targets (libFuzzer)
   qt6-base-dev libqt6opengl6-dev  # the editor (Qt 6 Widgets, QOpenGLWidget)
+  libqt6svg6  # Qt's SVG icon engine, for the editor's icons (resources/icons)
   xvfb xauth  # an X server for the editor's GUI tests (xvfb-run)
 )
 

@@ -5,6 +5,7 @@
 #include <QColorDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
+#include <QIcon>
 #include <QLabel>
 #include <QPushButton>
 #include <QSettings>
@@ -40,16 +41,19 @@ PaintDock::PaintDock(ProjectDocument& document, QWidget* parent)
   const struct {
     Tool tool;
     const char* text;
+    const char* icon;
     const char* tip;
   } tools[] = {
-      {Tool::Navigate, "Navigate", "Orbit, pan and zoom with the left button too (N)"},
-      {Tool::Brush, "Brush", "Paint on the view you look through (B)"},
-      {Tool::Eraser, "Eraser", "Erase that view's paint (E)"},
-      {Tool::Eyedropper, "Pick", "Pick the brush colour from the picture (I)"},
+      {Tool::Navigate, "Navigate", "navigate", "Orbit, pan and zoom with the left button too (N)"},
+      {Tool::Brush, "Brush", "brush", "Paint on the view you look through (B)"},
+      {Tool::Eraser, "Eraser", "eraser", "Erase that view's paint (E)"},
+      {Tool::Eyedropper, "Pick", "eyedropper", "Pick the brush colour from the picture (I)"},
   };
   for (const auto& t : tools) {
     auto* b = new QToolButton(body);
     b->setText(tr(t.text));
+    b->setIcon(QIcon(QString(":/icons/%1.svg").arg(t.icon)));
+    b->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
     b->setToolTip(tr(t.tip));
     b->setCheckable(true);
     tools_->addButton(b, int(t.tool));

@@ -1,6 +1,7 @@
 #include "docks/views_dock.h"
 
 #include <QHBoxLayout>
+#include <QIcon>
 #include <QImage>
 #include <QListWidget>
 #include <QMenu>
@@ -81,15 +82,18 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
   layout->addWidget(list_);
 
   auto* buttons = new QHBoxLayout;
-  auto button = [&](const QString& text, const QString& tip) {
+  auto button = [&](const QString& text, const char* icon, const QString& tip) {
     auto* b = new QToolButton(body);
     b->setText(text);
+    b->setIcon(QIcon(QString(":/icons/%1.svg").arg(icon)));
+    b->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
     b->setToolTip(tip);
     buttons->addWidget(b);
     return b;
   };
-  add_ = button(tr("Add"), tr("Add a view from the viewport's camera; the arrow offers the "
-                              "report's nine views of the fish, framed on this model"));
+  add_ = button(tr("Add"), "add",
+                tr("Add a view from the viewport's camera; the arrow offers the "
+                   "report's nine views of the fish, framed on this model"));
   add_->setPopupMode(QToolButton::MenuButtonPopup);
   auto* presets = new QMenu(add_);
   presets->addAction(tr("From the Viewport…"), this, [this] { Q_EMIT addViewRequested(); });
@@ -104,13 +108,16 @@ ViewsDock::ViewsDock(ProjectDocument& document, QWidget* parent)
     presets->addAction(QString::fromStdString(name), this,
                        [addPresets, name] { addPresets({name}); });
   add_->setMenu(presets);
-  camera_ = button(tr("Camera…"),
+  camera_ = button(tr("Camera…"), "camera",
                    tr("Edit the selected view's camera: look-at, field of view or K R t, and "
                       "align its image"));
-  import_ = button(tr("Import\u2026"), tr("Import a drawing or photograph into the selected view"));
-  up_ = button(tr("Up"), tr("Move the selected view up"));
-  down_ = button(tr("Down"), tr("Move the selected view down"));
-  remove_ = button(tr("Delete"), tr("Delete the selected view (undo brings it back)"));
+  import_ = button(tr("Import\u2026"), "import",
+                   tr("Import a drawing or photograph into the selected view"));
+  up_ = button(tr("Up"), "up", tr("Move the selected view up"));
+  down_ = button(tr("Down"), "down", tr("Move the selected view down"));
+  // The arrows say it themselves (and their tooltips); the row fits a narrow dock.
+  for (QToolButton* arrow : {up_, down_}) arrow->setToolButtonStyle(Qt::ToolButtonIconOnly);
+  remove_ = button(tr("Delete"), "delete", tr("Delete the selected view (undo brings it back)"));
   buttons->addStretch();
   layout->addLayout(buttons);
   setWidget(body);

@@ -7,6 +7,7 @@
 #include <QDragEnterEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QIcon>
 #include <QInputDialog>
 #include <QLabel>
 #include <QListWidget>
@@ -195,34 +196,39 @@ void MainWindow::buildMenus() {
   QMenu* tools = menuBar()->addMenu(tr("&Tools"));
   const struct {
     const char* text;
+    const char* icon;
     Tool tool;
     Qt::Key key;
-  } toolActions[] = {{"&Navigate", Tool::Navigate, Qt::Key_N},
-                     {"&Brush", Tool::Brush, Qt::Key_B},
-                     {"&Eraser", Tool::Eraser, Qt::Key_E},
-                     {"Eye&dropper", Tool::Eyedropper, Qt::Key_I}};
-  for (const auto& t : toolActions)
-    tools
-        ->addAction(tr(t.text), this,
-                    [this, tool = t.tool] {
-                      if (paintDock_) paintDock_->setTool(tool);
-                    })
-        ->setShortcut(t.key);
+  } toolActions[] = {{"&Navigate", "navigate", Tool::Navigate, Qt::Key_N},
+                     {"&Brush", "brush", Tool::Brush, Qt::Key_B},
+                     {"&Eraser", "eraser", Tool::Eraser, Qt::Key_E},
+                     {"Eye&dropper", "eyedropper", Tool::Eyedropper, Qt::Key_I}};
+  for (const auto& t : toolActions) {
+    QAction* action = tools->addAction(QIcon(QString(":/icons/%1.svg").arg(t.icon)), tr(t.text),
+                                       this, [this, tool = t.tool] {
+                                         if (paintDock_) paintDock_->setTool(tool);
+                                       });
+    action->setShortcut(t.key);
+  }
 
   QMenu* views = menuBar()->addMenu(tr("View&s"));
-  views->addAction(tr("&Add View From the Viewport\u2026"), this, &MainWindow::askAndAddView);
-  views->addAction(tr("&Import Image Into the Selected View\u2026"), this, [this] {
-    if (viewsDock_ && !viewsDock_->selectedView().empty())
-      chooseAndImport(viewsDock_->selectedView());
-  });
+  views->addAction(QIcon(":/icons/add.svg"), tr("&Add View From the Viewport\u2026"), this,
+                   &MainWindow::askAndAddView);
+  views->addAction(QIcon(":/icons/import.svg"), tr("&Import Image Into the Selected View\u2026"),
+                   this, [this] {
+                     if (viewsDock_ && !viewsDock_->selectedView().empty())
+                       chooseAndImport(viewsDock_->selectedView());
+                   });
   views->addAction(tr("Add the &Nine Fish Views"), this, [this] {
     if (!document_) return;
     const Status s = document_->addPresetViews({}, camera::kPresetWidth, camera::kPresetHeight);
     if (!s.ok()) showError(QString::fromStdString(s.error().message));
   });
-  views->addAction(tr("Edit the Selected View's &Camera\u2026"), this, [this] {
-    if (viewsDock_ && !viewsDock_->selectedView().empty()) editCamera(viewsDock_->selectedView());
-  });
+  views->addAction(QIcon(":/icons/camera.svg"), tr("Edit the Selected View's &Camera\u2026"), this,
+                   [this] {
+                     if (viewsDock_ && !viewsDock_->selectedView().empty())
+                       editCamera(viewsDock_->selectedView());
+                   });
 }
 
 void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {

@@ -9,12 +9,14 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QIcon>
 #include <QLabel>
 #include <QListWidget>
 #include <QMouseEvent>
 #include <QPushButton>
 #include <QSlider>
 #include <QSurfaceFormat>
+#include <QToolButton>
 
 #include <cstdio>
 #include <cstdlib>
@@ -594,6 +596,37 @@ TEST_F(MainWindowTest, OverlaysDrawOverThePictureAndTheSamplesFollowTheSelectedV
   ASSERT_TRUE(window->document()->renameView("top", "dorsal").ok());
   EXPECT_EQ(viewport.sampleSitesView(), "dorsal");
   EXPECT_EQ(changedPixels(plain, viewport.grabFramebuffer()), top);
+}
+
+}  // namespace
+}  // namespace aspect::editor
+
+namespace aspect::editor {
+namespace {
+
+// Every tool and every button of the views dock shows its icon from resources/icons (drawn by
+// Qt's SVG icon engine), and the application has its own.
+TEST_F(MainWindowTest, ToolsAndViewButtonsShowTheirIcons) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  auto draws = [](const QIcon& icon) {
+    const QImage image = icon.pixmap(24, 24).toImage();
+    if (image.isNull()) return false;
+    for (int y = 0; y < image.height(); ++y)
+      for (int x = 0; x < image.width(); ++x)
+        if (qAlpha(image.pixel(x, y)) > 128) return true;
+    return false;
+  };
+  int buttons = 0;
+  for (QWidget* dock :
+       {static_cast<QWidget*>(window->viewsDock()), static_cast<QWidget*>(window->paintDock())})
+    for (QToolButton* b : dock->findChildren<QToolButton*>()) {
+      if (b->text().isEmpty() || b->text() == "..." || b->parent() == nullptr) continue;
+      if (b->objectName().startsWith("qt_")) continue;  // the dock's own float and close buttons
+      ++buttons;
+      EXPECT_TRUE(draws(b->icon())) << b->text().toStdString();
+    }
+  EXPECT_GE(buttons, 10);  // six in Views, four tools
+  EXPECT_TRUE(draws(QApplication::windowIcon()) || draws(QIcon(":/icons/aspect.svg")));
 }
 
 }  // namespace
