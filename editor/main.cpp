@@ -23,18 +23,21 @@ namespace {
 
 // Saves the window once the preview has converged (or after `timeoutMs`), then quits: the
 // README's screenshots and a quick look at a project without a session.
-void screenshotWhenReady(aspect::editor::MainWindow& window, const QString& path, int timeoutMs) {
+// `of`: the widget pictured (a dock); null for the window, or the dialog open over it.
+void screenshotWhenReady(aspect::editor::MainWindow& window, const QString& path, int timeoutMs,
+                         QWidget* of) {
   auto* poll = new QTimer(&window);
   auto* clock = new QElapsedTimer;
   clock->start();
-  QObject::connect(poll, &QTimer::timeout, &window, [&window, path, poll, clock, timeoutMs] {
+  QObject::connect(poll, &QTimer::timeout, &window, [&window, path, poll, clock, timeoutMs, of] {
     const bool ready =
         !window.viewport() || (window.viewport()->converged() && !window.previewEngine()->baking());
     if (!ready && clock->elapsed() < timeoutMs) return;
     poll->stop();
-    // An open dialog (--dialog) is pictured alone, the window otherwise.
+    // A dock asked for, else an open dialog (--dialog) alone, else the window.
     QWidget* dialog = QApplication::activeModalWidget();
-    const bool saved = (dialog ? dialog->grab() : window.grab()).save(path);
+    QWidget* pictured = of ? of : dialog ? dialog : &window;
+    const bool saved = pictured->grab().save(path);
     std::fprintf(stderr, "%s: %s%s\n", path.toLocal8Bit().constData(),
                  saved ? "saved" : "cannot be written",
                  ready ? "" : " (before the preview was ready)");
@@ -85,6 +88,10 @@ int main(int argc, char** argv) {
   QCommandLineOption quick("quick", "With --bench: fewer frames and dabs");
   parser.addOption(quick);
   QCommandLineOption dock("dock", "Bring a dock to the front: paint or blend", "NAME");
+  QCommandLineOption screenshotDock(
+      "screenshot-dock", "With --screenshot: picture only that dock (views, paint or blend)",
+      "NAME");
+  parser.addOption(screenshotDock);
   parser.addOption(dock);
   QCommandLineOption coverage("coverage",
                               "Show how many views saw each point instead of the blend "
@@ -172,7 +179,17 @@ int main(int argc, char** argv) {
   }
   if (parser.isSet(screenshot)) {
     window.setProperty("quietErrors", true);
-    screenshotWhenReady(window, parser.value(screenshot), 120000);
+    QWidget* of = nullptr;
+    if (parser.isSet(screenshotDock)) {
+      of = window.findChild<QDockWidget*>(parser.value(screenshotDock) + "Dock");
+      if (!of) {
+        std::fprintf(stderr,
+                     "aspect-editor: --screenshot-dock: no dock \"%s\" (views, paint, blend)\n",
+                     parser.value(screenshotDock).toLocal8Bit().constData());
+        return 2;
+      }
+    }
+    screenshotWhenReady(window, parser.value(screenshot), 120000, of);
   }
   return QApplication::exec();
 }
