@@ -459,6 +459,19 @@ void Viewport::updateSurfaceOverlays() {
   }
 }
 
+void Viewport::adaptNavigationScale() {
+  // Dynamic resolution while the camera moves: from the time between navigating frames (what
+  // the artist sees, Qt's part included), a coarser frame when they come slower than 30 a
+  // second, a finer one when there is time to spare. Halving is the finest; a quarter the
+  // coarsest.
+  if (navigationClock_.isValid() && navigationClock_.elapsed() < 250) {
+    const qint64 ms = navigationClock_.elapsed();
+    if (ms > 36 && navigationScale_ < 4) ++navigationScale_;
+    else if (ms < 22 && navigationScale_ > 2) --navigationScale_;
+  }
+  navigationClock_.start();
+}
+
 bool Viewport::navigating() const {
   return animation_.isActive() || drag_ != Drag::None || externallyMoving_;
 }
@@ -620,8 +633,9 @@ void Viewport::paintGL() {
   // being moved (a drag, an animation) the surface is drawn at half the resolution and scaled up,
   // as 3D viewports do on slow machines; the picture is whole again when the camera stops.
   const bool reduced = navigating();
-  const int fw = reduced ? std::max(1, (w + 1) / 2) : w,
-            fh = reduced ? std::max(1, (h + 1) / 2) : h;
+  if (reduced) adaptNavigationScale();
+  const int fw = reduced ? std::max(1, (w + navigationScale_ - 1) / navigationScale_) : w,
+            fh = reduced ? std::max(1, (h + navigationScale_ - 1) / navigationScale_) : h;
   const camera::Camera cam = orbit_.camera(fw, fh);
   settings.coarse = reduced;
   auto drawSurface = [&] {

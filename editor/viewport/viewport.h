@@ -141,6 +141,7 @@ class Viewport : public QOpenGLWidget {
   void moved();
   // The camera is being moved by a drag or an animation.
   bool navigating() const;
+  void adaptNavigationScale();
   void releaseGl();
   bool overlayNeeded() const;
   void paintOverlay(QPainter& painter);
@@ -183,6 +184,9 @@ class Viewport : public QOpenGLWidget {
   QElapsedTimer refillClock_;
   double lastRefillMs_ = 0.0;
   QTimer refillPause_;  // starts the next refill while moving once the pause is over
+  // While navigating, the surface is drawn at 1 / navigationScale_ of the size (2 to 4).
+  int navigationScale_ = 2;
+  QElapsedTimer navigationClock_;  // since the last navigating frame
 
   // Mouse navigation.
   enum class Drag { None, Orbit, Pan };
