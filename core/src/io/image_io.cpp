@@ -304,8 +304,10 @@ std::optional<std::string> jpegProblem(const fs::path& path, uint64_t fileSize) 
     const bool frame =
         marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (!frame) {
-      if (marker == 0xDA || marker == 0xD9 || length < 2) return std::nullopt;
-      at += 2 + length;
+      if (marker == 0xDA || marker == 0xD9) return std::nullopt;
+      // A length below its own two bytes: libjpeg skips nothing more and reads on right after
+      // them (a fuzzed APP0 of length 0 hid a frame claiming 61,671 x 3,155 pixels behind it).
+      at += length < 2 ? 4 : 2 + length;
       continue;
     }
     if (marker >= 0xC9) return "arithmetic-coded JPEG; save it as a baseline JPEG or a PNG";
@@ -341,7 +343,7 @@ std::optional<std::string> jpegProblem(const fs::path& path, uint64_t fileSize) 
 // bits looked up palette entry -1 and read wild memory (the image fuzzer's
 // tests/fuzz/regressions/image/bmp-rle8-at-32-bits). The format allows RLE8 only at 8 bits and
 // RLE4 only at 4; files that say otherwise are refused. Says why, or nothing.
-std::optional<std::string> bmpHeaderProblem(const fs::path& path) {
+std::optional<std::string> bmpHeaderProblem(const fs::path& path, uint64_t fileSize) {
   std::ifstream in(path, std::ios::binary);
   unsigned char h[34] = {};
   in.read(reinterpret_cast<char*>(h), sizeof h);
@@ -358,6 +360,22 @@ std::optional<std::string> bmpHeaderProblem(const fs::path& path) {
   if (compression == 2 && bits != 4)
     return "run-length 4-bit compression (RLE4) at " + std::to_string(bits) +
            " bits per pixel; RLE4 is for 4-bit images";
+  // OpenImageIO decodes a run-length BMP whole as it opens it, at the size the header claims. A
+  // run of two bytes gives at most 255 pixels, and every row ends with two bytes more: a file
+  // claiming more than that is refused before the decoder allocates for it (a fuzzed one of 126
+  // bytes claimed 236 x 16,777,228 pixels).
+  if (compression == 1 || compression == 2) {
+    const int32_t width = int32_t(uint32_t(h[18]) | uint32_t(h[19]) << 8 | uint32_t(h[20]) << 16 |
+                                  uint32_t(h[21]) << 24);
+    const int32_t height = int32_t(uint32_t(h[22]) | uint32_t(h[23]) << 8 | uint32_t(h[24]) << 16 |
+                                   uint32_t(h[25]) << 24);
+    const uint64_t w = uint64_t(std::abs(int64_t(width))),
+                   rows = uint64_t(std::abs(int64_t(height)));
+    const uint64_t runsPerRow = (w + 254) / 255 + 1;  // with the end of the row
+    if (w > 0 && rows > 0 && rows > fileSize / (2 * runsPerRow) + 1)
+      return std::to_string(fileSize) + " bytes of runs cannot hold " + std::to_string(w) + " x " +
+             std::to_string(rows) + " pixels";
+  }
   return std::nullopt;
 }
 
@@ -610,7 +628,7 @@ Expected<ImageRGBA> readImageUnguarded(const fs::path& path) {
     }
   }
   if (std::string_view(format->reader) == "bmp") {
-    if (auto problem = bmpHeaderProblem(path))
+    if (auto problem = bmpHeaderProblem(path, *size))
       return Error{name + ": cannot read image: a damaged BMP file (" + *problem + ")"};
   }
   if (std::string_view(format->reader) == "openexr") {
@@ -816,6 +834,9 @@ Expected<ImageRGBA> readImage(const fs::path& path) {
     return Error{path.string() +
                  ": cannot read image: decoding it asks for more memory than there is (a damaged "
                  "file?)"};
+  } catch (const std::exception& e) {  // e.g. std::length_error from a decoder's size arithmetic
+    return Error{path.string() + ": cannot read image: the decoder failed on it (" + e.what() +
+                 "; a damaged file?)"};
   }
 }
 
