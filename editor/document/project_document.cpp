@@ -471,6 +471,7 @@ ViewImage ProjectDocument::applyViewImage(const std::string& name, ViewImage ima
   v.image = std::move(image.image);
   v.samples = std::move(image.samples);
   samplePixels_.erase(v.source);  // captured elsewhere: found again at the next stroke
+  strokeImages_.erase(v.source);  // read again too (the same file may hold another picture)
   workspace_.store->setSource(v.source, v.samples);
   notify({ChangeEvent::Kind::ViewSamples, name, {}});
   return previous;
