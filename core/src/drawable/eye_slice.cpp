@@ -195,10 +195,12 @@ void EyeSlice::fillWith(
   });
 }
 
-std::vector<int> EyeSlice::update(const Eye& eye, double angleDegrees) {
+std::vector<int> EyeSlice::update(const Eye& eye, double angleDegrees,
+                                  const std::atomic<bool>* cancel) {
   const double cosAngle = angleDegrees > 0 ? std::cos(angleDegrees * kPi / 180.0) : 1.0;
   std::vector<uint8_t> refill(chartCount(), 0);
   tbb::parallel_for(0, chartCount(), [&](int c) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) return;
     if (needsFill(c, eye, cosAngle)) {
       fill(c, eye);
       refill[c] = 1;

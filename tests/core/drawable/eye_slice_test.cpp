@@ -193,5 +193,21 @@ TEST(EyeSlice, RefillsOnlyTheFacingChartsTheEyeTurnedPast) {
   EXPECT_EQ(slice.update(Eye::of(orbitCamera(c.s, 10, 20)), 0.5), std::vector<int>{changed});
 }
 
+TEST(EyeSlice, ACancelledRefillLeavesItsChartsForTheNextOne) {
+  BakedCube& c = cube();
+  ASSERT_TRUE(c.rep);
+  const Eye eye = Eye::of(orbitCamera(c.s, 30, 10));
+  EyeSlice uninterrupted(*c.rep);
+  const std::vector<int> all = uninterrupted.update(eye, 0.5);
+  ASSERT_FALSE(all.empty());
+  EyeSlice slice(*c.rep);
+  const std::atomic<bool> cancelled{true};
+  EXPECT_TRUE(slice.update(eye, 0.5, &cancelled).empty());
+  // Nothing was marked filled: the next refill for the same eye does every chart, and the
+  // texels are those of the refill that was never interrupted.
+  EXPECT_EQ(slice.update(eye, 0.5), all);
+  EXPECT_EQ(slice.texels(), uninterrupted.texels());
+}
+
 }  // namespace
 }  // namespace aspect::drawable

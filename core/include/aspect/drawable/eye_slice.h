@@ -17,6 +17,7 @@
 // its bounding box to the eye has turned by more than the given angle since its last fill (or
 // when its data changed, see invalidate). Charts facing away keep their old texels.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -60,8 +61,11 @@ class EyeSlice {
 
   // Refills the charts that face `eye` and whose direction to it turned by more than
   // `angleDegrees` since they were filled (0: every facing chart not filled for exactly this
-  // eye). Returns the refilled charts, ascending. Parallel over charts.
-  std::vector<int> update(const Eye& eye, double angleDegrees = 0.5);
+  // eye). Returns the refilled charts, ascending. Parallel over charts. Once `*cancel` is set,
+  // charts not yet begun are left as they are (for the next update): an editor stops a refill
+  // for an eye it has left.
+  std::vector<int> update(const Eye& eye, double angleDegrees = 0.5,
+                          const std::atomic<bool>* cancel = nullptr);
   // Fills every texel with a colour that does not depend on the eye (linear RGB at the texel's
   // chart and grid point; nullopt: transparent), e.g. a heat map of coverage. Every chart is then
   // refilled at the next update. Parallel over charts; `colour` is called concurrently.
