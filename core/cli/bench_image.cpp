@@ -255,6 +255,21 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
       }
       figures[std::string("gpu_largest_size_at_30_fps_") + name] = largest;
     }
+    // What the editor draws while the camera moves: the coarser mesh at half the size.
+    const drawable::ChartMesh navigation = drawable::ChartMesh::buildForDisplay(
+        *s.atlas, [&](int c) { return rep->chart(c).cells > 0; },
+        drawable::kNavigationRelativeTolerance);
+    figures["gpu_navigation_triangles"] = navigation.triangleCount();
+    auto coarse = orBadInput(gpu::SurfaceRenderer::create(navigation));
+    coarse->uploadSlice(slice, {});
+    const camera::Camera half = orbitCamera(bounds, 0, 640, 400);
+    figures["gpu_frame_ms_640x400_navigation"] =
+        1e3 * secondsPerRun(
+                  [&] {
+                    coarse->drawOffscreen(half, gpu::Shading::Slice);
+                    coarse->finish();
+                  },
+                  minSeconds);
   }
 
   // Incremental updates, what the editor runs after each edit, each checked against the bake

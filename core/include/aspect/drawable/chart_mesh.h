@@ -43,9 +43,12 @@ inline constexpr float kDomainWeight = 1e-6f;
 // parameter): a tolerance of 1e-3 of the bounding-box diagonal is under two pixels for a model
 // filling a 1280 x 800 view, and on the fish it is 85,000 triangles instead of 338,000.
 inline constexpr double kDisplayRelativeTolerance = 1e-3;
-// While the camera moves: on the fish 30,000 triangles, a silhouette within four pixels, and a
-// frame in half the time on a CPU rasteriser (triangles cost as much there as pixels).
-inline constexpr double kNavigationRelativeTolerance = 4e-3;
+// While the camera moves, when the editor draws at half the size or less: on the fish 13,500
+// triangles, whose half-size picture is not told apart from that of the 30,000 of 4e-3, and a
+// frame in half the time of the display mesh's on a CPU rasteriser (triangles cost as much there
+// as pixels). (The fish's tessellation steps from 30,456 triangles to 13,536 between 4e-3 and
+// 6e-3.)
+inline constexpr double kNavigationRelativeTolerance = 6e-3;
 
 class ChartMesh {
  public:
