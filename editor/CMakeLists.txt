@@ -12,6 +12,7 @@ add_library(aspect_editor_lib STATIC
   preview/preview_engine.cpp
   viewport/orbit_camera.cpp
   viewport/viewport.cpp
+  viewport/viewport_surface.cpp
   docks/views_dock.cpp
   docks/blend_dock.cpp
   docks/paint_dock.cpp

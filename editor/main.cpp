@@ -6,6 +6,7 @@
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QIcon>
+#include <QPainter>
 #include <QSurfaceFormat>
 #include <QTimer>
 
@@ -20,6 +21,17 @@
 #include "window/main_window.h"
 
 namespace {
+
+// A widget as it shows on screen. QWidget::grab leaves out the viewport, which draws into a
+// native window of its own (viewport_surface.h): its picture goes in where it shows.
+QImage pictureOf(QWidget& widget, aspect::editor::Viewport* viewport) {
+  QImage picture = widget.grab().toImage();
+  if (!viewport || !viewport->isVisible() || !widget.isAncestorOf(viewport)) return picture;
+  QPainter painter(&picture);
+  painter.drawImage(QRect(viewport->mapTo(&widget, QPoint(0, 0)), viewport->size()),
+                    viewport->grabFramebuffer());
+  return picture;
+}
 
 // Saves the window once the preview has converged (or after `timeoutMs`), then quits: the
 // README's screenshots and a quick look at a project without a session.
@@ -37,7 +49,7 @@ void screenshotWhenReady(aspect::editor::MainWindow& window, const QString& path
     // A dock asked for, else an open dialog (--dialog) alone, else the window.
     QWidget* dialog = QApplication::activeModalWidget();
     QWidget* pictured = of ? of : dialog ? dialog : &window;
-    const bool saved = pictured->grab().save(path);
+    const bool saved = pictureOf(*pictured, window.viewport()).save(path);
     std::fprintf(stderr, "%s: %s%s\n", path.toLocal8Bit().constData(),
                  saved ? "saved" : "cannot be written",
                  ready ? "" : " (before the preview was ready)");

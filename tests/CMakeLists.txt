@@ -133,7 +133,7 @@ if(ASPECT_BUILD_EDITOR)
   # themselves without a display). Its own main: QApplication needs the display first.
   add_executable(editor_window_tests editor/window/main_window_test.cpp)
   target_link_libraries(editor_window_tests PRIVATE aspect_editor_lib aspect_test_support
-                                                    GTest::gtest aspect_warnings)
+                                                    GTest::gtest Qt6::Test aspect_warnings)
   find_program(XVFB_RUN xvfb-run)
   if(XVFB_RUN)
     add_test(NAME editor_window_tests

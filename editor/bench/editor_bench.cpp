@@ -43,7 +43,7 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
 // nothing. False after 10 s.
 bool drawFrame(Viewport& viewport) {
   const uint64_t before = viewport.framesDrawn();
-  viewport.update();
+  viewport.requestFrame();
   return waitFor([&] { return viewport.framesDrawn() > before; }, 10.0);
 }
 
@@ -108,24 +108,36 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   }
   figures["draw_still_ms_1280x800"] = median(still);
   figures["draw_still_gl_only_ms_1280x800"] = median(stillGl);  // without Qt's compositing
-  // A middle-button drag, as an artist orbits: three pixels right and one down a frame.
+  // A middle-button drag, as an artist orbits: three pixels right and one down a frame. First
+  // with each frame's GL waited for and timed, then (for the rate) as the artist has it, with
+  // nothing waited for: a glFinish a frame would keep the rasteriser's threads from running
+  // ahead of the event loop.
   QPointF mouse(viewport->width() / 2.0, viewport->height() / 2.0);
-  sendMouse(*viewport, QEvent::MouseButtonPress, mouse, Qt::MiddleButton);
-  const auto orbitStart = Clock::now();
+  auto orbit = [&](int count, std::vector<double>* uploadMs, std::vector<double>* drawMs) {
+    sendMouse(*viewport, QEvent::MouseButtonPress, mouse, Qt::MiddleButton);
+    for (int i = 0; i < count; ++i) {
+      mouse += QPointF(3.0, 1.0);
+      sendMouse(*viewport, QEvent::MouseMove, mouse, Qt::MiddleButton);
+      if (!drawFrame(*viewport)) return false;
+      if (uploadMs) uploadMs->push_back(viewport->lastFrame().uploadMs);
+      if (drawMs) drawMs->push_back(viewport->lastFrame().drawMs);
+      QApplication::processEvents();
+    }
+    return true;
+  };
   std::vector<double> orbitUpload, orbitDraw;
-  for (int i = 0; i < frames; ++i) {
-    mouse += QPointF(3.0, 1.0);
-    sendMouse(*viewport, QEvent::MouseMove, mouse, Qt::MiddleButton);
-    if (!drawFrame(*viewport)) return Error{"the viewport stopped drawing"};
-    orbitUpload.push_back(viewport->lastFrame().uploadMs);
-    orbitDraw.push_back(viewport->lastFrame().drawMs);
-    QApplication::processEvents();
-  }
-  const double orbitSeconds = bench::secondsSince(orbitStart);
+  if (!orbit(std::max(5, frames / 3), &orbitUpload, &orbitDraw))
+    return Error{"the viewport stopped drawing"};
   sendMouse(*viewport, QEvent::MouseButtonRelease, mouse, Qt::MiddleButton);
   figures["orbit_upload_ms"] = median(orbitUpload);
   figures["orbit_draw_gl_ms"] = median(orbitDraw);
-  figures["orbit_fps_1280x800"] = frames / orbitSeconds;
+  viewport->setMeasuringFrames(false);
+  if (!waitFor([&] { return viewport->converged(); }, 120))
+    return Error{name + ": the viewport did not converge after orbiting"};
+  const auto orbitStart = Clock::now();
+  if (!orbit(frames, nullptr, nullptr)) return Error{"the viewport stopped drawing"};
+  figures["orbit_fps_1280x800"] = frames / bench::secondsSince(orbitStart);
+  sendMouse(*viewport, QEvent::MouseButtonRelease, mouse, Qt::MiddleButton);
   const auto stopped = Clock::now();
   if (!waitFor([&] { return viewport->converged(); }, 120))
     return Error{name + ": the viewport did not converge after orbiting"};
@@ -139,6 +151,8 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   }
 
   // ---- A brush stroke through the view: event to pixels ----
+  // (Each frame waited for: the pixels are in the framebuffer when drawFrame returns.)
+  viewport->setMeasuringFrames(true);
   viewport->goToView(options.view, false);
   if (!waitFor([&] { return viewport->converged(); }, 120))
     return Error{name + ": the viewport did not converge at the view"};
@@ -167,7 +181,7 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   const QColor painted =
       viewport->grabFramebuffer().pixelColor(int(middle.x() * dpr), int(middle.y() * dpr));
   if (painted.red() < 200 || painted.green() > 60)
-    return Error{"the brush's dabs did not reach the screen (the benchmark measured nothing)"};
+    return Error{"the brush's dabs did not reach the screen (the benchmark measured nothing): " + painted.name().toStdString() + " at " + std::to_string(middle.x()) + "," + std::to_string(middle.y())};
   figures["dab_to_pixel_ms"] = median(dabMs);
   figures["dab_to_pixel_worst_ms"] = *std::max_element(dabMs.begin(), dabMs.end());
   // Samples as the stroke goes: the latest dabs captured and spliced into the view's samples

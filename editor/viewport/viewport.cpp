@@ -5,8 +5,10 @@
 #include <QOpenGLExtraFunctions>
 #include <QOpenGLFramebufferObject>
 #include <QOpenGLFunctions>
+#include <QOpenGLPaintDevice>
 #include <QPainter>
 #include <QPointingDevice>
+#include <QVBoxLayout>
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrentRun>
 
@@ -17,6 +19,7 @@
 
 #include "aspect/drawable/overlay_geometry.h"
 #include "aspect/samples/coverage.h"
+#include "viewport/viewport_surface.h"
 
 namespace aspect::editor {
 namespace {
@@ -33,9 +36,18 @@ bool sameEye(const drawable::Eye& a, const drawable::Eye& b) {
 }  // namespace
 
 Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* parent)
-    : QOpenGLWidget(parent), document_(document), engine_(engine) {
+    : QWidget(parent), document_(document), engine_(engine) {
+  surface_ = new ViewportSurface(
+      *this, [this] { initializeGL(); }, [this] { paintGL(); });
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  QWidget* container = QWidget::createWindowContainer(surface_, this);
+  // Clicking the picture focuses the surface; its keys come back here (viewport_surface.h).
+  container->setFocusPolicy(Qt::StrongFocus);
+  layout->addWidget(container);
   setMinimumSize(320, 240);
   setFocusPolicy(Qt::StrongFocus);
+  setFocusProxy(container);
   setToolTip(QString());
   // The model's bounds from its limit surface (display tessellation bounds come with a preview).
   bounds_ = document_.workspace().scene->tessellation().bounds();
@@ -70,9 +82,9 @@ Viewport::Viewport(ProjectDocument& document, PreviewEngine& engine, QWidget* pa
       enterPaintView();
     }
     if (e.kind == ChangeEvent::Kind::ViewSamples && e.view == lockedView_) loadImageOverlay();
-    update();
+    requestFrame();
   });
-  connect(&engine_, &PreviewEngine::previewReady, this, [this] { update(); });
+  connect(&engine_, &PreviewEngine::previewReady, this, [this] { requestFrame(); });
   takePreview();
 }
 
@@ -80,15 +92,44 @@ Viewport::~Viewport() {
   refill_.waitForFinished();
   refilling_.reset();
   releaseGl();
+  // The container destroys the surface and its context after this: nothing left to release.
+  if (surface_->context()) disconnect(surface_->context(), nullptr, this, nullptr);
+}
+
+void Viewport::requestFrame() {
+  surface_->update();
+}
+
+QWindow* Viewport::surfaceWindow() const {
+  return surface_;
+}
+
+QImage Viewport::grabFramebuffer() {
+  // Not QOpenGLWindow::grabFramebuffer: that reads the window's back buffer, which after a swap
+  // holds no particular frame. The frame is drawn again into a framebuffer of its own.
+  if (!surface_->isValid()) return QImage();
+  surface_->makeCurrent();
+  const qreal dpr = devicePixelRatioF();
+  QOpenGLFramebufferObject frame(std::max(1, int(std::lround(width() * dpr))),
+                                 std::max(1, int(std::lround(height() * dpr))),
+                                 QOpenGLFramebufferObject::CombinedDepthStencil);
+  frame.bind();
+  grabTarget_ = frame.handle();
+  paintGL();
+  grabTarget_ = 0;
+  QImage picture = frame.toImage();
+  frame.release();
+  surface_->doneCurrent();
+  return picture;
 }
 
 void Viewport::releaseGl() {
   if (!renderer_ && !surfaceFrame_ && !navigationFrame_) return;
-  makeCurrent();
+  surface_->makeCurrent();
   renderer_.reset();
   surfaceFrame_.reset();
   navigationFrame_.reset();
-  doneCurrent();
+  surface_->doneCurrent();
 }
 
 camera::Camera Viewport::camera() const {
@@ -151,10 +192,12 @@ std::string Viewport::paintView() const {
 
 void Viewport::setTool(Tool tool) {
   tool_ = tool;
-  setCursor(tool == Tool::Navigate     ? Qt::ArrowCursor
-            : tool == Tool::Eyedropper ? Qt::CrossCursor
-                                       : Qt::BlankCursor);
-  update();
+  const QCursor cursor(tool == Tool::Navigate     ? Qt::ArrowCursor
+                       : tool == Tool::Eyedropper ? Qt::CrossCursor
+                                                  : Qt::BlankCursor);
+  setCursor(cursor);
+  surface_->setCursor(cursor);  // what the pointer shows over the picture
+  requestFrame();
 }
 
 std::optional<Vec2> Viewport::viewPixelAt(const QPointF& p) const {
@@ -217,7 +260,7 @@ void Viewport::updateOverlay(const paint::PixelRect& rect) {
                         : qRgba(0, 0, 0, 0);
     }
   }
-  update();
+  requestFrame();
 }
 
 QRectF Viewport::viewRect(const camera::Camera& view) const {
@@ -263,7 +306,7 @@ QImage Viewport::viewPicture() {
 void Viewport::setImageOverlayOpacity(double opacity) {
   imageOverlayOpacity_ = std::clamp(opacity, 0.0, 1.0);
   loadImageOverlay();
-  update();
+  requestFrame();
 }
 
 void Viewport::loadImageOverlay() {
@@ -340,7 +383,7 @@ void Viewport::takePreview() {
   filled_ = false;
   exact_ = false;
   pendingUpload_.clear();
-  update();
+  requestFrame();
   startRefill();
 }
 
@@ -352,7 +395,7 @@ void Viewport::setShowCoverage(bool on) {
     coverageFor_.reset();
     uploadAll_ = true;  // the preview's slice back, with what was refilled meanwhile
   }
-  update();
+  requestFrame();
 }
 
 QColor Viewport::coverageColour(int views) {
@@ -399,7 +442,7 @@ void Viewport::setOverlayShown(SurfaceOverlay overlay, bool shown) {
   overlays_[int(overlay)] = shown;
   overlaysUploaded_[int(overlay)] = false;
   surfaceFrameStale_ = true;
-  update();
+  requestFrame();
 }
 
 void Viewport::setSampleSitesView(const std::string& view) {
@@ -408,7 +451,7 @@ void Viewport::setSampleSitesView(const std::string& view) {
   overlaysUploaded_[int(SurfaceOverlay::ViewSamples)] = false;
   if (overlays_[int(SurfaceOverlay::ViewSamples)]) {
     surfaceFrameStale_ = true;
-    update();
+    requestFrame();
   }
 }
 
@@ -466,8 +509,10 @@ void Viewport::adaptNavigationScale() {
   // coarsest.
   if (navigationClock_.isValid() && navigationClock_.elapsed() < 250) {
     const qint64 ms = navigationClock_.elapsed();
-    if (ms > 36 && navigationScale_ < 4) ++navigationScale_;
-    else if (ms < 22 && navigationScale_ > 2) --navigationScale_;
+    if (ms > 36 && navigationScale_ < 4)
+      ++navigationScale_;
+    else if (ms < 22 && navigationScale_ > 2)
+      --navigationScale_;
   }
   navigationClock_.start();
 }
@@ -478,7 +523,7 @@ bool Viewport::navigating() const {
 
 void Viewport::setExternallyMoving(bool moving) {
   externallyMoving_ = moving;
-  update();
+  requestFrame();
   if (!moving) startRefill();  // converge on the camera where it stopped
 }
 
@@ -497,14 +542,20 @@ void Viewport::showBetween(const std::string& from, const std::string& to, doubl
 
 void Viewport::moved() {
   Q_EMIT cameraChanged();
-  update();
+  requestFrame();
   startRefill();
 }
 
 void Viewport::startRefill() {
-  if (!preview_ || refilling_) return;
-  const drawable::Eye eye = drawable::Eye::of(camera());
   const bool moving = navigating();
+  if (refilling_) {
+    // The camera stopped during a refill for the moving eye: it is stopped (the charts it did
+    // stay filled), and refillFinished() comes back here for the exact one.
+    if (!moving && !exact_) refillCancel_->store(true);
+    return;
+  }
+  if (!preview_) return;
+  const drawable::Eye eye = drawable::Eye::of(camera());
   // Moving: refill the charts whose direction to the eye turned by more than the threshold. When
   // the camera stops, one pass refills every chart not filled for exactly this eye, so the
   // picture converges on the representation's own.
@@ -524,17 +575,19 @@ void Viewport::startRefill() {
   filledEye_ = eye;
   exact_ = !moving;
   std::shared_ptr<Preview> p = preview_;
+  refillCancel_ = std::make_shared<std::atomic<bool>>(false);
   refillClock_.start();
-  refill_.setFuture(QtConcurrent::run([p, eye, degrees, moving] {
+  refill_.setFuture(QtConcurrent::run([p, eye, degrees, moving, cancel = refillCancel_] {
     // While the camera moves, the refill keeps to one thread: the rasteriser (llvmpipe on a
     // machine without a GPU) draws each frame with the others.
     tbb::task_arena arena(moving ? 1 : tbb::task_arena::automatic);
-    return arena.execute([&] { return p->slice->update(eye, degrees); });
+    return arena.execute([&] { return p->slice->update(eye, degrees, cancel.get()); });
   }));
 }
 
 void Viewport::refillFinished() {
-  lastRefillMs_ = double(refillClock_.elapsed());
+  // (A stopped refill says nothing of how long one takes.)
+  if (!refillCancel_->load()) lastRefillMs_ = double(refillClock_.elapsed());
   refillClock_.start();  // from now, the pause
   std::vector<int> charts = refill_.result();
   const bool current = refilling_ == preview_;
@@ -542,21 +595,21 @@ void Viewport::refillFinished() {
   if (current) {
     pendingUpload_.insert(pendingUpload_.end(), charts.begin(), charts.end());
     filled_ = true;
-    update();
+    requestFrame();
   }
   startRefill();  // the eye may have moved on meanwhile, or the camera stopped
   Q_EMIT convergedChanged(converged());
 }
 
 void Viewport::initializeGL() {
-  connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
-    makeCurrent();
+  connect(surface_->context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+    surface_->makeCurrent();
     renderer_.reset();
     surfaceFrame_.reset();
     navigationFrame_.reset();
     surfaceFrameStale_ = true;
     rendererStale_ = true;
-    doneCurrent();
+    surface_->doneCurrent();
   });
 }
 
@@ -564,6 +617,10 @@ void Viewport::paintGL() {
   const qreal dpr = devicePixelRatioF();
   const int w = std::max(1, int(std::lround(width() * dpr)));
   const int h = std::max(1, int(std::lround(height() * dpr)));
+  const GLuint target = grabTarget_ ? grabTarget_ : surface_->defaultFramebufferObject();
+  // QPainter draws into whichever framebuffer is bound: the window's or the grab's.
+  QOpenGLPaintDevice device(QSize(w, h));
+  device.setDevicePixelRatio(dpr);
   if (rendererStale_ && preview_) {
     renderer_.reset();
     auto created = gpu::SurfaceRenderer::create(preview_->mesh, &preview_->navigationMesh);
@@ -579,7 +636,7 @@ void Viewport::paintGL() {
     for (bool& uploaded : overlaysUploaded_) uploaded = false;
   }
   if (!preview_ || !renderer_ || !filled_) {
-    QPainter painter(this);
+    QPainter painter(&device);
     painter.fillRect(rect(), QColor::fromRgbF(0.24f, 0.25f, 0.27f));
     painter.setPen(QColor(220, 220, 220));
     const QString text =
@@ -598,7 +655,7 @@ void Viewport::paintGL() {
   // when the commands are flushed), apart from what Qt then does to put the frame on screen.
   auto finished = [&](double& ms) {
     if (!measuringFrames_) return;
-    context()->functions()->glFinish();
+    surface_->context()->functions()->glFinish();
     ms = frameClock.nsecsElapsed() / 1e6;
     frameClock.restart();
   };
@@ -639,7 +696,7 @@ void Viewport::paintGL() {
   const camera::Camera cam = orbit_.camera(fw, fh);
   settings.coarse = reduced;
   auto drawSurface = [&] {
-    auto* gl = context()->extraFunctions();
+    auto* gl = surface_->context()->extraFunctions();
     std::unique_ptr<QOpenGLFramebufferObject>& frame = reduced ? navigationFrame_ : surfaceFrame_;
     if (!frame || frame->size() != QSize(fw, fh)) {
       frame = std::make_unique<QOpenGLFramebufferObject>(fw, fh, QOpenGLFramebufferObject::Depth,
@@ -661,10 +718,10 @@ void Viewport::paintGL() {
       }
     }
     gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, frame->handle());
-    gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
+    gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
     gl->glBlitFramebuffer(0, 0, fw, fh, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
                           reduced ? GL_LINEAR : GL_NEAREST);
-    gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
+    gl->glBindFramebuffer(GL_FRAMEBUFFER, target);
   };
   ++framesDrawn_;
   if (!overlayNeeded()) {
@@ -675,7 +732,7 @@ void Viewport::paintGL() {
   }
   // Qt's way of mixing: the renderer's GL between begin and end of native painting, so neither
   // QPainter nor the renderer finds the other's state.
-  QPainter painter(this);
+  QPainter painter(&device);
   painter.beginNativePainting();
   drawSurface();
   finished(lastFrame_.drawMs);
@@ -720,7 +777,7 @@ void Viewport::mousePressEvent(QMouseEvent* event) {
   const bool orbitButton =
       event->button() == Qt::MiddleButton ||
       (event->button() == Qt::LeftButton && (event->modifiers() & Qt::AltModifier));
-  if (!orbitButton) return QOpenGLWidget::mousePressEvent(event);
+  if (!orbitButton) return QWidget::mousePressEvent(event);
   animation_.stop();
   drag_ = (event->modifiers() & Qt::ShiftModifier) ? Drag::Pan : Drag::Orbit;
   lastMouse_ = event->position();
@@ -735,8 +792,8 @@ void Viewport::mouseMoveEvent(QMouseEvent* event) {
       document_.strokeTo({*pixel, pressureOf(event)});
     return;
   }
-  if (tool_ == Tool::Brush || tool_ == Tool::Eraser) update();  // the outline follows
-  if (drag_ == Drag::None) return QOpenGLWidget::mouseMoveEvent(event);
+  if (tool_ == Tool::Brush || tool_ == Tool::Eraser) requestFrame();  // the outline follows
+  if (drag_ == Drag::None) return QWidget::mouseMoveEvent(event);
   const QPointF delta = event->position() - lastMouse_;
   lastMouse_ = event->position();
   if (drag_ == Drag::Orbit) {
@@ -754,19 +811,19 @@ void Viewport::mouseReleaseEvent(QMouseEvent* event) {
     stroking_ = false;
     const Status s = document_.endStroke();
     if (!s.ok()) Q_EMIT hint(QString::fromStdString(s.error().message));
-    update();
+    requestFrame();
     return;
   }
-  if (drag_ == Drag::None) return QOpenGLWidget::mouseReleaseEvent(event);
+  if (drag_ == Drag::None) return QWidget::mouseReleaseEvent(event);
   drag_ = Drag::None;
-  update();  // the whole resolution again
+  requestFrame();  // the whole resolution again
   startRefill();
 }
 
 void Viewport::leaveEvent(QEvent* event) {
   mouseInside_ = false;
-  update();
-  QOpenGLWidget::leaveEvent(event);
+  requestFrame();
+  QWidget::leaveEvent(event);
 }
 
 void Viewport::wheelEvent(QWheelEvent* event) {

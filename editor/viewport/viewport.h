@@ -1,19 +1,20 @@
 #pragma once
-// The 3D view: a thin QOpenGLWidget adapter around the core's SurfaceRenderer, drawing the
+// The 3D view: a thin widget around the core's SurfaceRenderer, drawing the
 // preview's per-eye slice (one texture tap per chart and pixel, fast enough to orbit on a CPU
 // rasteriser). Navigation is orbit_camera.h's. When the eye has turned, the slice's charts are
 // refilled on a worker thread while the last picture stays on screen; it converges when the
 // camera stops. Nothing here reconstructs or bakes: that is the core's, driven by the preview
-// engine.
+// engine. It draws into a native OpenGL window of its own (viewport_surface.h says why).
 
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QImage>
 #include <QOpenGLFramebufferObject>
-#include <QOpenGLWidget>
 #include <QPainter>
 #include <QTimer>
+#include <QWidget>
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -35,7 +36,9 @@ enum class SurfaceOverlay : int { ChartBoundaries, ControlMesh, ViewSamples };
 // What the left mouse button does in the viewport.
 enum class Tool { Navigate, Brush, Eraser, Eyedropper };
 
-class Viewport : public QOpenGLWidget {
+class ViewportSurface;
+
+class Viewport : public QWidget {
   Q_OBJECT
 
  public:
@@ -107,6 +110,13 @@ class Viewport : public QOpenGLWidget {
     double uploadMs = 0.0, drawMs = 0.0, overlayMs = 0.0;
   };
   void setMeasuringFrames(bool on) { measuringFrames_ = on; }
+  // Asks for a new frame. (QWidget::update would not draw one: the picture is the surface's.)
+  void requestFrame();
+  // The picture on screen, in device pixels, with everything drawn over the model.
+  QImage grabFramebuffer();
+  // The native window the picture is drawn in, which takes the input first (for tests that
+  // deliver input as the window system does).
+  QWindow* surfaceWindow() const;
   // Frames drawn so far (paintGL calls that drew the surface).
   uint64_t framesDrawn() const { return framesDrawn_; }
   const FrameTimes& lastFrame() const { return lastFrame_; }
@@ -126,8 +136,6 @@ class Viewport : public QOpenGLWidget {
   void hint(const QString& message);
 
  protected:
-  void initializeGL() override;
-  void paintGL() override;
   void mousePressEvent(QMouseEvent* event) override;
   void mouseMoveEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
@@ -135,6 +143,8 @@ class Viewport : public QOpenGLWidget {
   void leaveEvent(QEvent* event) override;
 
  private:
+  void initializeGL();
+  void paintGL();
   void takePreview();
   void startRefill();
   void refillFinished();
@@ -157,6 +167,7 @@ class Viewport : public QOpenGLWidget {
 
   ProjectDocument& document_;
   PreviewEngine& engine_;
+  ViewportSurface* surface_ = nullptr;  // owned by its container, a child of this widget
   OrbitCamera orbit_;
   Bounds3 bounds_;
 
@@ -169,12 +180,14 @@ class Viewport : public QOpenGLWidget {
   std::optional<camera::Camera> surfaceFrameCamera_;
   bool surfaceFrameStale_ = true;
   std::string glError_;
+  unsigned grabTarget_ = 0;  // the framebuffer grabFramebuffer() draws into (0: the window's)
 
   // The slice refill on a worker: the preview it refills (kept alive; set from the start of a
   // refill until its result is taken, which QFutureWatcher::isRunning() does not tell) and the
   // eye it fills for.
   QFutureWatcher<std::vector<int>> refill_;
   std::shared_ptr<Preview> refilling_;
+  std::shared_ptr<std::atomic<bool>> refillCancel_;  // set: the refill under way stops
   std::vector<int> pendingUpload_;
   bool uploadAll_ = true;
   drawable::Eye filledEye_;  // the eye of the last refill

@@ -12,10 +12,12 @@
 #include <QIcon>
 #include <QLabel>
 #include <QListWidget>
+#include <QMimeData>
 #include <QMouseEvent>
 #include <QPushButton>
 #include <QSlider>
 #include <QSurfaceFormat>
+#include <QTest>
 #include <QToolButton>
 
 #include <cstdio>
@@ -606,6 +608,64 @@ namespace {
 
 // Every tool and every button of the views dock shows its icon from resources/icons (drawn by
 // Qt's SVG icon engine), and the application has its own.
+// Input as the window system delivers it: to the viewport's own native window first, from which
+// it must reach the viewport (a drag orbits, a stroke paints) and the main window's shortcuts.
+TEST_F(MainWindowTest, InputOnTheViewportsWindowReachesTheViewportAndTheShortcuts) {
+  fs::copy_file(*dir / "fish.aspect", *dir / "input.aspect", fs::copy_options::overwrite_existing);
+  fs::copy(*dir / "fish.aspect.d", *dir / "input.aspect.d",
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::remove(*dir / "input.aspect.d" / ".lock");
+  ASSERT_TRUE(openAndConverge(*dir / "input.aspect"));
+  ASSERT_TRUE(waitFor([&] { return window->viewport()->surfaceWindow()->isExposed(); }, 10));
+  const QPoint centre(window->viewport()->width() / 2, window->viewport()->height() / 2);
+  {
+    QWindow* surface = window->viewport()->surfaceWindow();
+    // A project dropped on the picture opens.
+    QMimeData dropped;
+    dropped.setUrls({QUrl::fromLocalFile(QString::fromStdString((*dir / "fish.aspect").string()))});
+    QDragEnterEvent enter(centre, Qt::CopyAction, &dropped, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(surface, &enter);
+    EXPECT_TRUE(enter.isAccepted());
+    QDropEvent drop(QPointF(centre), Qt::CopyAction, &dropped, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(surface, &drop);
+    ASSERT_TRUE(window->document());
+    EXPECT_EQ(window->document()->path(), *dir / "fish.aspect");
+    ASSERT_TRUE(openAndConverge(*dir / "input.aspect"));
+  }
+  Viewport& viewport = *window->viewport();
+  QWindow* surface = viewport.surfaceWindow();
+  ASSERT_TRUE(waitFor([&] { return surface->isExposed(); }, 10));
+
+  // A middle-button drag turns the camera.
+  const Mat3 before = viewport.camera().cameraFromWorldRotation();
+  QTest::mousePress(surface, Qt::MiddleButton, {}, centre);
+  QTest::mouseMove(surface, centre + QPoint(60, 20));
+  QTest::mouseRelease(surface, Qt::MiddleButton, {}, centre + QPoint(60, 20));
+  EXPECT_GT((viewport.camera().cameraFromWorldRotation() - before).norm(), 0.1);
+
+  // The brush's shortcut, typed with the picture focused, reaches the main window's action.
+  surface->requestActivate();
+  ASSERT_TRUE(waitFor([&] { return QGuiApplication::focusWindow() == surface; }, 10));
+  QTest::keyClick(surface, Qt::Key_B);
+  EXPECT_EQ(viewport.tool(), Tool::Brush);
+
+  // A stroke through the window paints on the view looked through: one undo step.
+  viewport.goToView("left", false);
+  ASSERT_TRUE(waitFor([&] { return viewport.converged(); }, 120));
+  ProjectDocument& doc = *window->document();
+  const camera::Camera& cam = doc.project().findView("left")->camera;
+  window->paintDock()->setColour(QColor(255, 0, 0));
+  const int steps = doc.undoStack().count();
+  const QPoint from = viewport.widgetPointOf(cam, Vec2(260, 250)).toPoint();
+  const QPoint to = viewport.widgetPointOf(cam, Vec2(380, 250)).toPoint();
+  QTest::mousePress(surface, Qt::LeftButton, {}, from);
+  QTest::mouseMove(surface, (from + to) / 2);
+  QTest::mouseMove(surface, to);
+  QTest::mouseRelease(surface, Qt::LeftButton, {}, to);
+  EXPECT_EQ(doc.undoStack().count(), steps + 1);
+  EXPECT_TRUE(redOnScreen(viewport, viewport.widgetPointOf(cam, Vec2(320, 250))));
+}
+
 TEST_F(MainWindowTest, ToolsAndViewButtonsShowTheirIcons) {
   ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
   auto draws = [](const QIcon& icon) {
