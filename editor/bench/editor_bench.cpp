@@ -181,7 +181,9 @@ Expected<nlohmann::json> runEditorBench(MainWindow& window, const EditorBenchOpt
   const QColor painted =
       viewport->grabFramebuffer().pixelColor(int(middle.x() * dpr), int(middle.y() * dpr));
   if (painted.red() < 200 || painted.green() > 60)
-    return Error{"the brush's dabs did not reach the screen (the benchmark measured nothing): " + painted.name().toStdString() + " at " + std::to_string(middle.x()) + "," + std::to_string(middle.y())};
+    return Error{"the brush's dabs did not reach the screen (the benchmark measured nothing): " +
+                 painted.name().toStdString() + " at " + std::to_string(middle.x()) + "," +
+                 std::to_string(middle.y())};
   figures["dab_to_pixel_ms"] = median(dabMs);
   figures["dab_to_pixel_worst_ms"] = *std::max_element(dabMs.begin(), dabMs.end());
   // Samples as the stroke goes: the latest dabs captured and spliced into the view's samples
