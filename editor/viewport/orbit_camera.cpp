@@ -49,6 +49,7 @@ void OrbitCamera::frame(const Bounds3& bounds) {
   const double half = 0.5 * fovY_ * kPi / 180.0;
   // The viewport is usually wider than tall: the height decides.
   distance_ = kFrameMargin * radiusOf(bounds) / std::sin(half);
+  modelRadius_ = radiusOf(bounds);
 }
 
 void OrbitCamera::orbit(double yaw, double pitch) {
@@ -70,7 +71,8 @@ void OrbitCamera::pan(double dx, double dy, int viewportHeight) {
 
 void OrbitCamera::zoom(double factor) {
   unlock();
-  distance_ = std::clamp(distance_ * factor, 1e-9, 1e12);
+  // Between a thousandth and a million times the model's size away, whatever its size.
+  distance_ = std::clamp(distance_ * factor, 1e-3 * modelRadius_, 1e6 * modelRadius_);
 }
 
 void OrbitCamera::lookAlong(Axis axis, const Bounds3& bounds) {
@@ -102,7 +104,8 @@ void OrbitCamera::lock(const camera::Camera& camera, const Bounds3& bounds) {
   locked_ = camera;
   const Vec3 centre = bounds.empty() ? Vec3::Zero() : bounds.center();
   // Orbiting from a view turns about the model's centre, at the depth it has in the view.
-  distance_ = std::max(1e-9, (centre - camera.position()).dot(camera.forward()));
+  modelRadius_ = radiusOf(bounds);
+  distance_ = std::max(1e-3 * modelRadius_, (centre - camera.position()).dot(camera.forward()));
   pivot_ = camera.position() + distance_ * camera.forward();
   // An orthographic view is shown from its direction in perspective: the viewport's camera is
   // always a pinhole.

@@ -57,6 +57,7 @@ class OrbitCamera {
   double yaw_ = 35.0 * kPi / 180.0;    // 0: the eye on +z, looking at -z
   double pitch_ = 25.0 * kPi / 180.0;  // up from the horizon
   double fovY_ = 40.0;
+  double modelRadius_ = 1.0;  // of the bounds last framed or locked to: the zoom's scale
   std::optional<camera::Camera> locked_;
 };
 

@@ -121,5 +121,23 @@ TEST(OrbitCamera, AnimationEndsExactlyAtItsTarget) {
   EXPECT_NEAR(std::abs(mid.yaw()), kPi, 1e-9);
 }
 
+// The zoom's limits follow the model's size: a model a nanometre or a million kilometres across
+// can be seen from close up and from far away alike.
+TEST(OrbitCamera, ZoomLimitsFollowTheModelsSize) {
+  for (double size : {1e-9, 1.0, 1e9}) {
+    const Bounds3 box{Vec3(-size, -size, -size), Vec3(size, size, size)};
+    OrbitCamera orbit;
+    orbit.frame(box);
+    const double framed = orbit.distance();
+    for (int i = 0; i < 200; ++i) orbit.zoom(0.5);
+    EXPECT_LT(orbit.distance(), 0.01 * framed) << size;
+    EXPECT_GT(orbit.distance(), 0.0) << size;
+    EXPECT_GE(orbit.distance(), 1e-3 * size) << size;
+    for (int i = 0; i < 400; ++i) orbit.zoom(2.0);
+    EXPECT_GT(orbit.distance(), 1e4 * framed) << size;
+    EXPECT_LE(orbit.distance(), 1e6 * 2.0 * size) << size;
+  }
+}
+
 }  // namespace
 }  // namespace aspect::editor
