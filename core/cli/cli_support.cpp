@@ -13,28 +13,6 @@ LoadedSurface loadSurface(const std::filesystem::path& meshPath) {
   return orBadInput(workspace::Surface::load(meshPath));
 }
 
-void checkTraceable(const Bounds3& bounds, const std::string& meshName) {
-  if (bounds.empty()) return;
-  auto shown = [](double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3g", v);
-    return std::string(text);
-  };
-  const double size = bounds.diagonal();
-  const double distance =
-      std::max(bounds.min.lpNorm<Eigen::Infinity>(), bounds.max.lpNorm<Eigen::Infinity>());
-  constexpr double kMinSize = 1e-15, kMinSizePerDistance = 1e-5;
-  if (!(size >= kMinSize))
-    throw BadInput{meshName + ": the mesh is " + shown(size) +
-                   " across; ray tracing needs at least " + shown(kMinSize) +
-                   " (scale the mesh up)"};
-  if (!(size >= kMinSizePerDistance * distance))
-    throw BadInput{meshName + ": the mesh is " + shown(size) + " across at " + shown(distance) +
-                   " from the origin; single-precision ray tracing needs it at least " +
-                   shown(kMinSizePerDistance) +
-                   " of that distance across (move it nearer the origin)"};
-}
-
 // The camera at another size, keeping its aspect ratio when only one side is given.
 camera::Camera resizedCamera(const camera::Camera& cam, int width, int height) {
   if (width <= 0 && height <= 0) return cam;

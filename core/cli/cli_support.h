@@ -29,11 +29,6 @@ using LoadedSurface = workspace::Surface;
 // Loads MESH (OBJ) and builds its limit surface and atlas; throws BadInput on failure.
 LoadedSurface loadSurface(const std::filesystem::path& meshPath);
 
-// Embree traces in single precision: refuses (BadInput naming `meshName`) a surface under 1e-15
-// across, or under 1e-5 of its distance from the origin (about a hundred float steps), which
-// no ray would hit.
-void checkTraceable(const Bounds3& surfaceBounds, const std::string& meshName);
-
 // The camera at another size (--width/--height), keeping its aspect ratio when only one side is
 // given; 0 leaves a side as it is. Throws BadInput for sizes out of range.
 camera::Camera resizedCamera(const camera::Camera& camera, int width, int height);

@@ -34,7 +34,6 @@ void addChartsCommand(CLI::App& app) {
   cmd->callback([args] {
     refuseProjectOutput(args->output);
     LoadedSurface s = loadSurface(args->mesh);
-    checkTraceable(s.mesh().bounds(), args->mesh);  // before tessellating it
     std::optional<camera::Camera> given;
     if (!args->camera.empty()) given = orBadInput(camera::Camera::load(args->camera));
     raycast::Tessellation tessellation = raycast::Tessellation::build(*s.limit);

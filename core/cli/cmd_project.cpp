@@ -66,7 +66,8 @@ std::string presetNameList() {
 }
 
 std::vector<camera::PresetView> presetViewsOf(const ProjectSession& s, int width, int height) {
-  auto views = camera::presetViews(s.scene->tessellation().vertices(), width, height);
+  auto views = camera::presetViews(s.scene->tessellation().vertices(),
+                                   s.scene->tessellation().frame(), width, height);
   if (views.size() != camera::presetViewNames().size())
     throw BadInput{s.project.meshPath().string() + ": the surface cannot be framed by the presets"};
   return views;

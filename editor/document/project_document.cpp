@@ -113,7 +113,8 @@ Status ProjectDocument::addView(const std::string& name, const camera::Camera& c
 Status ProjectDocument::addPresetViews(const std::vector<std::string>& names, int width,
                                        int height) {
   const std::vector<camera::PresetView> presets =
-      camera::presetViews(workspace_.scene->tessellation().vertices(), width, height);
+      camera::presetViews(workspace_.scene->tessellation().vertices(),
+                          workspace_.scene->tessellation().frame(), width, height);
   std::vector<const camera::PresetView*> chosen;
   for (const camera::PresetView& preset : presets)
     if (names.empty() || std::find(names.begin(), names.end(), preset.name) != names.end())

@@ -139,4 +139,16 @@ std::vector<std::string> closedExamples() {
   return out;
 }
 
+mesh::MeshData placed(mesh::MeshData data, const Placement& placement) {
+  for (Vec3& p : data.positions) p = placement.scale * p + placement.offset;
+  return data;
+}
+
+const std::vector<Placement>& distantPlacements() {
+  static const std::vector<Placement> placements = {
+      {1.0, Vec3(1e6, 0, 0)}, {1.0, Vec3(-1e9, 1e9, 0)}, {1.0, Vec3(1e12, 2e12, -1e12)},
+      {1e-9, Vec3::Zero()},   {1e9, Vec3::Zero()},       {1e-9, Vec3(0, 0, 1e-3)}};
+  return placements;
+}
+
 }  // namespace aspect::test

@@ -37,6 +37,15 @@ mesh::MeshData halfFanData(int n);
 // An L of three quads: the inner corner (vertex 4) is a boundary vertex with 3 faces. Curved.
 mesh::MeshData lShapeData();
 
+// A model moved and scaled (each position p becomes scale p + offset), and the placements
+// where single-precision geometry used to break: far from the origin, tiny and huge.
+struct Placement {
+  double scale = 1.0;
+  Vec3 offset = Vec3::Zero();
+};
+mesh::MeshData placed(mesh::MeshData data, const Placement& placement);
+const std::vector<Placement>& distantPlacements();
+
 // All closed example meshes by file name.
 inline const char* kClosedExamples[] = {"cube.obj", "torus.obj", "genus2.obj", "fish.obj"};
 // The same, failing the calling test for any that is missing (they are committed).

@@ -45,7 +45,9 @@ const std::vector<std::string>& presetViewNames() {
   return names;
 }
 
-std::vector<PresetView> presetViews(std::span<const float> xyz, int width, int height) {
+std::vector<PresetView> presetViews(std::span<const float> xyz, const LocalFrame& frame, int width,
+                                    int height) {
+  // In the points' own frame until the cameras are made: precise anywhere and at any size.
   Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
   for (size_t i = 0; i + 2 < xyz.size(); i += 3) {
     const Vec3 p(xyz[i], xyz[i + 1], xyz[i + 2]);
@@ -55,7 +57,8 @@ std::vector<PresetView> presetViews(std::span<const float> xyz, int width, int h
   }
   if (!(lo.array() <= hi.array()).all()) return {};
   const Vec3 centre = 0.5 * (lo + hi);
-  const double distance = std::max(kDistanceInHalfDiagonals * 0.5 * (hi - lo).norm(), 1e-6);
+  const double halfDiagonal = 0.5 * (hi - lo).norm();  // (a single point: 1)
+  const double distance = kDistanceInHalfDiagonals * (halfDiagonal > 0.0 ? halfDiagonal : 1.0);
   const double aspect = double(width) / double(height);
   std::vector<PresetView> views;
   for (const Direction& d : directions()) {
@@ -73,7 +76,8 @@ std::vector<PresetView> presetViews(std::span<const float> xyz, int width, int h
     }
     const double fov = std::clamp(2.0 * std::atan(tanHalf) * 180.0 / std::numbers::pi,
                                   kMinFovDegrees, kMaxFovDegrees);
-    auto camera = Camera::lookAt(eye, centre, d.up, fov, width, height);
+    auto camera =
+        Camera::lookAt(frame.toWorld(eye), frame.toWorld(centre), d.up, fov, width, height);
     if (camera) views.push_back({d.name, *camera});
   }
   return views;

@@ -86,7 +86,6 @@ ChartMesh ChartMesh::build(const manifold::Atlas& atlas, const raycast::Tessella
   ChartMesh mesh;
   const Bounds3& b = tessellation.bounds();
   mesh.origin_ = b.empty() ? Vec3::Zero() : Vec3(b.center());
-  const std::vector<float>& v = tessellation.vertices();
   const std::vector<uint32_t>& triangles = tessellation.triangles();
   const mesh::ControlMesh& control = atlas.mesh();
   const int nt = tessellation.triangleCount();
@@ -102,8 +101,8 @@ ChartMesh ChartMesh::build(const manifold::Atlas& atlas, const raycast::Tessella
         const float b2 = bary[i][1] + kInset * (third - bary[i][1]);
         corners[i].point = subd::cornerFromPtex(control, tessellation.ptexAt(t, b1, b2));
         corners[i].charts = atlas.chartsAt(corners[i].point);
-        const float* p = v.data() + size_t(triangles[size_t(t) * 3 + i]) * 3;
-        for (int c = 0; c < 3; ++c) out[i].position[c] = float(double(p[c]) - mesh.origin_[c]);
+        const Vec3 p = tessellation.vertex(int(triangles[size_t(t) * 3 + i])) - mesh.origin_;
+        for (int c = 0; c < 3; ++c) out[i].position[c] = float(p[c]);
         for (int k = 0; k < kChartsPerVertex; ++k) {
           out[i].grid[k][0] = out[i].grid[k][1] = 0.0f;
           out[i].weight[k] = 0.0f;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -12,6 +13,8 @@ namespace {
 // Coordinates beyond this cannot be ray cast in single precision without overflow or total loss of
 // precision; a control mesh that large is a unit or export error, not a model.
 constexpr double kMaxCoordinate = 1e15;
+constexpr double kMaxOffsetInSizes = 1e12;
+constexpr double kMinSize = 1e-30;
 
 uint64_t edgeKey(int a, int b) {
   if (a > b) std::swap(a, b);
@@ -311,6 +314,26 @@ Expected<ControlMesh> ControlMesh::create(MeshData data, const std::string& sour
   m.holes_ = std::move(data.holes);
   m.positions_ = std::move(data.positions);
   m.vertexLines_ = std::move(data.vertexLines);
+  // Every module works in the mesh's own frame (util/math.h), so place and size do not matter,
+  // except that the limit surface is evaluated in double precision at the world's coordinates:
+  // 10^12 sizes from the origin its points are still within 2e-4 of the size (the tessellation's
+  // tolerance), farther they are not.
+  // Below 1e-30 across, squared distances and products of derivatives leave double's range.
+  const Bounds3 bounds = m.bounds();
+  const double offset = bounds.center().norm(), size = bounds.diagonal();
+  auto shown = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return std::string(text);
+  };
+  if (!(size >= kMinSize))
+    return err.general("the mesh is " + shown(size) +
+                       " across; at least 1e-30 keeps its arithmetic in double precision's range "
+                       "(scale it up)");
+  if (offset > kMaxOffsetInSizes * size)
+    return err.general("the mesh lies " + shown(offset / size) +
+                       " times its own size from the origin; at most 1e12 keeps its surface "
+                       "precise (move it nearer to the origin)");
   return m;
 }
 

@@ -41,15 +41,18 @@ const char* errorName(RTCError code) {
   return "unknown error";
 }
 
-void fillRay(const Ray& ray, RTCRay* r) {
-  r->org_x = static_cast<float>(ray.origin.x());
-  r->org_y = static_cast<float>(ray.origin.y());
-  r->org_z = static_cast<float>(ray.origin.z());
+// Rays go to Embree in the tessellation's frame, where its vertices are: origins moved and
+// scaled, directions as they are (so distances along a ray are divided by the frame's unit).
+void fillRay(const Ray& ray, const LocalFrame& frame, RTCRay* r) {
+  const Vec3 o = frame.toLocal(ray.origin);
+  r->org_x = static_cast<float>(o.x());
+  r->org_y = static_cast<float>(o.y());
+  r->org_z = static_cast<float>(o.z());
   r->dir_x = static_cast<float>(ray.direction.x());
   r->dir_y = static_cast<float>(ray.direction.y());
   r->dir_z = static_cast<float>(ray.direction.z());
-  r->tnear = static_cast<float>(ray.tNear);
-  r->tfar = static_cast<float>(ray.tFar);
+  r->tnear = static_cast<float>(ray.tNear / frame.unit);
+  r->tfar = static_cast<float>(ray.tFar / frame.unit);
   r->time = 0.0f;
   r->mask = kAllMasks;
   r->id = 0;
@@ -91,14 +94,16 @@ struct alignas(64) Packet {
   int valid[16];
 };
 
-void fillPacket(const camera::Camera& camera, const RayGenerator& rays, int x0, int y0, Packet* p) {
+void fillPacket(const camera::Camera& camera, const RayGenerator& rays, const LocalFrame& frame,
+                int x0, int y0, Packet* p) {
   RTCRay16& r = p->rayhit.ray;
   RTCHit16& h = p->rayhit.hit;
   for (int lane = 0; lane < 16; ++lane) {
     const int x = x0 + lane % kPacketSide, y = y0 + lane / kPacketSide;
     const bool inside = x < camera.width() && y < camera.height();
     p->valid[lane] = inside ? -1 : 0;
-    const Vec3 o = rays.origin(x + 0.5, y + 0.5), d = rays.direction(x + 0.5, y + 0.5);
+    const Vec3 o = frame.toLocal(rays.origin(x + 0.5, y + 0.5)),
+               d = rays.direction(x + 0.5, y + 0.5);
     r.org_x[lane] = static_cast<float>(o.x());
     r.org_y[lane] = static_cast<float>(o.y());
     r.org_z[lane] = static_cast<float>(o.z());
@@ -210,14 +215,14 @@ std::optional<SurfaceHit> RayScene::intersect(const Ray& ray) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  fillRay(ray, &rh.ray);
+  fillRay(ray, impl_->tessellation.frame(), &rh.ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   SurfaceHit hit;
-  hit.t = rh.ray.tfar;
+  hit.t = rh.ray.tfar * impl_->tessellation.frame().unit;
   hit.position = ray.origin + hit.t * ray.direction;
   hit.triangle = static_cast<int>(rh.hit.primID);
   hit.ptex = impl_->tessellation.ptexAt(hit.triangle, rh.hit.u, rh.hit.v);
@@ -228,7 +233,7 @@ bool RayScene::occluded(const Ray& ray) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay r;
-  fillRay(ray, &r);
+  fillRay(ray, impl_->tessellation.frame(), &r);
   rtcOccluded1(impl_->scene, &context, &r);
   return r.tfar == -std::numeric_limits<float>::infinity();
 }
@@ -252,12 +257,12 @@ void forEachTile(const camera::Camera& camera, const Body& body) {
 
 // Traces the tile's rays packet by packet and calls onPacket(packet, x0, y0) after each.
 template <class OnPacket>
-void tracePackets(RTCScene scene, const camera::Camera& camera, const RayGenerator& rays,
-                  const PixelRect& rect, RTCIntersectContext* context, Packet* packet,
-                  const OnPacket& onPacket) {
+void tracePackets(RTCScene scene, const LocalFrame& frame, const camera::Camera& camera,
+                  const RayGenerator& rays, const PixelRect& rect, RTCIntersectContext* context,
+                  Packet* packet, const OnPacket& onPacket) {
   for (int y0 = rect.y0; y0 < rect.y1; y0 += kPacketSide)
     for (int x0 = rect.x0; x0 < rect.x1; x0 += kPacketSide) {
-      fillPacket(camera, rays, x0, y0, packet);
+      fillPacket(camera, rays, frame, x0, y0, packet);
       rtcIntersect16(packet->valid, scene, context, &packet->rayhit);
       onPacket(*packet, x0, y0);
     }
@@ -279,14 +284,15 @@ bool RayScene::castImage(const camera::Camera& camera,
     std::array<std::optional<SurfaceHit>, kTileSize * kTileSize> hits;
     const int stride = rect.width();
     tracePackets(
-        impl_->scene, camera, rays, rect, context, packet, [&](const Packet& p, int x0, int y0) {
+        impl_->scene, tess.frame(), camera, rays, rect, context, packet,
+        [&](const Packet& p, int x0, int y0) {
           for (int lane = 0; lane < 16; ++lane) {
             if (!p.valid[lane] || p.rayhit.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
             const int x = x0 + lane % kPacketSide, y = y0 + lane / kPacketSide;
             SurfaceHit& hit = hits[size_t((y - rect.y0) * stride + (x - rect.x0))].emplace();
             // The packet's directions are unit vectors, so Embree's t is the distance.
             const Vec3 d = rays.direction(x + 0.5, y + 0.5);
-            const double t = p.rayhit.ray.tfar[lane];
+            const double t = p.rayhit.ray.tfar[lane] * tess.frame().unit;
             hit.position = rays.origin(x + 0.5, y + 0.5) + t * d;
             hit.t = t;
             hit.triangle = static_cast<int>(p.rayhit.hit.primID[lane]);
@@ -309,10 +315,11 @@ int64_t RayScene::castImageRaw(const camera::Camera& camera) const {
   const RayGenerator rays(camera);
   forEachTile(camera, [&](const PixelRect& rect, RTCIntersectContext* context, Packet* packet) {
     int64_t count = 0;
-    tracePackets(impl_->scene, camera, rays, rect, context, packet, [&](const Packet& p, int, int) {
-      for (int lane = 0; lane < 16; ++lane)
-        count += p.valid[lane] && p.rayhit.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
-    });
+    tracePackets(impl_->scene, impl_->tessellation.frame(), camera, rays, rect, context, packet,
+                 [&](const Packet& p, int, int) {
+                   for (int lane = 0; lane < 16; ++lane)
+                     count += p.valid[lane] && p.rayhit.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
+                 });
     total.fetch_add(count, std::memory_order_relaxed);
     return true;
   });

@@ -318,6 +318,7 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
   double scale = mesh.bounds().diagonal();
   if (!(scale > 0.0) || !std::isfinite(scale)) scale = 1.0;
   out.tolerance_ = options.relativeTolerance * scale;
+  out.frame_ = LocalFrame::around(mesh.bounds());
   ASPECT_CHECK_MSG(out.tolerance_ > 0.0, "relativeTolerance must be positive");
   const CornerWarps warps = cornerWarps(surface);
   const int N = chooseSegments(surface, warps, out.tolerance_, options);
@@ -426,7 +427,8 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     surface.evaluate(std::span(coords).subspan(begin, count), std::span(points).first(count));
     for (size_t i = 0; i < count; ++i)
       for (int k = 0; k < 3; ++k)
-        out.vertices_[3 * (begin + i) + k] = static_cast<float>(points[i].P[k]);
+        out.vertices_[3 * (begin + i) + k] =
+            static_cast<float>((points[i].P[k] - out.frame_.origin[k]) / out.frame_.unit);
     for (size_t i = 0; i < count; ++i) out.bounds_.add(points[i].P);
   }
 
@@ -448,6 +450,11 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     }
   }
   return out;
+}
+
+Vec3 Tessellation::vertex(int v) const {
+  const float* p = vertices_.data() + size_t(v) * 3;
+  return frame_.toWorld(Vec3(p[0], p[1], p[2]));
 }
 
 subd::PtexCoord Tessellation::ptexAt(int triangle, float b1, float b2) const {

@@ -12,7 +12,8 @@ namespace {
 TEST(PresetViews, OnTheFishTheyAreTheCamerasOfItsNineDrawings) {
   test::SurfaceScene fish("fish.obj");
   const auto& xyz = fish.scene->tessellation().vertices();
-  const std::vector<PresetView> views = presetViews(xyz, 640, 480);
+  const std::vector<PresetView> views =
+      presetViews(xyz, fish.scene->tessellation().frame(), 640, 480);
   ASSERT_EQ(views.size(), 9u);
   for (size_t i = 0; i < views.size(); ++i) {
     const PresetView& view = views[i];
@@ -32,25 +33,29 @@ TEST(PresetViews, OnTheFishTheyAreTheCamerasOfItsNineDrawings) {
   }
 }
 
-// Any model is framed: every point projects into the frame, and the widest spans 75% of it.
+// Any model is framed, wherever it lies: every point projects into the frame, and the widest
+// spans 75% of it.
 TEST(PresetViews, EveryPointOfAnyModelIsInFrameAndTheModelFillsThreeQuarters) {
   const std::vector<float> box = {10, 20, 30, 14, 20, 30, 10, 22, 30, 10, 20, 31,
                                   14, 22, 31, 14, 20, 31, 10, 22, 31, 14, 22, 30};
-  const std::vector<PresetView> views = presetViews(box, 800, 600);
+  LocalFrame frame;  // the points are box in this frame
+  frame.origin = Vec3(1e9, -2e9, 5e8);
+  frame.unit = 0.25;
+  const std::vector<PresetView> views = presetViews(box, frame, 800, 600);
   ASSERT_EQ(views.size(), 9u);
   for (const PresetView& view : views) {
     double widest = 0.0;
     for (size_t i = 0; i < box.size(); i += 3) {
-      auto p = view.camera.project(Vec3(box[i], box[i + 1], box[i + 2]));
+      auto p = view.camera.project(frame.toWorld(Vec3(box[i], box[i + 1], box[i + 2])));
       ASSERT_TRUE(p) << view.name;
       const double dx = std::abs(p->x() - 400.0) / 400.0, dy = std::abs(p->y() - 300.0) / 300.0;
-      EXPECT_LE(dx, 0.75 + 1e-9) << view.name;
-      EXPECT_LE(dy, 0.75 + 1e-9) << view.name;
+      EXPECT_LE(dx, 0.75 + 1e-6) << view.name;
+      EXPECT_LE(dy, 0.75 + 1e-6) << view.name;
       widest = std::max({widest, dx, dy});
     }
     EXPECT_NEAR(widest, 0.75, 1e-6) << view.name;
   }
-  EXPECT_TRUE(presetViews({}, 640, 480).empty());
+  EXPECT_TRUE(presetViews({}, LocalFrame{}, 640, 480).empty());
 }
 
 }  // namespace

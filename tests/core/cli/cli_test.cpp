@@ -281,25 +281,30 @@ TEST_F(Cli, ChartsRefusesCamerasWhoseRaysCannotBeTraced) {
 }
 
 // The default framing used to abort ("target" must differ from "eye") on surfaces that `info`
-// accepts: tiny ones are framed, ones a float ray cannot resolve are refused by name.
-TEST_F(Cli, ChartsFramesTinySurfacesAndRefusesUntraceableOnes) {
+// accepted. Any place and size are now drawn (the modules work in the mesh's own frame); where
+// double precision ends, every command refuses the mesh by name.
+TEST_F(Cli, ChartsFramesSurfacesOfAnySizeAndPlaceAndMeshesBeyondPrecisionAreRefused) {
   const fs::path out = dir / "charts.png";
-  const std::string tiny = write("tiny.obj", movedCube(1e-15, 0));
-  CliRun framed = run("charts " + tiny + " --width 80 -o " + out.string());
-  ASSERT_EQ(framed.status, 0) << framed.err;
-  EXPECT_TRUE(fs::exists(out));
-  fs::remove(out);
+  for (const auto& [scale, offset] :
+       {std::pair{1e-15, 0.0}, std::pair{1e-20, 0.0}, std::pair{1.0, 1e9}, std::pair{1e9, 0.0}}) {
+    const std::string mesh = write("placed.obj", movedCube(scale, offset));
+    CliRun framed = run("charts " + mesh + " --width 80 -o " + out.string());
+    ASSERT_EQ(framed.status, 0) << scale << " " << offset << ": " << framed.err;
+    EXPECT_TRUE(fs::exists(out));
+    fs::remove(out);
+  }
   const std::vector<std::pair<std::string, std::string>> refused = {
-      {write("far.obj", movedCube(1, 1e14)), " from the origin; single-precision ray tracing"},
-      {write("tinier.obj", movedCube(1e-20, 0)), " across; ray tracing needs at least 1e-15"}};
+      {write("far.obj", movedCube(1, 1e14)),
+       ": the mesh lies 2.89e+13 times its own size from the origin; at most 1e12"},
+      {write("tinier.obj", movedCube(1e-40, 0)), ": the mesh is 3.46e-40 across; at least 1e-30"}};
   for (const auto& [mesh, problem] : refused) {
-    ASSERT_EQ(run("info " + mesh).status, 0);
-    CliRun r = run("charts " + mesh + " -o " + out.string());
-    EXPECT_EQ(r.status, 2) << mesh;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.err.rfind("aspect: " + mesh + ": the mesh is ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(problem), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(out));
+    for (const std::string& command : {"info " + mesh, "charts " + mesh + " -o " + out.string()}) {
+      CliRun r = run(command);
+      EXPECT_EQ(r.status, 2) << command;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      EXPECT_NE(r.err.find(mesh + problem), std::string::npos) << r.err;
+      EXPECT_FALSE(fs::exists(out));
+    }
   }
 }
 

@@ -21,7 +21,7 @@ TEST(ChartMesh, TrianglesAreTheTessellationsRelativeToItsCentre) {
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < 3; ++c)
         EXPECT_NEAR(mesh.corner(t, i).position[c] + mesh.origin()[c],
-                    tess.vertices()[size_t(tess.triangles()[size_t(t) * 3 + i]) * 3 + c], 1e-5);
+                    tess.vertex(int(tess.triangles()[size_t(t) * 3 + i]))[c], 1e-5);
 }
 
 // The charts of a triangle carry the partition of unity: at each corner their weights sum to 1

@@ -148,6 +148,22 @@ TEST(ControlMesh, RefusesNonFiniteAndHugeCoordinates) {
   EXPECT_EQ(refusal(d), "bad.obj: vertex 4 has a coordinate beyond 1e15");
 }
 
+// Precision: a mesh anywhere within 1e12 of its own size from the origin is taken (the modules
+// work in its own frame); farther, double precision no longer keeps its surface.
+TEST(ControlMesh, RefusesAMeshFartherFromTheOriginThanItsPrecisionReaches) {
+  MeshData near = test::cubeData();  // 2 x 2 x 2, diagonal 3.46
+  for (Vec3& p : near.positions) p += Vec3(1e12, 0, 0);
+  EXPECT_TRUE(mesh::ControlMesh::create(near, "near.obj").ok());
+  MeshData tiny = test::cubeData();
+  for (Vec3& p : tiny.positions) p = 1e-9 * p + Vec3(0, 1e3, 0);
+  EXPECT_TRUE(mesh::ControlMesh::create(tiny, "tiny.obj").ok());
+  MeshData far = test::cubeData();
+  for (Vec3& p : far.positions) p += Vec3(0, 0, 1e13);
+  EXPECT_EQ(refusal(far),
+            "bad.obj: the mesh lies 2.89e+12 times its own size from the origin; at most 1e12 "
+            "keeps its surface precise (move it nearer to the origin)");
+}
+
 TEST(ControlMesh, RefusesBadFaces) {
   MeshData d = test::cubeData();
   d.faceVertices[5] = 8;

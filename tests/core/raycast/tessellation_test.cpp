@@ -40,10 +40,7 @@ subd::LimitSurface surfaceOf(mesh::MeshData data) {
   return std::move(s).value();
 }
 
-Vec3 vertex(const Tessellation& t, uint32_t i) {
-  const auto& v = t.vertices();
-  return Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-}
+Vec3 vertex(const Tessellation& t, uint32_t i) { return t.vertex(int(i)); }
 
 Vec3 corner(const Tessellation& t, int tri, int k) {
   return vertex(t, t.triangles()[3 * tri + k]);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "aspect/io/image_metrics.h"
 #include "test_meshes.h"
 
 namespace aspect::render {
@@ -64,6 +65,35 @@ TEST(ChartImage, CancellationStops) {
   const camera::Camera cam = camera::framingCamera(s.scene.tessellation().bounds(), 200, 200);
   auto image = renderChartImage(s.atlas, s.scene, cam, {}, [](double) { return false; });
   EXPECT_FALSE(image.has_value());
+}
+
+// Geometry anywhere and at any scale: the cube moved far from the origin or scaled, seen by the
+// camera moved and scaled with it, gives the picture of the cube at the origin.
+TEST(ChartImage, TheCubeLooksTheSameAnywhereAndAtAnyScale) {
+  auto picture = [](const test::Placement& placement) {
+    auto limit = subd::LimitSurface::create(test::build(test::placed(test::cubeData(), placement)));
+    EXPECT_TRUE(limit.ok());
+    const manifold::Atlas atlas = manifold::Atlas::create(*limit);
+    auto scene = raycast::RayScene::create(raycast::Tessellation::build(*limit));
+    EXPECT_TRUE(scene.ok());
+    const camera::Camera cam =
+        camera::Camera::lookAt(placement.offset + placement.scale * Vec3(2.2, 1.6, 3.1),
+                               placement.offset, Vec3::UnitY(), 40.0, 160, 120)
+            .value();
+    ChartImageOptions options;
+    options.supersampling = 2;
+    return renderChartImage(atlas, *scene, cam, options).value();
+  };
+  const io::ImageRGBA atOrigin = picture({});
+  int covered = 0;  // (two empty pictures would compare equal)
+  for (int y = 0; y < atOrigin.height; ++y)
+    for (int x = 0; x < atOrigin.width; ++x) covered += atOrigin.at(x, y)[3] > 0.5f;
+  ASSERT_GT(covered, atOrigin.width * atOrigin.height / 8);
+  for (const test::Placement& placement : test::distantPlacements()) {
+    const auto compared = io::compareImages(atOrigin, picture(placement));
+    ASSERT_TRUE(compared.ok());
+    EXPECT_GT(compared->psnr, 40.0) << placement.scale << " " << placement.offset.transpose();
+  }
 }
 
 }  // namespace

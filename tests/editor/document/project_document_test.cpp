@@ -521,8 +521,8 @@ class EditReplayTest : public ProjectDocumentTest {
       images.push_back(dir / ("image" + std::to_string(i) + ".png"));
       ASSERT_TRUE(io::writeImage(image, images.back()).ok());
     }
-    presets =
-        camera::presetViews(doc->workspace().scene->tessellation().vertices(), kWidth, kHeight);
+    presets = camera::presetViews(doc->workspace().scene->tessellation().vertices(),
+                                  doc->workspace().scene->tessellation().frame(), kWidth, kHeight);
     ASSERT_EQ(presets.size(), 9u);
   }
 

@@ -26,6 +26,8 @@ const std::vector<std::string>& presetViewNames();
 // every eye at the same distance from the centre of their bounding box (2.4 times its
 // half-diagonal), each field of view set so that the points span 75% of the frame. On the fish
 // these are examples/fish-views' cameras. Empty when there are no finite points.
-std::vector<PresetView> presetViews(std::span<const float> xyz, int width, int height);
+// The points are xyz in `frame` (a tessellation's vertices are in its own).
+std::vector<PresetView> presetViews(std::span<const float> xyz, const LocalFrame& frame, int width,
+                                    int height);
 
 }  // namespace aspect::camera

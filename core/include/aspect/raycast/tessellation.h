@@ -46,8 +46,14 @@ class Tessellation {
   static Tessellation build(const subd::LimitSurface& surface,
                             const TessellationOptions& options = {});
 
-  // xyz per vertex, plus 16 bytes of readable padding at the end (Embree reads past the last).
+  // Vertices are kept in single precision in a frame of the control mesh's own (its centre, a
+  // unit near its size: util/math.h), so a model anywhere and of any size keeps its shape.
+  const LocalFrame& frame() const { return frame_; }
+  // xyz per vertex in frame(), plus 16 bytes of readable padding at the end (Embree reads past
+  // the last).
   const std::vector<float>& vertices() const { return vertices_; }
+  // Vertex v in world coordinates.
+  Vec3 vertex(int v) const;
   int vertexCount() const { return vertexCount_; }
   const std::vector<uint32_t>& triangles() const { return triangles_; }  // 3 indices each
   int triangleCount() const { return static_cast<int>(params_.size()); }
@@ -62,6 +68,7 @@ class Tessellation {
   subd::PtexCoord ptexAt(int triangle, float b1, float b2) const;
 
  private:
+  LocalFrame frame_;
   std::vector<float> vertices_;
   int vertexCount_ = 0;
   std::vector<uint32_t> triangles_;

@@ -4,6 +4,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
+#include <limits>
+
 namespace aspect {
 
 using Vec2 = Eigen::Vector2d;
@@ -26,6 +29,28 @@ struct Bounds3 {
   Vec3 center() const { return 0.5 * (min + max); }
   Vec3 extent() const { return max - min; }
   double diagonal() const { return empty() ? 0.0 : extent().norm(); }
+};
+
+// Where single-precision geometry lives: world = origin + unit * local. With the origin at the
+// model's centre and the unit a power of two near its size, float coordinates keep their
+// precision wherever the model lies and whatever its size (at 10^6 from the origin a float's
+// step is 0.06; a model 10^-9 across is below the sizes Embree resolves barycentrics at).
+struct LocalFrame {
+  Vec3 origin = Vec3::Zero();
+  double unit = 1.0;  // a power of two, so scaling by it is exact
+
+  // The frame for geometry within `bounds` (the identity for empty or non-finite bounds).
+  static LocalFrame around(const Bounds3& bounds) {
+    LocalFrame frame;
+    const double size = bounds.diagonal();
+    if (bounds.empty() || !bounds.center().allFinite() || !(size > 0.0) || !std::isfinite(size))
+      return frame;
+    frame.origin = bounds.center();
+    frame.unit = std::exp2(std::round(std::log2(size)));
+    return frame;
+  }
+  Vec3 toWorld(const Vec3& local) const { return origin + unit * local; }
+  Vec3 toLocal(const Vec3& world) const { return (world - origin) / unit; }
 };
 
 }  // namespace aspect
