@@ -1,6 +1,7 @@
 #include "aspect/raycast/tessellation.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -158,8 +159,7 @@ subd::PtexCoord interpolate(const TriangleParam& t, double b1, double b2) {
 // kGradeRadius) is mapped to kGradeRadius (m / kGradeRadius)^grade along its ray from the
 // corner. Along a mesh edge out of a graded vertex every face sharing the edge grades the edge
 // parameter by the same function, so shared grid points stay shared (watertight).
-Vec2 gridPoint(const CornerWarps& warps, int ptex, int a, int b, int G) {
-  double u = double(a) / G, v = double(b) / G;
+Vec2 gridPoint(const CornerWarps& warps, int ptex, double u, double v) {
   for (int c = 0; c < 4; ++c) {
     const Warp& w = warps[ptex][c];
     if (w.grade == 1.0f) continue;
@@ -176,6 +176,9 @@ Vec2 gridPoint(const CornerWarps& warps, int ptex, int a, int b, int G) {
     v = uv.y();
   }
   return {u, v};
+}
+Vec2 gridPoint(const CornerWarps& warps, int ptex, int a, int b, int G) {
+  return gridPoint(warps, ptex, double(a) / G, double(b) / G);
 }
 
 // The two triangles of grid cell (a, b) of a G x G grid on a ptex face, split along the shorter
@@ -232,82 +235,127 @@ double cellError(const subd::LimitSurface& surface, const CornerWarps& warps, in
   return worst;
 }
 
-// The measured error of an N-segment tessellation: on every ptex face, the four corner cells
-// (next to extraordinary vertices the surface is not C2 and a corner cell is the worst) and a
-// spread of interior cells.
-double measuredError(const subd::LimitSurface& surface, const CornerWarps& warps, int N) {
-  const mesh::ControlMesh& mesh = surface.mesh();
-  return tbb::parallel_reduce(
-      tbb::blocked_range<int>(0, mesh.ptexFaceCount()), 0.0,
-      [&](const tbb::blocked_range<int>& range, double worst) {
-        for (int p = range.begin(); p < range.end(); ++p) {
-          if (!surface.hasSurface(p)) continue;
-          const int G = mesh.faceSize(mesh.ptexFaceOf(p)) == 4 ? N : N / 2;
-          constexpr int kSpread = 4;
-          std::vector<std::pair<int, int>> cells = {{0, 0}, {G - 1, 0}, {G - 1, G - 1}, {0, G - 1}};
-          for (int i = 0; i < kSpread; ++i)
-            for (int j = 0; j < kSpread; ++j)
-              cells.emplace_back((2 * i + 1) * G / (2 * kSpread), (2 * j + 1) * G / (2 * kSpread));
-          for (auto [a, b] : cells) worst = std::max(worst, cellError(surface, warps, p, a, b, G));
-        }
-        return worst;
-      },
-      [](double a, double b) { return std::max(a, b); });
+// The measured error of a G x G grid on ptex face p: its four corner cells (next to
+// extraordinary vertices the surface is not C2 and a corner cell is the worst) and a spread of
+// interior cells.
+double faceError(const subd::LimitSurface& surface, const CornerWarps& warps, int p, int G) {
+  constexpr int kSpread = 4;
+  double worst = 0.0;
+  const int corners[4][2] = {{0, 0}, {G - 1, 0}, {G - 1, G - 1}, {0, G - 1}};
+  for (const auto& c : corners)
+    worst = std::max(worst, cellError(surface, warps, p, c[0], c[1], G));
+  for (int i = 0; i < kSpread; ++i)
+    for (int j = 0; j < kSpread; ++j)
+      worst = std::max(worst, cellError(surface, warps, p, (2 * i + 1) * G / (2 * kSpread),
+                                        (2 * j + 1) * G / (2 * kSpread), G));
+  return worst;
 }
 
-// Segments per full mesh edge so that every ptex face's grid is within `tolerance`: a first
-// guess from second derivatives, then raised until the measured error is within the tolerance.
-int chooseSegments(const subd::LimitSurface& surface, const CornerWarps& warps, double tolerance,
-                   const TessellationOptions& options) {
-  const mesh::ControlMesh& mesh = surface.mesh();
-  const int lo = std::max(2, evenUp(options.minSegmentsPerEdge));
-  const int hi = std::max(lo, evenDown(options.maxSegmentsPerEdge));
-  const int guess = tbb::parallel_reduce(
-      tbb::blocked_range<int>(0, mesh.ptexFaceCount()), 0,
-      [&](const tbb::blocked_range<int>& range, int best) {
-        for (int p = range.begin(); p < range.end(); ++p) {
-          if (!surface.hasSurface(p)) continue;
-          const double c = kCurvatureSafety * curvatureBound(surface, p);
-          // Grid spacing h on the ptex face: error h^2 / 6 * c <= tolerance.
-          const double perSide = std::sqrt(c / (6.0 * tolerance));
-          const bool quad = mesh.faceSize(mesh.ptexFaceOf(p)) == 4;
-          // An n-gon sub-face spans half of each of its two edges.
-          const double perEdge = quad ? perSide : 2.0 * perSide;
-          const int n = perEdge >= hi ? hi : static_cast<int>(std::ceil(perEdge));
-          best = std::max(best, n);
-        }
-        return best;
-      },
-      [](int a, int b) { return std::max(a, b); });
-  int N = std::clamp(evenUp(guess), lo, hi);
+// Segments per side of ptex face p so that its grid is within `tolerance`: a first guess from
+// its second derivatives, then raised until its measured error is within the tolerance.
+// `lo` and `hi` are per full mesh edge (even); an n-gon sub-face spans half of each of its two
+// edges. Quads get an even count, so that the edge's midpoint is a grid point as on n-gons.
+struct FaceNeed {
+  int segments = 0;
+  double error = 0.0;
+};
+
+FaceNeed faceSegments(const subd::LimitSurface& surface, const CornerWarps& warps, int p,
+                      double tolerance, int lo, int hi) {
+  const bool quad = surface.mesh().faceSize(surface.mesh().ptexFaceOf(p)) == 4;
+  const int loSide = quad ? lo : lo / 2, hiSide = quad ? hi : hi / 2;
+  auto legal = [&](double n) {
+    const int G = n >= hiSide ? hiSide : std::max(loSide, static_cast<int>(std::ceil(n)));
+    return quad ? std::min(hiSide, evenUp(G)) : G;
+  };
+  // Grid spacing h on the ptex face: error h^2 / 6 * c <= tolerance.
+  const double c = kCurvatureSafety * curvatureBound(surface, p);
+  int G = legal(std::sqrt(c / (6.0 * tolerance)));
   // The measured error is sampled, so aim a little below the tolerance.
   constexpr double kTarget = 0.8;
+  double error = 0.0;
   for (int round = 0; round < 8; ++round) {
-    const double error = measuredError(surface, warps, N);
-    log(LogLevel::Info, "tessellation: " + std::to_string(N) + " segments per edge (estimate " +
-                            std::to_string(guess) + "): measured error " + std::to_string(error) +
-                            ", tolerance " + std::to_string(tolerance));
-    if (error <= kTarget * tolerance) break;
-    if (N == hi) {
-      log(LogLevel::Warning, "tessellation: " + std::to_string(hi) +
-                                 " segments per edge leave an error of " + std::to_string(error) +
-                                 " above the tolerance " + std::to_string(tolerance));
-      break;
-    }
+    error = faceError(surface, warps, p, G);
+    if (error <= kTarget * tolerance || G == hiSide) break;
     // The error falls like h^2 where the surface is smooth and like h^(4/3) or slower next to
     // extraordinary vertices; grow by the slower rate.
     const double grow = std::max(1.15, std::pow(error / (kTarget * tolerance), 0.75));
-    N = std::clamp(evenUp(static_cast<int>(std::ceil(N * grow))), lo, hi);
+    G = legal(G * grow);
   }
-  return N;
+  return {G, error};
 }
 
-// One grid cell: its vertex indices (00, 10, 11, 01) and where it lies on its ptex face.
-struct Cell {
-  int ptex;
-  int a, b, G;
-  uint32_t v[4];
+// The segment counts of every ptex face's sides and interior. A mesh edge has one count (per
+// full edge, even), the finest that either of its faces needs, and so has an n-gon's spoke;
+// a face whose sides are finer than its own interior is stitched to them by a ring of
+// triangles (Tessellation::build), so neighbouring faces share every edge vertex.
+struct Rates {
+  std::vector<int> face;   // per ptex face: segments per side of its interior grid
+  std::vector<int> edge;   // per mesh edge: segments along the whole edge (even)
+  std::vector<int> spoke;  // per n-gon half-edge h (faceOffset(f) + j): spoke j of face f
+  int finest = 0;          // the largest edge count
 };
+
+Rates chooseRates(const subd::LimitSurface& surface, const CornerWarps& warps, double tolerance,
+                  const TessellationOptions& options) {
+  const mesh::ControlMesh& mesh = surface.mesh();
+  const int lo = std::max(2, evenUp(options.minSegmentsPerEdge));
+  const int hi = std::max(lo, evenDown(options.maxSegmentsPerEdge));
+  Rates rates;
+  rates.face.assign(mesh.ptexFaceCount(), 0);
+  std::vector<double> errors(mesh.ptexFaceCount(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.ptexFaceCount()),
+                    [&](const tbb::blocked_range<int>& range) {
+                      for (int p = range.begin(); p < range.end(); ++p) {
+                        if (!surface.hasSurface(p)) continue;
+                        const FaceNeed need = faceSegments(surface, warps, p, tolerance, lo, hi);
+                        rates.face[p] = need.segments;
+                        errors[p] = need.error;
+                      }
+                    });
+  const double worst = *std::max_element(errors.begin(), errors.end());
+  if (worst > tolerance)
+    log(LogLevel::Warning, "tessellation: " + std::to_string(hi) +
+                               " segments per edge leave an error of " + std::to_string(worst) +
+                               " above the tolerance " + std::to_string(tolerance));
+  rates.edge.assign(mesh.edgeCount(), 0);
+  rates.spoke.assign(mesh.faceOffset(mesh.faceCount() - 1) + mesh.faceSize(mesh.faceCount() - 1),
+                     0);
+  for (int f = 0; f < mesh.faceCount(); ++f) {
+    if (mesh.isHole(f)) continue;
+    const int n = mesh.faceSize(f), first = mesh.firstPtexFace(f), offset = mesh.faceOffset(f);
+    for (int j = 0; j < n; ++j) {
+      // A quad's own count spans the edge; each of an n-gon's sub-faces spans half of edges j
+      // and j - 1, and spokes j (with sub-face j + 1) and j - 1.
+      const int need = n == 4 ? rates.face[first] : 2 * rates.face[first + j];
+      const int next = n == 4 ? need : 2 * rates.face[first + (j + 1) % n];
+      int& e = rates.edge[mesh.halfedgeEdge(offset + j)];
+      e = std::max({e, need, next});
+      if (n != 4) rates.spoke[offset + j] = std::max(need, next) / 2;
+    }
+  }
+  rates.finest = *std::max_element(rates.edge.begin(), rates.edge.end());
+  log(LogLevel::Info, "tessellation: up to " + std::to_string(rates.finest) +
+                          " segments per edge; worst measured error " + std::to_string(worst) +
+                          ", tolerance " + std::to_string(tolerance));
+  return rates;
+}
+
+// The sides of a ptex face, counter-clockwise: 0 is v = 0 (u rising), 1 is u = 1 (v rising), 2
+// is v = 1 (u falling), 3 is u = 0 (v falling). The (u, v) of point i of r along side s:
+Vec2 sidePoint(int side, int i, int r) {
+  const double t = double(i) / r;
+  switch (side) {
+    case 0:
+      return {t, 0.0};
+    case 1:
+      return {1.0, t};
+    case 2:
+      return {1.0 - t, 1.0};
+    default:
+      return {0.0, 1.0 - t};
+  }
+}
 
 }  // namespace
 
@@ -321,23 +369,23 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
   out.frame_ = LocalFrame::around(mesh.bounds());
   ASPECT_CHECK_MSG(out.tolerance_ > 0.0, "relativeTolerance must be positive");
   const CornerWarps warps = cornerWarps(surface);
-  const int N = chooseSegments(surface, warps, out.tolerance_, options);
-  out.segmentsPerEdge_ = N;
-  const int half = N / 2;
+  const Rates rates = chooseRates(surface, warps, out.tolerance_, options);
+  out.segmentsPerEdge_ = rates.finest;
+  out.edgeSegments_ = rates.edge;
 
   // Vertices shared between ptex faces are created once, under a key of the element they lie
-  // on: mesh vertex, (edge, index along the edge from edgeVertex(e, 0)), (n-gon, spoke, index
+  // on: mesh vertex, (edge, index along the edge from edgeVertex(e, 0)), (n-gon spoke, index
   // from the edge midpoint), n-gon centre. Each remembers one ptex coordinate to evaluate.
   std::vector<int> vertexSlot(mesh.vertexCount(), -1);
-  std::vector<int> edgeSlot(static_cast<size_t>(mesh.edgeCount()) * (N - 1), -1);
+  std::vector<size_t> edgeBase(mesh.edgeCount() + 1, 0);
+  for (int e = 0; e < mesh.edgeCount(); ++e)
+    edgeBase[e + 1] = edgeBase[e] + std::max(0, rates.edge[e] - 1);
+  std::vector<int> edgeSlot(edgeBase.back(), -1);
   std::vector<int> centreSlot(mesh.faceCount(), -1);
-  std::vector<int> spokeBase(mesh.faceCount(), -1);
-  std::vector<int> spokeSlot;
-  for (int f = 0; f < mesh.faceCount(); ++f)
-    if (mesh.faceSize(f) != 4 && !mesh.isHole(f) && half > 1) {
-      spokeBase[f] = static_cast<int>(spokeSlot.size());
-      spokeSlot.resize(spokeSlot.size() + static_cast<size_t>(mesh.faceSize(f)) * (half - 1), -1);
-    }
+  std::vector<size_t> spokeBase(rates.spoke.size() + 1, 0);
+  for (size_t h = 0; h < rates.spoke.size(); ++h)
+    spokeBase[h + 1] = spokeBase[h] + std::max(0, rates.spoke[h] - 1);
+  std::vector<int> spokeSlot(spokeBase.back(), -1);
   std::vector<subd::PtexCoord> coords;
 
   auto slotIndex = [&](int& slot, const subd::PtexCoord& at) -> uint32_t {
@@ -349,72 +397,91 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
   };
   // Point k (0..N) along half-edge h, counted from its first vertex.
   auto edgePoint = [&](int h, int k, const subd::PtexCoord& at) -> uint32_t {
-    const int from = mesh.halfedgeFrom(h);
+    const int from = mesh.halfedgeFrom(h), e = mesh.halfedgeEdge(h), N = rates.edge[e];
     if (k == 0) return slotIndex(vertexSlot[from], at);
     if (k == N) return slotIndex(vertexSlot[mesh.halfedgeTo(h)], at);
-    const int e = mesh.halfedgeEdge(h);
     const int canonical = from == mesh.edgeVertex(e, 0) ? k : N - k;
-    return slotIndex(edgeSlot[static_cast<size_t>(e) * (N - 1) + (canonical - 1)], at);
+    return slotIndex(edgeSlot[edgeBase[e] + (canonical - 1)], at);
   };
-  // Point i (0..half) along spoke j of n-gon f, from the midpoint of edge j to the centre.
+  // Point i along spoke j of n-gon f, from the midpoint of edge j to the centre.
   auto spokePoint = [&](int f, int j, int i, const subd::PtexCoord& at) -> uint32_t {
-    if (i == 0) return edgePoint(mesh.faceOffset(f) + j, half, at);
-    if (i == half) return slotIndex(centreSlot[f], at);
-    return slotIndex(spokeSlot[spokeBase[f] + j * (half - 1) + (i - 1)], at);
+    const int h = mesh.faceOffset(f) + j, S = rates.spoke[h];
+    if (i == 0) return edgePoint(h, rates.edge[mesh.halfedgeEdge(h)] / 2, at);
+    if (i == S) return slotIndex(centreSlot[f], at);
+    return slotIndex(spokeSlot[spokeBase[h] + (i - 1)], at);
   };
 
-  auto fresh = [&](const subd::PtexCoord& at) {
-    coords.push_back(at);
-    return static_cast<uint32_t>(coords.size() - 1);
+  // One ptex face's points: its four sides (counter-clockwise, each from its first corner) and,
+  // row by row, its interior grid points (a, b) for a, b in 1..G-1.
+  struct FacePoints {
+    int ptex = 0, G = 0;
+    int side[4] = {0, 0, 0, 0};     // segments per side
+    std::vector<uint32_t> ring[4];  // side + 1 points each
+    uint32_t interior = 0;          // index of the first interior point
+    bool uniform() const { return side[0] == G && side[1] == G && side[2] == G && side[3] == G; }
+    uint32_t inner(int a, int b) const { return interior + uint32_t((b - 1) * (G - 1) + (a - 1)); }
+    // Grid point (a, b) of a uniform face.
+    uint32_t grid(int a, int b) const {
+      if (b == 0) return ring[0][a];
+      if (a == G) return ring[1][b];
+      if (b == G) return ring[2][G - a];
+      if (a == 0) return ring[3][G - b];
+      return inner(a, b);
+    }
+  };
+  auto pointsOf = [&](int f, int j, FacePoints& fp) {
+    const int n = mesh.faceSize(f), offset = mesh.faceOffset(f), prev = (j + n - 1) % n;
+    fp.ptex = mesh.firstPtexFace(f) + j;
+    fp.G = rates.face[fp.ptex];
+    if (n == 4) {
+      for (int s = 0; s < 4; ++s) fp.side[s] = rates.edge[mesh.halfedgeEdge(offset + s)];
+    } else {
+      fp.side[0] = rates.edge[mesh.halfedgeEdge(offset + j)] / 2;
+      fp.side[1] = rates.spoke[offset + j];
+      fp.side[2] = rates.spoke[offset + prev];
+      fp.side[3] = rates.edge[mesh.halfedgeEdge(offset + prev)] / 2;
+    }
+    // A face finer at its sides than inside keeps at least one interior point to stitch to.
+    if (!fp.uniform()) fp.G = std::max(fp.G, 2);
+    for (int s = 0; s < 4; ++s) {
+      const int r = fp.side[s];
+      fp.ring[s].resize(r + 1);
+      for (int i = 0; i <= r; ++i) {
+        const Vec2 uv = sidePoint(s, i, r);
+        const Vec2 w = gridPoint(warps, fp.ptex, uv.x(), uv.y());
+        const subd::PtexCoord at{fp.ptex, w.x(), w.y()};
+        uint32_t index;
+        if (n == 4) {
+          index = edgePoint(offset + s, i, at);
+        } else if (s == 0) {  // along edge j, from corner j to its midpoint
+          index = edgePoint(offset + j, i, at);
+        } else if (s == 1) {  // spoke j, from the midpoint of edge j to the centre
+          index = spokePoint(f, j, i, at);
+        } else if (s == 2) {  // spoke j-1, from the centre to the midpoint of edge j-1
+          index = spokePoint(f, prev, r - i, at);
+        } else {  // along edge j-1, from its midpoint to corner j
+          index =
+              edgePoint(offset + prev, rates.edge[mesh.halfedgeEdge(offset + prev)] / 2 + i, at);
+        }
+        fp.ring[s][i] = index;
+      }
+    }
   };
 
-  std::vector<Cell> cells;
-  std::vector<uint32_t> grid;
+  // Pass 1: every point, and where each face's interior points begin.
+  std::vector<uint32_t> interiorOf(mesh.ptexFaceCount(), 0);
+  FacePoints fp;
   for (int f = 0; f < mesh.faceCount(); ++f) {
     if (mesh.isHole(f)) continue;
     const int n = mesh.faceSize(f);
-    const int offset = mesh.faceOffset(f);
-    const bool quad = n == 4;
-    const int G = quad ? N : half;  // segments per ptex face side
-    for (int j = 0; j < (quad ? 1 : n); ++j) {
-      const int ptex = mesh.firstPtexFace(f) + j;
-      grid.assign(static_cast<size_t>(G + 1) * (G + 1), 0);
-      for (int b = 0; b <= G; ++b)
-        for (int a = 0; a <= G; ++a) {
-          const Vec2 uv = gridPoint(warps, ptex, a, b, G);
-          const subd::PtexCoord at{ptex, uv.x(), uv.y()};
-          uint32_t index;
-          if (quad) {
-            if (b == 0)
-              index = edgePoint(offset + 0, a, at);
-            else if (a == G)
-              index = edgePoint(offset + 1, b, at);
-            else if (b == G)
-              index = edgePoint(offset + 2, G - a, at);
-            else if (a == 0)
-              index = edgePoint(offset + 3, G - b, at);
-            else
-              index = fresh(at);
-          } else {
-            const int prev = (j + n - 1) % n;
-            if (b == 0)  // along edge j, from corner j to its midpoint
-              index = edgePoint(offset + j, a, at);
-            else if (a == 0)  // along edge j-1, from its midpoint to corner j
-              index = edgePoint(offset + prev, N - b, at);
-            else if (a == G)  // spoke j: u = 1, from the midpoint of edge j to the centre
-              index = spokePoint(f, j, b, at);
-            else if (b == G)  // spoke j-1: v = 1
-              index = spokePoint(f, prev, a, at);
-            else
-              index = fresh(at);
-          }
-          grid[static_cast<size_t>(b) * (G + 1) + a] = index;
+    for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
+      pointsOf(f, j, fp);
+      interiorOf[fp.ptex] = static_cast<uint32_t>(coords.size());
+      for (int b = 1; b < fp.G; ++b)
+        for (int a = 1; a < fp.G; ++a) {
+          const Vec2 w = gridPoint(warps, fp.ptex, double(a) / fp.G, double(b) / fp.G);
+          coords.push_back({fp.ptex, w.x(), w.y()});
         }
-      auto at = [&](int a, int b) { return grid[static_cast<size_t>(b) * (G + 1) + a]; };
-      for (int b = 0; b < G; ++b)
-        for (int a = 0; a < G; ++a)
-          cells.push_back(
-              {ptex, a, b, G, {at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)}});
     }
   }
 
@@ -431,22 +498,107 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
             static_cast<float>((points[i].P[k] - out.frame_.origin[k]) / out.frame_.unit);
     for (size_t i = 0; i < count; ++i) out.bounds_.add(points[i].P);
   }
+  std::vector<subd::PtexCoord>().swap(coords);
 
-  // Two triangles per cell, split along the shorter diagonal.
+  // Pass 2: the triangles. Grid cells split along their shorter diagonal; the ring between a
+  // face's sides and its interior grid zipped side by side.
   auto position = [&](uint32_t v) {
     return Vec3f(out.vertices_[3 * v], out.vertices_[3 * v + 1], out.vertices_[3 * v + 2]);
   };
-  out.triangles_.reserve(cells.size() * 6);
-  out.params_.reserve(cells.size() * 2);
-  for (const Cell& c : cells) {
-    const bool main = (position(c.v[0]) - position(c.v[2])).squaredNorm() <=
-                      (position(c.v[1]) - position(c.v[3])).squaredNorm();
+  auto addCell = [&](const FacePoints& p, int a, int b, const uint32_t v[4]) {
+    const bool main = (position(v[0]) - position(v[2])).squaredNorm() <=
+                      (position(v[1]) - position(v[3])).squaredNorm();
     TriangleParam tris[2];
     int corners[2][3];
-    splitCell(c.ptex, c.a, c.b, c.G, main, warps, tris, corners);
+    splitCell(p.ptex, a, b, p.G, main, warps, tris, corners);
     for (int t = 0; t < 2; ++t) {
-      for (int k = 0; k < 3; ++k) out.triangles_.push_back(c.v[corners[t][k]]);
+      for (int k = 0; k < 3; ++k) out.triangles_.push_back(v[corners[t][k]]);
       out.params_.push_back(tris[t]);
+    }
+  };
+  auto addTriangle = [&](int ptex, const uint32_t v[3], const Vec2 uv[3]) {
+    TriangleParam t;
+    t.ptexFace = ptex;
+    for (int k = 0; k < 3; ++k) {
+      out.triangles_.push_back(v[k]);
+      t.u[k] = static_cast<float>(uv[k].x());
+      t.v[k] = static_cast<float>(uv[k].y());
+    }
+    assignWarp(warps, &t);
+    out.params_.push_back(t);
+  };
+  for (int f = 0; f < mesh.faceCount(); ++f) {
+    if (mesh.isHole(f)) continue;
+    const int n = mesh.faceSize(f);
+    for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
+      pointsOf(f, j, fp);
+      fp.interior = interiorOf[fp.ptex];
+      const int G = fp.G;
+      if (fp.uniform()) {
+        for (int b = 0; b < G; ++b)
+          for (int a = 0; a < G; ++a) {
+            const uint32_t v[4] = {fp.grid(a, b), fp.grid(a + 1, b), fp.grid(a + 1, b + 1),
+                                   fp.grid(a, b + 1)};
+            addCell(fp, a, b, v);
+          }
+        continue;
+      }
+      // The interior grid's own cells, then one strip per side between the side's points and
+      // the interior grid's outermost row, which runs from (1, 1) to (G-1, 1) in side 0's
+      // orientation. Each strip is zipped: the next triangle advances along whichever row's
+      // next point comes first along the side. Strips meet on the diagonal from a face corner
+      // to the interior corner next to it.
+      for (int b = 1; b < G - 1; ++b)
+        for (int a = 1; a < G - 1; ++a) {
+          const uint32_t v[4] = {fp.inner(a, b), fp.inner(a + 1, b), fp.inner(a + 1, b + 1),
+                                 fp.inner(a, b + 1)};
+          addCell(fp, a, b, v);
+        }
+      const int m = G - 2;  // segments along the interior row
+      for (int s = 0; s < 4; ++s) {
+        // Interior row point i (0..m) of side s, counter-clockwise like the side.
+        auto innerAB = [&](int i) -> std::pair<int, int> {
+          switch (s) {
+            case 0:
+              return {1 + i, 1};
+            case 1:
+              return {G - 1, 1 + i};
+            case 2:
+              return {G - 1 - i, G - 1};
+            default:
+              return {1, G - 1 - i};
+          }
+        };
+        auto innerPoint = [&](int i, uint32_t* index, Vec2* uv) {
+          const auto [a, b] = innerAB(i);
+          *index = fp.inner(a, b);
+          *uv = gridPoint(warps, fp.ptex, double(a) / G, double(b) / G);
+        };
+        auto outerPoint = [&](int i, uint32_t* index, Vec2* uv) {
+          *index = fp.ring[s][i];
+          const Vec2 p = sidePoint(s, i, fp.side[s]);
+          *uv = gridPoint(warps, fp.ptex, p.x(), p.y());
+        };
+        const int r = fp.side[s];
+        int i = 0, k = 0;  // outer, inner
+        while (i < r || k < m) {
+          // Positions along the side, in [0, 1]: outer i / r, inner (1 + k) / G.
+          const bool outer = k == m || (i < r && double(i + 1) / r <= double(2 + k) / G);
+          uint32_t v[3];
+          Vec2 uv[3];
+          outerPoint(i, &v[0], &uv[0]);
+          if (outer) {
+            outerPoint(i + 1, &v[1], &uv[1]);
+            innerPoint(k, &v[2], &uv[2]);
+            ++i;
+          } else {
+            innerPoint(k + 1, &v[1], &uv[1]);
+            innerPoint(k, &v[2], &uv[2]);
+            ++k;
+          }
+          addTriangle(fp.ptex, v, uv);
+        }
+      }
     }
   }
   return out;

@@ -40,7 +40,9 @@ subd::LimitSurface surfaceOf(mesh::MeshData data) {
   return std::move(s).value();
 }
 
-Vec3 vertex(const Tessellation& t, uint32_t i) { return t.vertex(int(i)); }
+Vec3 vertex(const Tessellation& t, uint32_t i) {
+  return t.vertex(int(i));
+}
 
 Vec3 corner(const Tessellation& t, int tri, int k) {
   return vertex(t, t.triangles()[3 * tri + k]);
@@ -73,6 +75,22 @@ std::vector<Named> closedMeshes() {
   return out;
 }
 
+// A torus with one vertex pulled far out: the faces around it are much more curved than the
+// rest, so their grids are finer and their neighbours are stitched to them.
+mesh::MeshData spikedTorusData() {
+  mesh::MeshData data = test::torusData(12, 8);
+  data.positions[0] *= 2.5;
+  return data;
+}
+
+// And a flat grid with one raised vertex: flat faces need the fewest segments.
+mesh::MeshData bumpGridData() {
+  mesh::MeshData data = test::gridData(8);
+  for (Vec3& p : data.positions)
+    if (std::abs(p.x() - 0.5) < 1e-9 && std::abs(p.y() - 0.5) < 1e-9) p.z() = 0.4;
+  return data;
+}
+
 void expectClosedOrientedManifold(const subd::LimitSurface& surface, const std::string& name) {
   const Tessellation t = Tessellation::build(surface);
   ASSERT_GT(t.triangleCount(), 0) << name;
@@ -93,6 +111,7 @@ void expectClosedOrientedManifold(const subd::LimitSurface& surface, const std::
 
 TEST(Tessellation, ClosedMeshesGiveClosedOrientedManifolds) {
   for (auto& [name, data] : closedMeshes()) expectClosedOrientedManifold(surfaceOf(data), name);
+  expectClosedOrientedManifold(surfaceOf(spikedTorusData()), "spiked torus");
   for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok()) << s.error().message;
@@ -112,11 +131,7 @@ TEST(Tessellation, GridSizesFollowTheSegmentCount) {
   EXPECT_EQ(t.vertices().size(), 3u * t.vertexCount() + 4u);  // 16 bytes of padding
   EXPECT_NEAR(t.tolerance(), 2e-4 * cube.mesh().bounds().diagonal(), 1e-15);
 
-  // Pentagons: two pentagons of 5 sub-faces of (N/2)^2 cells, five quads of N^2.
-  const auto prism = surfaceOf(test::pentagonalPrismData());
-  const Tessellation p = Tessellation::build(prism);
-  const int M = p.segmentsPerEdge() / 2;
-  EXPECT_EQ(p.triangleCount(), 2 * (2 * 5 * M * M) + 5 * 2 * (2 * M) * (2 * M));
+  for (int e = 0; e < cube.mesh().edgeCount(); ++e) EXPECT_EQ(t.segmentsOnEdge(e), N);
 
   // A finer tolerance never coarsens the grid; the bounds are honoured (and made even).
   TessellationOptions fine;
@@ -156,6 +171,8 @@ void expectCornersOnSurface(const subd::LimitSurface& surface, const std::string
 TEST(Tessellation, PtexOfCornersReproducesTheVertices) {
   for (auto& [name, data] : closedMeshes()) expectCornersOnSurface(surfaceOf(data), name);
   expectCornersOnSurface(surfaceOf(test::gridData(3)), "grid");
+  expectCornersOnSurface(surfaceOf(spikedTorusData()), "spiked torus");
+  expectCornersOnSurface(surfaceOf(bumpGridData()), "bump grid");
   for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
     ASSERT_TRUE(s.ok());
@@ -192,6 +209,7 @@ TEST(Tessellation, TrianglesAreWithinTheToleranceOfTheLimitSurface) {
   expectWithinTolerance(surfaceOf(test::fanDiskData(3)), "fan of 3");
   expectWithinTolerance(surfaceOf(test::fanDiskData(5)), "fan of 5");
   expectWithinTolerance(surfaceOf(test::fanDiskData(7)), "fan of 7");
+  expectWithinTolerance(surfaceOf(spikedTorusData()), "spiked torus");
   {
     // Next to a boundary extraordinary vertex the surface mixes two powers of r (the boundary
     // curve moves like r, the interior like r^0.8), which no single characteristic map
@@ -210,6 +228,32 @@ TEST(Tessellation, TrianglesAreWithinTheToleranceOfTheLimitSurface) {
     ASSERT_TRUE(s.ok());
     expectWithinTolerance(*s, name);
   }
+}
+
+TEST(Tessellation, EachFaceIsAsFineAsItsOwnCurvatureNeeds) {
+  const auto grid = surfaceOf(bumpGridData());
+  const Tessellation t = Tessellation::build(grid);
+  const mesh::ControlMesh& mesh = grid.mesh();
+  int coarsest = 1 << 30;
+  for (int e = 0; e < mesh.edgeCount(); ++e) {
+    EXPECT_EQ(t.segmentsOnEdge(e) % 2, 0);
+    coarsest = std::min(coarsest, t.segmentsOnEdge(e));
+  }
+  // Far from the bump the grid is flat: the fewest segments. Next to it, many more.
+  EXPECT_EQ(coarsest, 2);
+  EXPECT_GE(t.segmentsPerEdge(), 8 * coarsest);
+  // So the whole costs a fraction of one grid as fine as the finest face everywhere.
+  const int uniform = 2 * mesh.faceCount() * t.segmentsPerEdge() * t.segmentsPerEdge();
+  EXPECT_LT(t.triangleCount(), uniform / 4) << t.triangleCount() << " of " << uniform;
+  expectWithinTolerance(grid, "bump grid");
+
+  // Every edge has the finer count of its two faces; the coarser face stitches to it.
+  const auto torus = surfaceOf(spikedTorusData());
+  const Tessellation s = Tessellation::build(torus);
+  std::set<int> counts;
+  for (int e = 0; e < torus.mesh().edgeCount(); ++e) counts.insert(s.segmentsOnEdge(e));
+  EXPECT_GE(counts.size(), 3u);
+  expectClosedOrientedManifold(torus, "spiked torus");
 }
 
 // Triangle normals agree with the limit surface's outward normal.
@@ -243,6 +287,8 @@ TEST(Tessellation, CreasedMeshesAreClosedAndWithinTolerance) {
 
 TEST(Tessellation, TrianglesFaceOutward) {
   for (auto& [name, data] : closedMeshes()) expectOutward(surfaceOf(data), name, true);
+  expectOutward(surfaceOf(spikedTorusData()), "spiked torus", true);
+  expectOutward(surfaceOf(bumpGridData()), "bump grid", false);
   expectOutward(surfaceOf(test::gridData(4)), "grid", false);
   for (const std::string& name : test::closedExamples()) {
     auto s = subd::LimitSurface::create(test::loadExample(name));
@@ -300,9 +346,10 @@ TEST(Tessellation, OpenGridBoundaryLiesOnTheLimitBoundary) {
     const int f = mesh.ptexFaceOf(p.ptexFace);
     EXPECT_TRUE(mesh.isBoundaryEdge(mesh.halfedgeEdge(mesh.faceOffset(f) + side)));
   }
-  int boundaryMeshEdges = 0;
-  for (int e = 0; e < mesh.edgeCount(); ++e) boundaryMeshEdges += mesh.isBoundaryEdge(e);
-  EXPECT_EQ(diskBoundary, boundaryMeshEdges * d.segmentsPerEdge());
+  int boundarySegments = 0;
+  for (int e = 0; e < mesh.edgeCount(); ++e)
+    if (mesh.isBoundaryEdge(e)) boundarySegments += d.segmentsOnEdge(e);
+  EXPECT_EQ(diskBoundary, boundarySegments);
 }
 
 TEST(Tessellation, HoleFacesHaveNoTriangles) {

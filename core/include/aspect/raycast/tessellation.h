@@ -1,10 +1,16 @@
 #pragma once
 // A watertight triangle tessellation of the limit surface for ray casting: every ptex face becomes
-// a regular grid (graded toward vertices where the surface grows much faster than linearly, the
-// cusps of infinitely sharp corner tags), and grid vertices on shared boundaries (mesh edges, n-gon
-// spokes, corners) are evaluated once and shared, so neighbouring faces meet without cracks. Each
-// triangle remembers its ptex face and the (u, v) of its corners, so a hit maps back to the exact
-// surface parameter.
+// a regular grid as fine as its own curvature needs (graded toward vertices where the surface
+// grows much faster than linearly, the cusps of infinitely sharp corner tags). Each mesh edge and
+// n-gon spoke has one segment count, the finer of its two faces'; a face whose sides are finer
+// than its interior is stitched to them by a ring of triangles. Points on shared boundaries
+// (mesh edges, spokes, corners) are evaluated once and shared, so neighbouring faces meet
+// without cracks. Each triangle remembers its ptex face and the (u, v) of its corners, so a hit
+// maps back to the exact surface parameter.
+//
+// Written here rather than with OpenSubdiv's Bfr::Tessellation: every triangle must lie in one
+// ptex face (Bfr tessellates an n-gon as a whole) and carry the characteristic-map warp and
+// corner grading below, which Bfr's patterns know nothing of.
 
 #include <cstdint>
 #include <vector>
@@ -58,6 +64,9 @@ class Tessellation {
   const std::vector<uint32_t>& triangles() const { return triangles_; }  // 3 indices each
   int triangleCount() const { return static_cast<int>(params_.size()); }
   const TriangleParam& param(int triangle) const { return params_[triangle]; }
+  // Segments along mesh edge e, and the most along any edge. Each ptex face's grid follows its own
+  // curvature; an edge takes the finer of its two faces' counts.
+  int segmentsOnEdge(int e) const { return edgeSegments_[e]; }
   int segmentsPerEdge() const { return segmentsPerEdge_; }
   double tolerance() const { return tolerance_; }  // absolute, world units
   // The bounding box of the limit surface's grid points (tighter than the control mesh's).
@@ -73,6 +82,7 @@ class Tessellation {
   int vertexCount_ = 0;
   std::vector<uint32_t> triangles_;
   std::vector<TriangleParam> params_;
+  std::vector<int> edgeSegments_;
   int segmentsPerEdge_ = 0;
   double tolerance_ = 0.0;
   Bounds3 bounds_;
