@@ -33,6 +33,9 @@ auto inArena(int threads, F&& f) {
 }
 
 nlohmann::json benchGeometry(const BenchOptions& options);
+// One row of benchGeometry's scaling table (run by it in a child process): a generated mesh of
+// `kind` quads, triangles or valence and `size` faces (or the valence), opened step by step.
+nlohmann::json benchScalingRow(const std::string& kind, int size);
 // `views`: a folder with NAME.camera.json and NAME.png for the fish's nine views, and between/.
 nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesystem::path& views);
 

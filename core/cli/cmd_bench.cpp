@@ -18,15 +18,32 @@ void addBenchCommand(CLI::App& app) {
   struct Args {
     std::string mesh = std::string(ASPECT_EXAMPLES_DIR) + "/fish.obj";
     std::string output;
+    std::string scalingRow;
     bool quick = false;
   };
   auto args = std::make_shared<Args>();
   geometry->add_option("--mesh", args->mesh, "Input control mesh")->capture_default_str();
   geometry->add_option("-o,--output", args->output, "Also write the JSON to this file");
-  geometry->add_flag("--quick", args->quick, "Fewer repetitions (smoke test)");
+  geometry->add_flag("--quick", args->quick,
+                     "Fewer repetitions, and a scaling table of 1,000 faces only (smoke test)");
+  geometry->add_option("--scaling-row", args->scalingRow,
+                       "Only open one generated mesh, KIND:SIZE (quads, triangles or valence), "
+                       "and print its row of the scaling table");
   geometry->callback([args] {
     if (!args->output.empty()) refuseProjectOutput(args->output);
-    nlohmann::json result = benchGeometry({args->mesh, args->quick});
+    nlohmann::json result;
+    if (!args->scalingRow.empty()) {
+      const size_t colon = args->scalingRow.find(':');
+      int size = 0;
+      try {
+        size = std::stoi(args->scalingRow.substr(colon == std::string::npos ? 0 : colon + 1));
+      } catch (const std::exception&) {
+        throw BadInput{"--scaling-row: \"" + args->scalingRow + "\" is not KIND:SIZE"};
+      }
+      result = benchScalingRow(args->scalingRow.substr(0, colon), size);
+    } else {
+      result = benchGeometry({args->mesh, args->quick});
+    }
     const std::string text = result.dump(2) + "\n";
     std::fputs(text.c_str(), stdout);
     if (!args->output.empty()) orBadInput(writeFileAtomically(args->output, text));

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -369,6 +370,23 @@ TEST_F(Cli, BenchGeometryPrintsItsFigures) {
               1e-9);
   EXPECT_EQ(j["figures"]["atlas_20k"]["faces"], 20000);
   EXPECT_EQ(j["figures"]["atlas_20k"]["charts"], 80000);
+  // The scaling table: each generated mesh opened in a process of its own, step by step.
+  std::set<std::string> kinds;
+  for (const auto& row : j["figures"]["scaling"]) {
+    ASSERT_FALSE(row.contains("error")) << row.dump();
+    kinds.insert(row["kind"].get<std::string>());
+    EXPECT_GT(row["open_seconds"].get<double>(), 0.0) << row.dump();
+    EXPECT_GE(row["open_seconds"].get<double>(), row["tessellation_seconds"].get<double>());
+    EXPECT_GT(row["peak_rss_bytes"].get<double>(), 1e6) << row.dump();
+    EXPECT_GT(row["triangles"].get<int>(), 0) << row.dump();
+  }
+  EXPECT_EQ(kinds, (std::set<std::string>{"quads", "triangles", "valence"}));
+  // One row alone; a bad one is refused.
+  CliRun row = run("bench geometry --scaling-row valence:12");
+  ASSERT_EQ(row.status, 0) << row.err;
+  EXPECT_EQ(nlohmann::json::parse(row.out)["faces"], 24);
+  EXPECT_EQ(run("bench geometry --scaling-row cubes:12").status, 2);
+  EXPECT_EQ(run("bench geometry --scaling-row quads:x").status, 2);
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);
 }
 

@@ -5,7 +5,14 @@
 
 namespace aspect::mesh {
 
-// A closed all-quad torus of m x n faces around the z axis (R major, r minor radius), genus 1.
-MeshData torusMeshData(int m, int n, double R, double r);
+enum class TorusFaces { Quads, Triangles };
+
+// A closed torus of m x n quads around the z axis (R major, r minor radius), genus 1; with
+// Triangles each quad is split in two (2 m n faces).
+MeshData torusMeshData(int m, int n, double R, double r, TorusFaces faces = TorusFaces::Quads);
+
+// A closed double cone of 2 * valence triangles: a ring of `valence` vertices around the z axis
+// and two apexes of that valence. The mesh of one high-valence vertex (twice).
+MeshData bipyramidMeshData(int valence);
 
 }  // namespace aspect::mesh
