@@ -24,6 +24,9 @@ constexpr int kCurvatureSamples = 4;
 // Sampled second derivatives miss peaks between samples (and grow toward extraordinary
 // vertices); the estimate is inflated by this factor.
 constexpr double kCurvatureSafety = 1.5;
+// The curvature bound's estimate of a face's segment count is divided by this before the
+// measured error refines it (faceSegments).
+constexpr double kGuessShrink = 2.0;
 // Points evaluated per batch (bounds the memory of the LimitPoint buffer).
 constexpr size_t kEvaluationBatch = 1 << 16;
 
@@ -235,19 +238,25 @@ double cellError(const subd::LimitSurface& surface, const CornerWarps& warps, in
   return worst;
 }
 
-// The measured error of a G x G grid on ptex face p: its four corner cells (next to
-// extraordinary vertices the surface is not C2 and a corner cell is the worst) and a spread of
-// interior cells.
+// The measured error of a G x G grid on ptex face p, on a 5 x 5 spread of its cells that
+// includes the corners (next to extraordinary vertices the surface is not C2 and a corner cell
+// is the worst) and the rows along the sides (a boundary's row is often the worst elsewhere).
 double faceError(const subd::LimitSurface& surface, const CornerWarps& warps, int p, int G) {
-  constexpr int kSpread = 4;
+  constexpr int kSpread = 5;
   double worst = 0.0;
-  const int corners[4][2] = {{0, 0}, {G - 1, 0}, {G - 1, G - 1}, {0, G - 1}};
-  for (const auto& c : corners)
-    worst = std::max(worst, cellError(surface, warps, p, c[0], c[1], G));
-  for (int i = 0; i < kSpread; ++i)
-    for (int j = 0; j < kSpread; ++j)
-      worst = std::max(worst, cellError(surface, warps, p, (2 * i + 1) * G / (2 * kSpread),
-                                        (2 * j + 1) * G / (2 * kSpread), G));
+  int previous[2] = {-1, -1};
+  for (int i = 0; i < kSpread; ++i) {
+    const int a = (i * (G - 1) + (kSpread - 1) / 2) / (kSpread - 1);
+    if (a == previous[0]) continue;
+    previous[0] = a;
+    previous[1] = -1;
+    for (int j = 0; j < kSpread; ++j) {
+      const int b = (j * (G - 1) + (kSpread - 1) / 2) / (kSpread - 1);
+      if (b == previous[1]) continue;
+      previous[1] = b;
+      worst = std::max(worst, cellError(surface, warps, p, a, b, G));
+    }
+  }
   return worst;
 }
 
@@ -268,9 +277,12 @@ FaceNeed faceSegments(const subd::LimitSurface& surface, const CornerWarps& warp
     const int G = n >= hiSide ? hiSide : std::max(loSide, static_cast<int>(std::ceil(n)));
     return quad ? std::min(hiSide, evenUp(G)) : G;
   };
-  // Grid spacing h on the ptex face: error h^2 / 6 * c <= tolerance.
+  // Grid spacing h on the ptex face: error h^2 / 6 * c <= tolerance. The bound takes the
+  // largest second derivative in every direction, parametric acceleration included, and
+  // overestimates the count two to three times (measured on a triangulated torus, where every
+  // vertex is extraordinary): start from half of it and let the measured error raise it.
   const double c = kCurvatureSafety * curvatureBound(surface, p);
-  int G = legal(std::sqrt(c / (6.0 * tolerance)));
+  int G = legal(std::sqrt(c / (6.0 * tolerance)) / kGuessShrink);
   // The measured error is sampled, so aim a little below the tolerance.
   constexpr double kTarget = 0.8;
   double error = 0.0;
@@ -278,8 +290,10 @@ FaceNeed faceSegments(const subd::LimitSurface& surface, const CornerWarps& warp
     error = faceError(surface, warps, p, G);
     if (error <= kTarget * tolerance || G == hiSide) break;
     // The error falls like h^2 where the surface is smooth and like h^(4/3) or slower next to
-    // extraordinary vertices; grow by the slower rate.
-    const double grow = std::max(1.15, std::pow(error / (kTarget * tolerance), 0.75));
+    // extraordinary vertices: the first step assumes the faster rate (it lands near the count
+    // needed on most faces), later ones the slower.
+    const double rate = round == 0 ? 0.5 : 0.75;
+    const double grow = std::max(1.15, std::pow(error / (kTarget * tolerance), rate));
     G = legal(G * grow);
   }
   return {G, error};
@@ -388,8 +402,11 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
   std::vector<int> spokeSlot(spokeBase.back(), -1);
   std::vector<subd::PtexCoord> coords;
 
+  // Pass 1 (serial) creates the slots; pass 2 (parallel) only reads them.
+  bool slotsDone = false;
   auto slotIndex = [&](int& slot, const subd::PtexCoord& at) -> uint32_t {
     if (slot < 0) {
+      ASPECT_CHECK_MSG(!slotsDone, "a tessellation point was missed by the first pass");
       slot = static_cast<int>(coords.size());
       coords.push_back(at);
     }
@@ -441,8 +458,12 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
       fp.side[2] = rates.spoke[offset + prev];
       fp.side[3] = rates.edge[mesh.halfedgeEdge(offset + prev)] / 2;
     }
-    // A face finer at its sides than inside keeps at least one interior point to stitch to.
-    if (!fp.uniform()) fp.G = std::max(fp.G, 2);
+    // A face with a side finer than its own need (a finer neighbour's) takes that count inside
+    // too, and stitches its coarser sides to it: the ring's triangles then span no more than
+    // the face's own grid would, whichever diagonal the stitching runs along. (With the
+    // interior at the face's own count, the fan at a corner next to a sharp bump measured 2.5
+    // times the tolerance.)
+    if (!fp.uniform()) fp.G = std::max({fp.G, 2, fp.side[0], fp.side[1], fp.side[2], fp.side[3]});
     for (int s = 0; s < 4; ++s) {
       const int r = fp.side[s];
       fp.ring[s].resize(r + 1);
@@ -468,14 +489,20 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     }
   };
 
-  // Pass 1: every point, and where each face's interior points begin.
+  // Pass 1: every point, where each face's interior points begin, and where its triangles do.
   std::vector<uint32_t> interiorOf(mesh.ptexFaceCount(), 0);
+  std::vector<size_t> firstTriangle(mesh.faceCount() + 1, 0);
   FacePoints fp;
   for (int f = 0; f < mesh.faceCount(); ++f) {
+    firstTriangle[f + 1] = firstTriangle[f];
     if (mesh.isHole(f)) continue;
     const int n = mesh.faceSize(f);
     for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
       pointsOf(f, j, fp);
+      const size_t G = fp.G;
+      firstTriangle[f + 1] += fp.uniform() ? 2 * G * G
+                                           : 2 * (G - 2) * (G - 2) + fp.side[0] + fp.side[1] +
+                                                 fp.side[2] + fp.side[3] + 4 * (G - 2);
       interiorOf[fp.ptex] = static_cast<uint32_t>(coords.size());
       for (int b = 1; b < fp.G; ++b)
         for (int a = 1; a < fp.G; ++a) {
@@ -499,108 +526,119 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     for (size_t i = 0; i < count; ++i) out.bounds_.add(points[i].P);
   }
   std::vector<subd::PtexCoord>().swap(coords);
+  slotsDone = true;
 
   // Pass 2: the triangles. Grid cells split along their shorter diagonal; the ring between a
   // face's sides and its interior grid zipped side by side.
   auto position = [&](uint32_t v) {
     return Vec3f(out.vertices_[3 * v], out.vertices_[3 * v + 1], out.vertices_[3 * v + 2]);
   };
-  auto addCell = [&](const FacePoints& p, int a, int b, const uint32_t v[4]) {
+  const size_t triangleCount = firstTriangle.back();
+  out.triangles_.resize(3 * triangleCount);
+  out.params_.resize(triangleCount);
+  // Each face writes its own triangles from firstTriangle[f] on (`next`).
+  auto addCell = [&](const FacePoints& p, int a, int b, const uint32_t v[4], size_t& next) {
     const bool main = (position(v[0]) - position(v[2])).squaredNorm() <=
                       (position(v[1]) - position(v[3])).squaredNorm();
     TriangleParam tris[2];
     int corners[2][3];
     splitCell(p.ptex, a, b, p.G, main, warps, tris, corners);
-    for (int t = 0; t < 2; ++t) {
-      for (int k = 0; k < 3; ++k) out.triangles_.push_back(v[corners[t][k]]);
-      out.params_.push_back(tris[t]);
+    for (int t = 0; t < 2; ++t, ++next) {
+      for (int k = 0; k < 3; ++k) out.triangles_[3 * next + k] = v[corners[t][k]];
+      out.params_[next] = tris[t];
     }
   };
-  auto addTriangle = [&](int ptex, const uint32_t v[3], const Vec2 uv[3]) {
-    TriangleParam t;
+  auto addTriangle = [&](int ptex, const uint32_t v[3], const Vec2 uv[3], size_t& next) {
+    TriangleParam& t = out.params_[next];
     t.ptexFace = ptex;
     for (int k = 0; k < 3; ++k) {
-      out.triangles_.push_back(v[k]);
+      out.triangles_[3 * next + k] = v[k];
       t.u[k] = static_cast<float>(uv[k].x());
       t.v[k] = static_cast<float>(uv[k].y());
     }
     assignWarp(warps, &t);
-    out.params_.push_back(t);
+    ++next;
   };
-  for (int f = 0; f < mesh.faceCount(); ++f) {
-    if (mesh.isHole(f)) continue;
-    const int n = mesh.faceSize(f);
-    for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
-      pointsOf(f, j, fp);
-      fp.interior = interiorOf[fp.ptex];
-      const int G = fp.G;
-      if (fp.uniform()) {
-        for (int b = 0; b < G; ++b)
-          for (int a = 0; a < G; ++a) {
-            const uint32_t v[4] = {fp.grid(a, b), fp.grid(a + 1, b), fp.grid(a + 1, b + 1),
-                                   fp.grid(a, b + 1)};
-            addCell(fp, a, b, v);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.faceCount()), [&](const tbb::blocked_range<int>& range) {
+        FacePoints fp;
+        for (int f = range.begin(); f < range.end(); ++f) {
+          if (mesh.isHole(f)) continue;
+          const int n = mesh.faceSize(f);
+          size_t next = firstTriangle[f];
+          for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
+            pointsOf(f, j, fp);
+            fp.interior = interiorOf[fp.ptex];
+            const int G = fp.G;
+            if (fp.uniform()) {
+              for (int b = 0; b < G; ++b)
+                for (int a = 0; a < G; ++a) {
+                  const uint32_t v[4] = {fp.grid(a, b), fp.grid(a + 1, b), fp.grid(a + 1, b + 1),
+                                         fp.grid(a, b + 1)};
+                  addCell(fp, a, b, v, next);
+                }
+              continue;
+            }
+            // The interior grid's own cells, then one strip per side between the side's points and
+            // the interior grid's outermost row, which runs from (1, 1) to (G-1, 1) in side 0's
+            // orientation. Each strip is zipped: the next triangle advances along whichever row's
+            // next point comes first along the side. Strips meet on the diagonal from a face corner
+            // to the interior corner next to it.
+            for (int b = 1; b < G - 1; ++b)
+              for (int a = 1; a < G - 1; ++a) {
+                const uint32_t v[4] = {fp.inner(a, b), fp.inner(a + 1, b), fp.inner(a + 1, b + 1),
+                                       fp.inner(a, b + 1)};
+                addCell(fp, a, b, v, next);
+              }
+            const int m = G - 2;  // segments along the interior row
+            for (int s = 0; s < 4; ++s) {
+              // Interior row point i (0..m) of side s, counter-clockwise like the side.
+              auto innerAB = [&](int i) -> std::pair<int, int> {
+                switch (s) {
+                  case 0:
+                    return {1 + i, 1};
+                  case 1:
+                    return {G - 1, 1 + i};
+                  case 2:
+                    return {G - 1 - i, G - 1};
+                  default:
+                    return {1, G - 1 - i};
+                }
+              };
+              auto innerPoint = [&](int i, uint32_t* index, Vec2* uv) {
+                const auto [a, b] = innerAB(i);
+                *index = fp.inner(a, b);
+                *uv = gridPoint(warps, fp.ptex, double(a) / G, double(b) / G);
+              };
+              auto outerPoint = [&](int i, uint32_t* index, Vec2* uv) {
+                *index = fp.ring[s][i];
+                const Vec2 p = sidePoint(s, i, fp.side[s]);
+                *uv = gridPoint(warps, fp.ptex, p.x(), p.y());
+              };
+              const int r = fp.side[s];
+              int i = 0, k = 0;  // outer, inner
+              while (i < r || k < m) {
+                // Positions along the side, in [0, 1]: outer i / r, inner (1 + k) / G.
+                const bool outer = k == m || (i < r && double(i + 1) / r <= double(2 + k) / G);
+                uint32_t v[3];
+                Vec2 uv[3];
+                outerPoint(i, &v[0], &uv[0]);
+                if (outer) {
+                  outerPoint(i + 1, &v[1], &uv[1]);
+                  innerPoint(k, &v[2], &uv[2]);
+                  ++i;
+                } else {
+                  innerPoint(k + 1, &v[1], &uv[1]);
+                  innerPoint(k, &v[2], &uv[2]);
+                  ++k;
+                }
+                addTriangle(fp.ptex, v, uv, next);
+              }
+            }
           }
-        continue;
-      }
-      // The interior grid's own cells, then one strip per side between the side's points and
-      // the interior grid's outermost row, which runs from (1, 1) to (G-1, 1) in side 0's
-      // orientation. Each strip is zipped: the next triangle advances along whichever row's
-      // next point comes first along the side. Strips meet on the diagonal from a face corner
-      // to the interior corner next to it.
-      for (int b = 1; b < G - 1; ++b)
-        for (int a = 1; a < G - 1; ++a) {
-          const uint32_t v[4] = {fp.inner(a, b), fp.inner(a + 1, b), fp.inner(a + 1, b + 1),
-                                 fp.inner(a, b + 1)};
-          addCell(fp, a, b, v);
+          ASPECT_CHECK_EQ(next, firstTriangle[f + 1]);
         }
-      const int m = G - 2;  // segments along the interior row
-      for (int s = 0; s < 4; ++s) {
-        // Interior row point i (0..m) of side s, counter-clockwise like the side.
-        auto innerAB = [&](int i) -> std::pair<int, int> {
-          switch (s) {
-            case 0:
-              return {1 + i, 1};
-            case 1:
-              return {G - 1, 1 + i};
-            case 2:
-              return {G - 1 - i, G - 1};
-            default:
-              return {1, G - 1 - i};
-          }
-        };
-        auto innerPoint = [&](int i, uint32_t* index, Vec2* uv) {
-          const auto [a, b] = innerAB(i);
-          *index = fp.inner(a, b);
-          *uv = gridPoint(warps, fp.ptex, double(a) / G, double(b) / G);
-        };
-        auto outerPoint = [&](int i, uint32_t* index, Vec2* uv) {
-          *index = fp.ring[s][i];
-          const Vec2 p = sidePoint(s, i, fp.side[s]);
-          *uv = gridPoint(warps, fp.ptex, p.x(), p.y());
-        };
-        const int r = fp.side[s];
-        int i = 0, k = 0;  // outer, inner
-        while (i < r || k < m) {
-          // Positions along the side, in [0, 1]: outer i / r, inner (1 + k) / G.
-          const bool outer = k == m || (i < r && double(i + 1) / r <= double(2 + k) / G);
-          uint32_t v[3];
-          Vec2 uv[3];
-          outerPoint(i, &v[0], &uv[0]);
-          if (outer) {
-            outerPoint(i + 1, &v[1], &uv[1]);
-            innerPoint(k, &v[2], &uv[2]);
-            ++i;
-          } else {
-            innerPoint(k + 1, &v[1], &uv[1]);
-            innerPoint(k, &v[2], &uv[2]);
-            ++k;
-          }
-          addTriangle(fp.ptex, v, uv);
-        }
-      }
-    }
-  }
+      });
   return out;
 }
 
