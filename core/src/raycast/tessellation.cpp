@@ -492,22 +492,22 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
   // Pass 1: every point, where each face's interior points begin, and where its triangles do.
   std::vector<uint32_t> interiorOf(mesh.ptexFaceCount(), 0);
   std::vector<size_t> firstTriangle(mesh.faceCount() + 1, 0);
-  FacePoints fp;
+  FacePoints face;
   for (int f = 0; f < mesh.faceCount(); ++f) {
     firstTriangle[f + 1] = firstTriangle[f];
     if (mesh.isHole(f)) continue;
     const int n = mesh.faceSize(f);
     for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
-      pointsOf(f, j, fp);
-      const size_t G = fp.G;
-      firstTriangle[f + 1] += fp.uniform() ? 2 * G * G
-                                           : 2 * (G - 2) * (G - 2) + fp.side[0] + fp.side[1] +
-                                                 fp.side[2] + fp.side[3] + 4 * (G - 2);
-      interiorOf[fp.ptex] = static_cast<uint32_t>(coords.size());
-      for (int b = 1; b < fp.G; ++b)
-        for (int a = 1; a < fp.G; ++a) {
-          const Vec2 w = gridPoint(warps, fp.ptex, double(a) / fp.G, double(b) / fp.G);
-          coords.push_back({fp.ptex, w.x(), w.y()});
+      pointsOf(f, j, face);
+      const size_t G = face.G;
+      firstTriangle[f + 1] += face.uniform() ? 2 * G * G
+                                             : 2 * (G - 2) * (G - 2) + face.side[0] + face.side[1] +
+                                                   face.side[2] + face.side[3] + 4 * (G - 2);
+      interiorOf[face.ptex] = static_cast<uint32_t>(coords.size());
+      for (int b = 1; b < face.G; ++b)
+        for (int a = 1; a < face.G; ++a) {
+          const Vec2 w = gridPoint(warps, face.ptex, double(a) / face.G, double(b) / face.G);
+          coords.push_back({face.ptex, w.x(), w.y()});
         }
     }
   }
