@@ -181,8 +181,8 @@ TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
   const Reconstructor r(v.store);
   ReconstructOptions options;
   options.samplesPerDirection = 4;
-  // At every point the render sees that one of the two near views saw, the share of the fit's
-  // weight from the blue view, 105 degrees from the eye where the other two are 35 degrees away.
+  // At every point the render sees that one of the two near views saw, the share of the colour
+  // from the blue view, 105 degrees from the eye where the other two are 35 degrees away.
   std::vector<raycast::SurfaceHit> hits;
   std::mutex mutex;
   v.s.scene->castImage(v.eye, [&](const raycast::TileHits& tile) {
@@ -197,21 +197,28 @@ TEST(Reconstructor, AViewMuchFurtherThanTheNearestOnesFadesOut) {
     // Where neither near view saw the point, the far one is all there is.
     if (!v.seenBy(0, hit.position) && !v.seenBy(1, hit.position)) continue;
     const Vec3 outgoing = (v.eye.position() - hit.position).normalized();
+    // The blue view's share of the rendered colour: each chart's fit blended by the chart's
+    // weight (a chart whose weight vanishes at the point adds nothing, whatever its fit holds).
+    double blue = 0.0, weights = 0.0;
     for (const manifold::ChartPoint& cp :
          v.s.atlas->chartsAt(manifold::cornerFromPtex(v.s.atlas->mesh(), hit.ptex))) {
-      double blue = 0.0, total = 0.0;
+      double chartBlue = 0.0, total = 0.0;
       for (const GatheredSample& g : r.gather(cp.chart, cp.st, outgoing, options)) {
         total += g.weight;
-        if (v.store.chart(cp.chart).samples[g.index].source == 3) blue += g.weight;
+        if (v.store.chart(cp.chart).samples[g.index].source == 3) chartBlue += g.weight;
       }
       if (total > 0.0) {
-        worst = std::max(worst, blue / total);
-        ++points;
+        blue += cp.weight * chartBlue / total;
+        weights += cp.weight;
       }
     }
+    if (weights > 0.0) {
+      worst = std::max(worst, blue / weights);
+      ++points;
+    }
   }
-  std::printf("k = 4: the far view's largest share of a fit, over %ld chart points: %.4f\n", points,
-              worst);
+  std::printf("k = 4: the far view's largest share of a rendered colour, over %ld points: %.4f\n",
+              points, worst);
   EXPECT_GT(points, 5000);
   EXPECT_LT(worst, 1e-3);
   writePicture(render(r, v.s, v.eye, 4), "three-views-k4.png");
