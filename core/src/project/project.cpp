@@ -19,6 +19,7 @@
 
 #include "aspect/util/atomic_file.h"
 #include "aspect/util/check.h"
+#include "aspect/util/hash.h"
 #include "aspect/util/input_file.h"
 
 namespace aspect::project {
@@ -41,9 +42,6 @@ static_assert(offsetof(Sample, chart) == 0 && offsetof(Sample, s) == 4 &&
 
 namespace {
 
-constexpr uint64_t kFnvOffsetBasis = 0xcbf29ce484222325ull;
-constexpr uint64_t kFnvPrime = 0x100000001b3ull;
-
 constexpr const char* kFormatName = "aspect-project";
 constexpr char kSamplesMagic[8] = {'A', 'S', 'P', 'S', 'M', 'P', 'L', '\0'};
 constexpr uint64_t kSamplesHeaderSize = 8 + 4 + 4 + 8;  // magic, version, record size, count
@@ -52,15 +50,6 @@ constexpr uint64_t kRecordSize = sizeof(Sample);
 // Enough that system calls cost nothing beside hashing; small enough that hashing a small mesh
 // does not clear a megabyte of fresh pages (a fifth of each load of a small project).
 constexpr size_t kCopyBufferSize = size_t(64) << 10;
-
-uint64_t fnv1a(uint64_t hash, const void* data, size_t size) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < size; ++i) {
-    hash ^= bytes[i];
-    hash *= kFnvPrime;
-  }
-  return hash;
-}
 
 uint64_t samplesChecksum(const std::vector<Sample>& samples) {
   return fnv1a(kFnvOffsetBasis, samples.data(), samples.size() * sizeof(Sample));
