@@ -18,6 +18,7 @@ endfunction()
 
 aspect_module(util PARSES
   SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
+    src/util/hash.cpp
   DEPS Eigen3::Eigen)
 
 aspect_module(bench
@@ -47,7 +48,7 @@ aspect_module(camera PARSES
   DEPS aspect::util nlohmann_json::nlohmann_json)
 
 aspect_module(raycast
-  SOURCES src/raycast/tessellation.cpp src/raycast/ray_scene.cpp
+  SOURCES src/raycast/tessellation.cpp src/raycast/tessellation_file.cpp src/raycast/ray_scene.cpp
   DEPS aspect::subd aspect::camera
   PRIVATE_DEPS embree TBB::tbb)
 

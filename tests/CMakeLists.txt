@@ -38,8 +38,12 @@ aspect_add_test(camera_tests
           core/camera/image_alignment_test.cpp core/camera/resection_test.cpp
   DEPS aspect::camera aspect::manifold aspect::raycast)
 aspect_add_test(raycast_tests
-  SOURCES core/raycast/tessellation_test.cpp core/raycast/ray_scene_test.cpp
+  SOURCES core/raycast/tessellation_test.cpp core/raycast/tessellation_file_test.cpp
+    core/raycast/ray_scene_test.cpp
   DEPS aspect::raycast aspect::manifold)
+aspect_add_test(workspace_tests
+  SOURCES core/workspace/workspace_test.cpp
+  DEPS aspect::workspace)
 aspect_add_test(render_tests
   SOURCES core/render/chart_image_test.cpp core/render/reconstruction_render_test.cpp
           core/render/unstructured_lumigraph_test.cpp

@@ -248,6 +248,7 @@ double clamp01(double x) {
 
 struct LimitSurface::Impl {
   mesh::ControlMesh mesh;
+  LimitSurfaceOptions options;
   // Per base face (invalid for holes and for faces evaluated on the refined mesh), then the
   // refined mesh's faces that are evaluated.
   std::vector<Surface<double>> surfaces;
@@ -405,6 +406,7 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
   }
 
   auto impl = std::make_unique<Impl>(mesh);
+  impl->options = options;
   const size_t ns = sources.size();
   impl->surfaces.resize(ns);
   std::vector<int> pointCount(ns, 0);
@@ -557,6 +559,10 @@ void LimitSurface::evaluate(std::span<const PtexCoord> at, std::span<LimitPoint>
 
 const mesh::ControlMesh& LimitSurface::mesh() const {
   return impl_->mesh;
+}
+
+const LimitSurfaceOptions& LimitSurface::options() const {
+  return impl_->options;
 }
 
 }  // namespace aspect::subd

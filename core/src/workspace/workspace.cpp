@@ -5,6 +5,7 @@
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/paint/brush.h"
+#include "aspect/util/log.h"
 
 namespace aspect::workspace {
 
@@ -29,7 +30,7 @@ Expected<Workspace> Workspace::of(project::Project project,
                                   const std::filesystem::path& manifestPath) {
   auto surface = Surface::load(project.meshPath());
   if (!surface) return surface.error();
-  auto scene = raycast::RayScene::create(raycast::Tessellation::build(*surface->limit));
+  auto scene = raycast::RayScene::create(cachedTessellation(*surface->limit, manifestPath));
   if (!scene) return scene.error();
   Workspace w{manifestPath, std::move(project), std::move(*surface),
               std::make_unique<raycast::RayScene>(std::move(*scene)), nullptr};
@@ -49,6 +50,39 @@ Expected<Workspace> Workspace::of(project::Project project,
     w.store->setSourceWeight(v.source, v.weight);
   }
   return w;
+}
+
+raycast::Tessellation cachedTessellation(const subd::LimitSurface& surface,
+                                         const std::filesystem::path& manifestPath,
+                                         const raycast::TessellationOptions& options) {
+  namespace fs = std::filesystem;
+  if (manifestPath.empty()) return raycast::Tessellation::build(surface, options);
+  const uint64_t key = raycast::Tessellation::keyOf(surface, options);
+  const std::string name = "tessellation-" + project::hashHex(key) + ".bin";
+  const fs::path folder =
+      project::sidecarFolder(project::resolveManifestPath(manifestPath)) / "cache";
+  const fs::path path = folder / name;
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    auto stored = raycast::Tessellation::read(path, surface, key);
+    if (stored) return std::move(*stored);
+    log(LogLevel::Warning, stored.error().message + "; building it again");
+  }
+  raycast::Tessellation built = raycast::Tessellation::build(surface, options);
+  fs::create_directories(folder, ec);
+  if (Status written = built.write(path, key); !written) {
+    log(LogLevel::Info, "tessellation not cached: " + written.error().message);
+    return built;
+  }
+  // The cache's other tessellations are of other meshes or settings: never used again.
+  std::vector<fs::path> doomed;  // collected first: removing while iterating is unspecified
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string other = it->path().filename().string();
+    if (other.starts_with("tessellation-") && other.ends_with(".bin") && other != name)
+      doomed.push_back(it->path());
+  }
+  for (const fs::path& p : doomed) fs::remove(p, ec);  // a failure costs only disk space
+  return built;
 }
 
 std::optional<std::string> cameraProblem(const project::View& view, const camera::Camera& camera) {

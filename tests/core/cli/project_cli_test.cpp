@@ -63,9 +63,22 @@ std::string readBytes(const fs::path& path) {
 
 // Every file and folder under `root` with its bytes: what "nothing written or changed" compares.
 using Tree = std::map<std::string, std::string>;
+// A sidecar folder's cache (NAME.aspect.d/cache/: the tessellation any command that opens the
+// project keeps there, and bakes) is not part of the project: the snapshots and listings of what
+// a command wrote leave it out.
+bool inCache(const fs::path& relative) {
+  bool afterSidecars = false;
+  for (const fs::path& part : relative) {
+    if (afterSidecars && part == "cache") return true;
+    afterSidecars = part.string().ends_with(".aspect.d");
+  }
+  return false;
+}
+
 Tree snapshotTree(const fs::path& root) {
   Tree tree;
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (inCache(fs::relative(entry.path(), root))) continue;
     const std::string name = fs::relative(entry.path(), root).string();
     tree[name] = entry.is_directory() ? std::string("<folder>") : readBytes(entry.path());
   }
@@ -75,7 +88,8 @@ Tree snapshotTree(const fs::path& root) {
 std::vector<std::string> folderListing(const fs::path& folder) {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(folder))
-    names.push_back(entry.path().filename().string());
+    if (!inCache(fs::path(folder.filename()) / entry.path().filename()))
+      names.push_back(entry.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }

@@ -13,9 +13,11 @@
 // corner grading below, which Bfr's patterns know nothing of.
 
 #include <cstdint>
+#include <filesystem>
 #include <vector>
 
 #include "aspect/subd/limit_surface.h"
+#include "aspect/util/expected.h"
 
 namespace aspect::raycast {
 
@@ -75,6 +77,18 @@ class Tessellation {
   // The ptex coordinate of barycentric (b1, b2) in a triangle (Embree's u, v): the corners'
   // (u, v) interpolated, in characteristic-map coordinates next to extraordinary vertices.
   subd::PtexCoord ptexAt(int triangle, float b1, float b2) const;
+
+  // The key a stored tessellation of `surface` with `options` must carry to be used: a hash of
+  // the control mesh (positions, faces and tags), the options, the limit surface's settings and
+  // this code's version. (tessellation_file.cpp)
+  static uint64_t keyOf(const subd::LimitSurface& surface, const TessellationOptions& options = {});
+  // Stores the tessellation as a binary file (atomically), under `key`.
+  Status write(const std::filesystem::path& path, uint64_t key) const;
+  // Reads one back. Refuses, naming the file, one stored under another key (stale) and one that
+  // is damaged: a short or long file, a wrong checksum, or contents that do not fit `surface`
+  // (an index past the vertices, a ptex face it lacks, a coordinate outside [0, 1]).
+  static Expected<Tessellation> read(const std::filesystem::path& path,
+                                     const subd::LimitSurface& surface, uint64_t key);
 
  private:
   LocalFrame frame_;

@@ -69,6 +69,7 @@ class LimitSurface {
   void evaluate(std::span<const PtexCoord> at, std::span<LimitPoint> out) const;
 
   const mesh::ControlMesh& mesh() const;
+  const LimitSurfaceOptions& options() const;
 
  private:
   struct Impl;

@@ -48,6 +48,16 @@ struct Workspace {
                                 const std::filesystem::path& manifestPath = {});
 };
 
+// The tessellation of `surface` with `options`, kept in the project's cache folder
+// (NAME.aspect.d/cache/tessellation-<key>.bin, raycast::Tessellation::keyOf): read from there when
+// it was stored for this mesh and these options and reads back sound, otherwise built, stored
+// (atomically; a folder that cannot be written only costs the next command the build) and the
+// cache's other tessellations removed. A stale or damaged file is never used. With no manifest
+// (an unsaved project) it is only built.
+raycast::Tessellation cachedTessellation(const subd::LimitSurface& surface,
+                                         const std::filesystem::path& manifestPath,
+                                         const raycast::TessellationOptions& options = {});
+
 // A view's samples: its visible layers (the image, the paint over it; aspect/paint/brush.h)
 // composited and captured from its camera (capture/snapshot.h). No visible layer gives no
 // samples. Refuses, naming the file, a layer that does not read or is not the camera's size, and
