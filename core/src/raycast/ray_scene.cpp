@@ -181,7 +181,9 @@ Expected<RayScene> RayScene::create(Tessellation tessellation) {
 
   impl->scene = rtcNewScene(impl->device);
   if (!impl->scene) return Error{"cannot create the Embree scene: " + impl->takeError()};
-  rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
+  // Compact: on a 2.55 M-triangle scene the peak memory of a project command fell from 788 to
+  // 641 MB for 0-15% fewer raw rays a second (noisy; rays mapped to charts barely change).
+  rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
   rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
 
   const Tessellation& t = impl->tessellation;

@@ -16,8 +16,10 @@
 // Little-endian, as the machines Aspect runs on; a cache, so never moved between kinds of machine
 // (a file from another kind reads as damaged and is rebuilt).
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <string_view>
 
@@ -145,12 +147,23 @@ Status Tessellation::write(const std::filesystem::path& path, uint64_t key) cons
 Expected<Tessellation> Tessellation::read(const std::filesystem::path& path,
                                           const subd::LimitSurface& surface, uint64_t key) {
   const std::string name = path.string();
-  auto bytes = readInputFile(path, kTessellationFileLimit);
-  if (!bytes) return bytes.error();
+  auto size = checkInputFile(path, kTessellationFileLimit);
+  if (!size) return size.error();
   auto damaged = [&](const std::string& why) { return Error{name + ": damaged (" + why + ")"}; };
-  if (bytes->size() < kHeaderBytes + 8 || std::memcmp(bytes->data(), kMagic, 8) != 0)
+  // Read straight into the arrays (a copy of the whole file would double the peak memory), the
+  // checksum kept as it goes.
+  std::ifstream in(path, std::ios::binary);
+  uint64_t hash = kFnvOffsetBasis;
+  auto readHashed = [&](void* to, size_t bytes) {
+    if (!in.read(static_cast<char*>(to), std::streamsize(bytes))) return false;
+    hash = fnv1a(hash, to, bytes);
+    return true;
+  };
+  char header[kHeaderBytes];
+  if (*size < kHeaderBytes + 8 || !readHashed(header, kHeaderBytes) ||
+      std::memcmp(header, kMagic, 8) != 0)
     return damaged("not a tessellation file");
-  Reader r(*bytes);
+  Reader r(std::string_view(header, kHeaderBytes));
   char magic[8];
   r.getArray(magic, 8);
   const uint32_t version = r.get<uint32_t>(), paramBytes = r.get<uint32_t>();
@@ -164,13 +177,9 @@ Expected<Tessellation> Tessellation::read(const std::filesystem::path& path,
     return damaged("its counts do not fit the mesh");
   const uint64_t expected =
       kHeaderBytes + (3 * V + 4) * 4 + 3 * T * 4 + T * kParamBytes + E * 4 + 8;
-  if (bytes->size() != expected)
-    return damaged(std::to_string(bytes->size()) + " bytes where its counts need " +
+  if (*size != expected)
+    return damaged(std::to_string(*size) + " bytes where its counts need " +
                    std::to_string(expected));
-  uint64_t stored;
-  std::memcpy(&stored, bytes->data() + bytes->size() - 8, 8);
-  if (stored != fnv1a(kFnvOffsetBasis, bytes->data(), bytes->size() - 8))
-    return damaged("checksum mismatch");
 
   Tessellation t;
   r.getArray(t.frame_.origin.data(), 3);
@@ -179,32 +188,48 @@ Expected<Tessellation> Tessellation::read(const std::filesystem::path& path,
   r.getArray(t.bounds_.min.data(), 3);
   r.getArray(t.bounds_.max.data(), 3);
   t.segmentsPerEdge_ = r.get<int32_t>();
-  r.get<int32_t>();
   t.vertexCount_ = static_cast<int>(V);
   t.vertices_.resize(3 * V + 4);
-  r.getArray(t.vertices_.data(), t.vertices_.size());
   t.triangles_.resize(3 * T);
-  r.getArray(t.triangles_.data(), t.triangles_.size());
   t.params_.resize(T);
+  t.edgeSegments_.resize(E);
+  const char* shortRead = "shorter than its counts need";
+  if (!readHashed(t.vertices_.data(), t.vertices_.size() * 4) ||
+      !readHashed(t.triangles_.data(), t.triangles_.size() * 4))
+    return damaged(shortRead);
   const int ptexFaces = mesh.ptexFaceCount();
   auto unit = [](float x) { return x >= 0.0f && x <= 1.0f; };  // false for NaN
-  for (TriangleParam& p : t.params_) {
-    p.ptexFace = r.get<int32_t>();
-    r.getArray(p.u, 3);
-    r.getArray(p.v, 3);
-    p.warpCorner = r.get<int8_t>();
-    char pad[3];
-    r.getArray(pad, 3);
-    p.warpP = r.get<float>();
-    p.warpQ = r.get<float>();
-    if (p.ptexFace < 0 || p.ptexFace >= ptexFaces || !surface.hasSurface(p.ptexFace) ||
-        !unit(p.u[0]) || !unit(p.u[1]) || !unit(p.u[2]) || !unit(p.v[0]) || !unit(p.v[1]) ||
-        !unit(p.v[2]) || p.warpCorner < -1 || p.warpCorner > 3 || !(p.warpP > 0.0f) ||
-        !(p.warpQ > 0.0f) || !std::isfinite(p.warpP) || !std::isfinite(p.warpQ))
-      return damaged("a triangle outside the mesh's faces");
+  bool outside = false;
+  constexpr size_t kChunk = 4096;  // records per read
+  std::vector<char> records(kChunk * kParamBytes);
+  for (size_t first = 0; first < T; first += kChunk) {
+    const size_t count = std::min<size_t>(kChunk, T - first);
+    if (!readHashed(records.data(), count * kParamBytes)) return damaged(shortRead);
+    Reader rr(std::string_view(records.data(), count * kParamBytes));
+    for (size_t i = 0; i < count; ++i) {
+      TriangleParam& p = t.params_[first + i];
+      p.ptexFace = rr.get<int32_t>();
+      rr.getArray(p.u, 3);
+      rr.getArray(p.v, 3);
+      p.warpCorner = rr.get<int8_t>();
+      char pad[3];
+      rr.getArray(pad, 3);
+      p.warpP = rr.get<float>();
+      p.warpQ = rr.get<float>();
+      outside = outside || p.ptexFace < 0 || p.ptexFace >= ptexFaces ||
+                !surface.hasSurface(p.ptexFace) || !unit(p.u[0]) || !unit(p.u[1]) ||
+                !unit(p.u[2]) || !unit(p.v[0]) || !unit(p.v[1]) || !unit(p.v[2]) ||
+                p.warpCorner < -1 || p.warpCorner > 3 || !(p.warpP > 0.0f) || !(p.warpQ > 0.0f) ||
+                !std::isfinite(p.warpP) || !std::isfinite(p.warpQ);
+    }
   }
-  t.edgeSegments_.resize(E);
-  r.getArray(t.edgeSegments_.data(), E);
+  if (!readHashed(t.edgeSegments_.data(), E * 4)) return damaged(shortRead);
+  uint64_t stored = 0;
+  if (!in.read(reinterpret_cast<char*>(&stored), 8)) return damaged(shortRead);
+  if (stored != hash) return damaged("checksum mismatch");
+  // Sound bytes, but are they a tessellation of this mesh? (A file written by a buggy or
+  // foreign program must not make the ray caster read out of bounds.)
+  if (outside) return damaged("a triangle outside the mesh's faces");
   for (uint32_t index : t.triangles_)
     if (index >= V) return damaged("a triangle corner past the vertices");
   for (float x : t.vertices_)
