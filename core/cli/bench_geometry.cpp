@@ -67,6 +67,7 @@ nlohmann::json benchScalingRow(const std::string& kind, int size) {
   lap("ray_scene_seconds");
   row["open_seconds"] = secondsSince(start);
   row["atlas_bytes"] = atlas.memoryBytes();
+  row["peak_rss_bytes"] = bench::peakResidentBytes();
   return row;
 }
 
@@ -118,16 +119,20 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
   ::close(out[0]);
   if (spawned != 0) return {{"kind", kind}, {"size", size}, {"error", "could not start"}};
   int status = 0;
-  rusage usage{};
-  ::wait4(pid, &status, 0, &usage);
+  ::waitpid(pid, &status, 0);
   if (late)
     return {{"kind", kind},
             {"size", size},
             {"error", "not finished within " + std::to_string(kRowSeconds) + " s"}};
   nlohmann::json result = nlohmann::json::parse(text, nullptr, false);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !result.is_object())
-    return {{"kind", kind}, {"size", size}, {"error", "exit status " + std::to_string(status)}};
-  result["peak_rss_bytes"] = static_cast<size_t>(usage.ru_maxrss) * 1024;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !result.is_object()) {
+    const std::string how = WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                              : "signal " + std::to_string(WTERMSIG(status));
+    return {{"kind", kind},
+            {"size", size},
+            {"error", "failed (" + how + "; its message, such as out of memory past the " +
+                          std::to_string(kRowBytes >> 30) + " GiB limit, is on stderr)"}};
+  }
   return result;
 }
 

@@ -41,6 +41,13 @@ double secondsPerRun(const std::function<void()>& body, double minSeconds) {
   return elapsed / runs;
 }
 
+size_t peakResidentBytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.starts_with("VmHWM:")) return size_t(std::stoull(line.substr(6))) * 1024;  // kB
+  return 0;
+}
+
 size_t residentBytes() {
   std::ifstream statm("/proc/self/statm");
   size_t pages = 0, resident = 0;

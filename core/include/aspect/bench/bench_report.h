@@ -25,5 +25,8 @@ inline double secondsSince(std::chrono::steady_clock::time_point start) {
 
 // Resident set size of this process in bytes (from /proc/self/statm).
 size_t residentBytes();
+// The most this process has had resident since it started its program (VmHWM in
+// /proc/self/status; unlike getrusage's, not carried over from a parent across exec).
+size_t peakResidentBytes();
 
 }  // namespace aspect::bench
