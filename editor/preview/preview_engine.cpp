@@ -53,7 +53,8 @@ std::shared_ptr<Preview> bakePreview(BakeInput input, std::shared_ptr<std::atomi
   auto hasData = [&](int c) { return rep.chart(c).cells > 0; };
   preview->mesh = drawable::ChartMesh::buildForDisplay(atlas, hasData);
   preview->navigationMesh =
-      drawable::ChartMesh::buildForDisplay(atlas, hasData, drawable::kNavigationRelativeTolerance);
+      drawable::ChartMesh::buildForDisplay(atlas, hasData, drawable::kNavigationRelativeTolerance,
+                                           drawable::kNavigationMinSegmentsPerEdge);
   preview->slice = std::make_unique<drawable::EyeSlice>(rep);
   return preview;
 }

@@ -132,9 +132,10 @@ ChartMesh ChartMesh::build(const manifold::Atlas& atlas, const raycast::Tessella
 
 ChartMesh ChartMesh::buildForDisplay(const manifold::Atlas& atlas,
                                      const std::function<bool(int chart)>& drawsChart,
-                                     double relativeTolerance) {
+                                     double relativeTolerance, int minSegmentsPerEdge) {
   raycast::TessellationOptions options;
   options.relativeTolerance = relativeTolerance;
+  options.minSegmentsPerEdge = minSegmentsPerEdge;
   return build(atlas, raycast::Tessellation::build(atlas.surface(), options), drawsChart);
 }
 

@@ -101,11 +101,17 @@ TEST(ChartMesh, LeavesOutTheChartsItIsToldTo) {
   EXPECT_GT(drawn, 0);
 }
 
-TEST(ChartMesh, DisplayMeshesAreCoarserThanRayCastingOnes) {
+// Every ptex face spans at least half a mesh edge, so the floor of segments per full edge gives
+// it at least (floor / 2)^2 grid cells of two triangles; the navigation mesh is far coarser.
+TEST(ChartMesh, DisplayMeshesKeepTheirFloorOfSegments) {
   test::SurfaceScene s("fish.obj");
   const ChartMesh display = ChartMesh::buildForDisplay(*s.atlas);
-  EXPECT_LT(display.triangleCount(), s.scene->tessellation().triangleCount() / 2);
-  EXPECT_GT(display.triangleCount(), 10000);
+  const int half = kDisplayMinSegmentsPerEdge / 2;
+  EXPECT_GE(display.triangleCount(), 2 * half * half * s.limit->ptexFaceCount());
+  const ChartMesh navigation = ChartMesh::buildForDisplay(
+      *s.atlas, {}, kNavigationRelativeTolerance, kNavigationMinSegmentsPerEdge);
+  EXPECT_LT(navigation.triangleCount(), display.triangleCount() / 4);
+  EXPECT_GT(navigation.triangleCount(), 0);
 }
 
 }  // namespace

@@ -117,8 +117,8 @@ TEST(SurfaceRenderer, ProjectionPutsPointsWhereTheCameraDoes) {
   }
 }
 
-// The GPU drawings agree with the CPU lookup of the same representation (issue threshold 40 dB),
-// and cover the same pixels.
+// The GPU drawings agree with the CPU lookup of the same representation, and cover the same
+// pixels.
 TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
   REQUIRE_GL();
   BakedFish& f = fish();
@@ -130,7 +130,7 @@ TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
   ASSERT_TRUE((*renderer)->uploadRepresentation(*f.rep));
   drawable::EyeSlice slice(*f.rep);
   for (double azimuth : {-30.0, 25.0}) {
-    const camera::Camera cam = orbitCamera(f.s, azimuth, 10, 240, 180);
+    const camera::Camera cam = orbitCamera(f.s, azimuth, 10, 480, 360);
     (*renderer)->uploadSlice(slice, slice.update(drawable::Eye::of(cam), 0.0));
     const io::ImageRGBA cpu = cpuImage(f, cam);
     for (Shading shading : {Shading::Slice, Shading::Full}) {
@@ -140,7 +140,9 @@ TEST(SurfaceRenderer, SliceAndFullShaderDrawWhatTheCpuLooksUp) {
       options.silhouetteMargin = 1;
       auto cmp = io::compareImages(*gpu, cpu, options);
       ASSERT_TRUE(cmp.ok()) << cmp.error().message;
-      EXPECT_GT(cmp->psnr, 40.0) << (shading == Shading::Full ? "full" : "slice") << " at "
+      // The issue asks for 40 dB. Measured 49.8-50.0; a display mesh without its floor of
+      // segments per edge measured 42.3 here (and 36 between the fish's views), so 45 guards it.
+      EXPECT_GT(cmp->psnr, 45.0) << (shading == Shading::Full ? "full" : "slice") << " at "
                                  << azimuth;
       EXPECT_GT(cmp->pixels, 5000);
       long differentCoverage = 0, covered = 0;
@@ -163,7 +165,8 @@ TEST(SurfaceRenderer, TheCoarseMeshDrawsThePictureToWithinItsTolerance) {
   auto hasData = [&](int c) { return f.rep->chart(c).cells > 0; };
   const drawable::ChartMesh fine = drawable::ChartMesh::buildForDisplay(*f.s.atlas, hasData);
   const drawable::ChartMesh coarse = drawable::ChartMesh::buildForDisplay(
-      *f.s.atlas, hasData, drawable::kNavigationRelativeTolerance);
+      *f.s.atlas, hasData, drawable::kNavigationRelativeTolerance,
+      drawable::kNavigationMinSegmentsPerEdge);
   EXPECT_LT(coarse.triangleCount(), fine.triangleCount() / 2);
   auto made = SurfaceRenderer::create(fine, &coarse);
   ASSERT_TRUE(made.ok()) << made.error().message;

@@ -39,16 +39,22 @@ struct ChartVertex {
 // compress::ImageRepresentation::radiance falls back to it.
 inline constexpr float kDomainWeight = 1e-6f;
 
-// Drawing needs far fewer triangles than ray casting (whose hits must land on the exact surface
-// parameter): a tolerance of 1e-3 of the bounding-box diagonal is under two pixels for a model
-// filling a 1280 x 800 view, and on the fish it is 85,000 triangles instead of 338,000.
+// Drawing tolerates more error than ray casting (whose hits must land on the exact surface
+// parameter): 1e-3 of the bounding-box diagonal is under two pixels for a model filling a
+// 1280 x 800 view.
 inline constexpr double kDisplayRelativeTolerance = 1e-3;
-// While the camera moves, when the editor draws at half the size or less: on the fish 13,500
-// triangles, whose half-size picture is not told apart from that of the 30,000 of 4e-3, and a
-// frame in half the time of the display mesh's on a CPU rasteriser (triangles cost as much there
-// as pixels). (The fish's tessellation steps from 30,456 triangles to 13,536 between 4e-3 and
-// 6e-3.)
+// A display triangle interpolates its corners' chart coordinates linearly, and the chart maps
+// bend across a face however flat the surface is there, so every full mesh edge gets at least
+// this many segments. Measured on the fish between its views, OpenGL against the CPU's exact
+// lookup: 2 (the tolerance alone) 36.2-39.0 dB, 8 40.3-45.0 dB, 10 43.8-48.6 dB, 12 44.8-48.8 dB.
+// On the fish the floor sets every face: 84,600 triangles.
+inline constexpr int kDisplayMinSegmentsPerEdge = 10;
+// While the camera moves, when the editor draws at half the size or less: on the fish 13,536
+// triangles (a floor of 4 at a tolerance of 6e-3), whose half-size picture is not told apart from
+// that of 30,456 (a floor of 6), and a frame in half the time of the display mesh's on a CPU
+// rasteriser (triangles cost as much there as pixels).
 inline constexpr double kNavigationRelativeTolerance = 6e-3;
+inline constexpr int kNavigationMinSegmentsPerEdge = 4;
 
 class ChartMesh {
  public:
@@ -56,10 +62,12 @@ class ChartMesh {
   // out, which the division by the summed weights absorbs. Runs in parallel.
   static ChartMesh build(const manifold::Atlas& atlas, const raycast::Tessellation& tessellation,
                          const std::function<bool(int chart)>& drawsChart = {});
-  // build() on the atlas's surface tessellated at `relativeTolerance`.
+  // build() on the atlas's surface tessellated at `relativeTolerance`, with at least
+  // `minSegmentsPerEdge` (even) segments on every full mesh edge.
   static ChartMesh buildForDisplay(const manifold::Atlas& atlas,
                                    const std::function<bool(int chart)>& drawsChart = {},
-                                   double relativeTolerance = kDisplayRelativeTolerance);
+                                   double relativeTolerance = kDisplayRelativeTolerance,
+                                   int minSegmentsPerEdge = kDisplayMinSegmentsPerEdge);
 
   const Vec3& origin() const { return origin_; }
   // The corners, shared by the triangles of one quadrant (which have the same charts), and
