@@ -18,7 +18,7 @@ endfunction()
 
 aspect_module(util PARSES
   SOURCES src/util/check.cpp src/util/log.cpp src/util/atomic_file.cpp src/util/input_file.cpp
-    src/util/hash.cpp
+    src/util/hash.cpp src/util/memory.cpp
   DEPS Eigen3::Eigen)
 
 aspect_module(bench

@@ -21,7 +21,7 @@ target_compile_definitions(aspect_test_support PUBLIC
   ASPECT_TEST_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 aspect_add_test(util_tests
-  SOURCES core/util/atomic_file_test.cpp core/util/input_file_test.cpp
+  SOURCES core/util/atomic_file_test.cpp core/util/input_file_test.cpp core/util/memory_test.cpp
   DEPS aspect::util)
 aspect_add_test(mesh_tests
   SOURCES core/mesh/control_mesh_test.cpp core/mesh/obj_io_test.cpp core/mesh/primitives_test.cpp

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "aspect/camera/camera.h"
@@ -74,7 +75,7 @@ nlohmann::json benchScalingRow(const std::string& kind, int size) {
 namespace {
 
 // A scaling row that takes longer than this is stopped and reported as not finished (one
-// vertex of valence 10,000 costs hours in OpenSubdiv 3.5's irregular patches).
+// vertex of valence 3,000 costs minutes in OpenSubdiv 3.5's irregular patches).
 constexpr int kRowSeconds = 120;
 // And one that needs more address space than this fails (a row must not take the machine's
 // memory from everything else): half of this machine's 24 GiB.
@@ -86,9 +87,13 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
   const char* argv[] = {"aspect", "bench", "geometry", "--scaling-row", row.c_str(), nullptr};
   int out[2];
   if (::pipe(out) != 0) return {{"kind", kind}, {"size", size}, {"error", "no pipe"}};
+  // Its messages go to a file, whose last line explains a failure in the row.
+  char messages[] = "/tmp/aspect-bench-row-XXXXXX";
+  const int messagesFd = ::mkstemp(messages);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  if (messagesFd >= 0) posix_spawn_file_actions_adddup2(&actions, messagesFd, STDERR_FILENO);
   posix_spawn_file_actions_addclose(&actions, out[0]);
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr,
@@ -117,9 +122,23 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
     text.append(buffer, size_t(n));
   }
   ::close(out[0]);
-  if (spawned != 0) return {{"kind", kind}, {"size", size}, {"error", "could not start"}};
+  if (spawned != 0) {
+    if (messagesFd >= 0) {
+      ::close(messagesFd);
+      ::unlink(messages);
+    }
+    return {{"kind", kind}, {"size", size}, {"error", "could not start"}};
+  }
   int status = 0;
   ::waitpid(pid, &status, 0);
+  std::string lastMessage;
+  if (messagesFd >= 0) {
+    ::close(messagesFd);
+    std::ifstream file(messages);
+    for (std::string line; std::getline(file, line);)
+      if (!line.empty()) lastMessage = line;
+    ::unlink(messages);
+  }
   if (late)
     return {{"kind", kind},
             {"size", size},
@@ -130,8 +149,8 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
                                               : "signal " + std::to_string(WTERMSIG(status));
     return {{"kind", kind},
             {"size", size},
-            {"error", "failed (" + how + "; its message, such as out of memory past the " +
-                          std::to_string(kRowBytes >> 30) + " GiB limit, is on stderr)"}};
+            {"error", "failed (" + how + ", under a " + std::to_string(kRowBytes >> 30) +
+                          " GiB limit): " + (lastMessage.empty() ? "no message" : lastMessage)}};
   }
   return result;
 }

@@ -22,6 +22,7 @@
 
 #include "aspect/util/check.h"
 #include "aspect/util/log.h"
+#include "aspect/util/memory.h"
 
 namespace aspect::subd {
 
@@ -148,6 +149,65 @@ int firstValence2Dart(const osd::Far::TopologyLevel& level) {
     if (sharp == 1) return v;
   }
   return -1;
+}
+
+// What Bfr will store for the surfaces, estimated from the topology alone, before Bfr builds
+// anything. A regular face has 16 patch points; an irregular one (an n-gon, or a corner whose
+// valence is not 4) about 64 plus (2L + 1)(k + 8) per irregular corner of valence k, L the
+// approximation level: measured within 0.75x-1.3x on the fish, the cube, the genus-2 example and
+// double cones of valence 100 to 1,000. A patch point is 3 doubles. Bfr also keeps, per distinct
+// irregular neighbourhood, a dense stencil matrix from the face's control points (about k + 2
+// around a vertex of valence k) to its patch points: negligible except around a high valence,
+// where it is counted once per vertex.
+struct SurfaceCost {
+  double bytes = 0.0;
+  int worstVertex = -1;  // of the highest valence
+  int worstValence = 0;
+};
+
+SurfaceCost estimateSurfaceCost(const osd::Far::TopologyLevel& level, int approxLevel) {
+  const double ring = 2.0 * approxLevel + 1.0;
+  constexpr double kPointBytes = 3 * sizeof(double), kPerFaceBytes = 256;
+  SurfaceCost cost;
+  for (int f = 0; f < level.GetNumFaces(); ++f) {
+    if (level.IsFaceHole(f)) continue;
+    const auto corners = level.GetFaceVertices(f);
+    double points = 64.0;
+    bool regular = corners.size() == 4;
+    for (int v : corners) {
+      const int k = level.GetVertexFaces(v).size();
+      const bool irregular = corners.size() != 4 || k != (level.IsVertexBoundary(v) ? 2 : 4);
+      regular = regular && !irregular;
+      if (irregular) points += ring * (k + 8);
+    }
+    cost.bytes += (regular ? 16.0 : points) * kPointBytes + kPerFaceBytes;
+  }
+  for (int v = 0; v < level.GetNumVertices(); ++v) {
+    const int k = level.GetVertexFaces(v).size();
+    if (k > cost.worstValence) {
+      cost.worstValence = k;
+      cost.worstVertex = v;
+    }
+    if (k > 16) cost.bytes += sizeof(double) * ring * (k + 8.0) * (k + 2.0);
+  }
+  return cost;
+}
+
+std::string tooLarge(const mesh::ControlMesh& mesh, double needed, size_t limit,
+                     const SurfaceCost& cost) {
+  std::string why;
+  if (cost.worstValence > 64) {
+    const int line = mesh.vertexLine(cost.worstVertex);
+    why = "vertex " + std::to_string(cost.worstVertex + 1) +
+          (line > 0 ? " (line " + std::to_string(line) + ")" : std::string()) + " has valence " +
+          std::to_string(cost.worstValence) +
+          ", and Bfr's patches around a vertex grow with the square of its valence: ";
+  } else {
+    why = std::to_string(mesh.faceCount()) + " faces: ";
+  }
+  return mesh.sourceName() + ": " + why + "the limit surface would need about " +
+         formatBytes(needed) + ", more than the " + formatBytes(double(limit)) +
+         " this process can allocate; refused before allocating";
 }
 
 struct RefinedPoint {
@@ -363,6 +423,12 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
                  ": valence-2 interior vertex with a single infinitely sharp edge (a dart); "
                  "OpenSubdiv 3.5.0 cannot evaluate this configuration"};
   }
+  const size_t memoryLimit =
+      options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
+  const SurfaceCost cost =
+      estimateSurfaceCost(baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp));
+  if (cost.bytes > double(memoryLimit)) return Error{tooLarge(mesh, cost.bytes, memoryLimit, cost)};
+
   std::vector<int> refinedFaces;  // faces evaluated on the refined mesh, ascending
   for (int f = 0; f < nf; ++f)
     if (hitsBoundarySharpnessBug(baseLevel, f)) refinedFaces.push_back(f);
@@ -445,6 +511,9 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
     total += static_cast<size_t>(pointCount[i]);
   }
   impl->firstPoint[ns] = total;
+  // Bfr has built its patches by now; its patch points are the bulk of what is left.
+  if (const double bytes = 3.0 * sizeof(double) * double(total); bytes > double(memoryLimit))
+    return Error{tooLarge(mesh, bytes, memoryLimit, cost)};
   impl->points.resize(3 * total);
 
   const auto& positions = impl->mesh.positions();

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "aspect/mesh/primitives.h"
 #include "test_meshes.h"
 
 namespace aspect::subd {
@@ -985,6 +986,36 @@ TEST(LimitSurface, RefusesBadOptionsNamingTheMesh) {
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.error().message.find("box.obj"), std::string::npos) << s.error().message;
   }
+}
+
+// Bfr's storage grows with the square of a vertex's valence (a double cone of valence 1,000
+// needs 1.3 GB, one of 10,000 over 100 GB): the estimate refuses such a mesh before Bfr builds
+// anything, naming the vertex, the need and the limit, and accepts what fits.
+TEST(LimitSurface, RefusesAMeshThatWouldExceedTheMemoryLimit) {
+  const auto cone = mesh::ControlMesh::create(mesh::bipyramidMeshData(10000), "cone.obj");
+  ASSERT_TRUE(cone.ok());
+  auto refused = LimitSurface::create(*cone, {.memoryLimitBytes = size_t(64e9)});
+  ASSERT_FALSE(refused.ok());
+  const std::string& message = refused.error().message;
+  for (const char* says : {"cone.obj", "vertex 10001", "valence 10000", "64 GB", "refused"})
+    EXPECT_NE(message.find(says), std::string::npos) << says << " in " << message;
+
+  const auto small = mesh::ControlMesh::create(mesh::bipyramidMeshData(100), "small.obj");
+  ASSERT_TRUE(small.ok());
+  EXPECT_FALSE(LimitSurface::create(*small, {.memoryLimitBytes = size_t(4e6)}).ok());
+  EXPECT_TRUE(LimitSurface::create(*small, {.memoryLimitBytes = size_t(64e6)}).ok());
+}
+
+// Without a limit of its own the surface takes what the process can allocate: a 10,000-face
+// mesh's estimate is refused under a 1 MB limit and fits the machine.
+TEST(LimitSurface, RefusesByFaceCountWhenNoVertexIsToBlame) {
+  const auto grid = mesh::ControlMesh::create(mesh::torusMeshData(100, 100, 3.0, 1.0), "big.obj");
+  ASSERT_TRUE(grid.ok());
+  auto refused = LimitSurface::create(*grid, {.memoryLimitBytes = size_t(1e6)});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("10000 faces"), std::string::npos)
+      << refused.error().message;
+  EXPECT_TRUE(LimitSurface::create(*grid).ok());
 }
 
 TEST(LimitSurface, IgnoresUnusedVertices) {

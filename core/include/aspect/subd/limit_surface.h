@@ -43,12 +43,17 @@ struct LimitSurfaceOptions {
   // level 10); elsewhere every level gives the exact limit.
   int approxLevelSmooth = 10;
   int approxLevelSharp = 10;
+  // What create() may allocate; 0: what this process can (allocatableBytes). A mesh whose
+  // surface would need more (Bfr's storage grows with the square of a vertex's valence) is
+  // refused, with both figures, before anything large is allocated.
+  size_t memoryLimitBytes = 0;
 };
 
 class LimitSurface {
  public:
-  // Refuses (with the mesh's source name) bad options and meshes for which OpenSubdiv cannot
-  // build a limit surface of some face that is not a hole.
+  // Refuses (with the mesh's source name) bad options, meshes for which OpenSubdiv cannot
+  // build a limit surface of some face that is not a hole, and meshes whose surface would
+  // exceed the memory limit.
   static Expected<LimitSurface> create(const mesh::ControlMesh& mesh,
                                        const LimitSurfaceOptions& options = {});
   LimitSurface(LimitSurface&&) noexcept;
