@@ -258,7 +258,7 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
     // What the editor draws while the camera moves: the coarser mesh at half the size.
     const drawable::ChartMesh navigation = drawable::ChartMesh::buildForDisplay(
         *s.atlas, [&](int c) { return rep->chart(c).cells > 0; },
-        drawable::kNavigationRelativeTolerance);
+        drawable::kNavigationRelativeTolerance, drawable::kNavigationMinSegmentsPerEdge);
     figures["gpu_navigation_triangles"] = navigation.triangleCount();
     auto coarse = orBadInput(gpu::SurfaceRenderer::create(navigation));
     coarse->uploadSlice(slice, {});
