@@ -1,5 +1,6 @@
 // aspect bench geometry: how fast the surface stack answers, against raw Embree on the same rays.
 
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
@@ -10,8 +11,8 @@
 
 #include <atomic>
 #include <cmath>
-#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "aspect/camera/camera.h"
 #include "aspect/mesh/primitives.h"
@@ -87,9 +88,11 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
   const char* argv[] = {"aspect", "bench", "geometry", "--scaling-row", row.c_str(), nullptr};
   int out[2];
   if (::pipe(out) != 0) return {{"kind", kind}, {"size", size}, {"error", "no pipe"}};
-  // Its messages go to a file, whose last line explains a failure in the row.
+  // Its messages go to an unnamed file (unlinked at once; the child gets it as stderr through
+  // dup2, which clears close-on-exec), whose last line explains a failure in the row.
   char messages[] = "/tmp/aspect-bench-row-XXXXXX";
-  const int messagesFd = ::mkstemp(messages);
+  const int messagesFd = ::mkostemp(messages, O_CLOEXEC);
+  if (messagesFd >= 0) ::unlink(messages);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
@@ -123,27 +126,32 @@ nlohmann::json scalingRowInChild(const std::string& kind, int size) {
   }
   ::close(out[0]);
   if (spawned != 0) {
-    if (messagesFd >= 0) {
-      ::close(messagesFd);
-      ::unlink(messages);
-    }
+    if (messagesFd >= 0) ::close(messagesFd);
     return {{"kind", kind}, {"size", size}, {"error", "could not start"}};
   }
   int status = 0;
   ::waitpid(pid, &status, 0);
   std::string lastMessage;
   if (messagesFd >= 0) {
+    std::string all;
+    ssize_t n = 0;
+    ::lseek(messagesFd, 0, SEEK_SET);
+    while ((n = ::read(messagesFd, buffer, sizeof buffer)) > 0) all.append(buffer, size_t(n));
     ::close(messagesFd);
-    std::ifstream file(messages);
-    for (std::string line; std::getline(file, line);)
+    std::istringstream lines(all);
+    for (std::string line; std::getline(lines, line);)
       if (!line.empty()) lastMessage = line;
-    ::unlink(messages);
   }
   if (late)
     return {{"kind", kind},
             {"size", size},
             {"error", "not finished within " + std::to_string(kRowSeconds) + " s"}};
   nlohmann::json result = nlohmann::json::parse(text, nullptr, false);
+  // Exit status 2 is a refusal (bad input, such as a mesh that would exceed memory).
+  const std::string prefix = "aspect: ";
+  if (lastMessage.starts_with(prefix)) lastMessage.erase(0, prefix.size());
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2)
+    return {{"kind", kind}, {"size", size}, {"error", "refused: " + lastMessage}};
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !result.is_object()) {
     const std::string how = WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
                                               : "signal " + std::to_string(WTERMSIG(status));

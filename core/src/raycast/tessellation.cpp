@@ -214,9 +214,10 @@ void splitCell(int ptex, int a, int b, int G, bool alongMainDiagonal, const Corn
 // The largest distance, at a few points of the two triangles of grid cell (a, b), between the
 // triangle and the limit surface at the interpolated ptex coordinate. The points are each
 // triangle's edge midpoints and centroid: where the surface is locally quadratic the error (a
-// quadratic vanishing at the corners) peaks at exactly those (the midpoint of the edge with the
-// largest second derivative along it, or the centroid when all three bend the same way). A denser
-// spread (i/4 barycentrics, 12 points a triangle) measured the same counts at 2.3 times the cost.
+// quadratic vanishing at the corners) is exact along the edges at their midpoints and peaks near
+// those or near the centroid (they reach about 94% of its maximum; the 0.8 target absorbs the
+// rest). A denser spread (i/4 barycentrics, 12 points a triangle) measured the same counts at
+// 2.3 times the cost.
 double cellError(const subd::LimitSurface& surface, const CornerWarps& warps, int ptex, int a,
                  int b, int G) {
   Vec3 p[4];

@@ -158,11 +158,17 @@ int firstValence2Dart(const osd::Far::TopologyLevel& level) {
 // double cones of valence 100 to 1,000. A patch point is 3 doubles. Bfr also keeps, per distinct
 // irregular neighbourhood, a dense stencil matrix from the face's control points (about k + 2
 // around a vertex of valence k) to its patch points: negligible except around a high valence,
-// where it is counted once per vertex.
+// where it is counted once per vertex. Creases and faces built without Bfr's cache (their own
+// stencils) are not counted: the estimate can be low there, which the exact count of patch
+// points after Bfr's build (in create) catches before those are allocated.
+constexpr int kHighValence = 64;
+
 struct SurfaceCost {
   double bytes = 0.0;
   int worstVertex = -1;  // of the highest valence
   int worstValence = 0;
+  double highValenceBytes =
+      0.0;  // what the faces at vertices of valence > 64 and their stencils cost
 };
 
 SurfaceCost estimateSurfaceCost(const osd::Far::TopologyLevel& level, int approxLevel) {
@@ -184,19 +190,22 @@ SurfaceCost estimateSurfaceCost(const osd::Far::TopologyLevel& level, int approx
   }
   for (int v = 0; v < level.GetNumVertices(); ++v) {
     const int k = level.GetVertexFaces(v).size();
+    const double stencils = k > 16 ? sizeof(double) * ring * (k + 8.0) * (k + 2.0) : 0.0;
+    cost.bytes += stencils;
+    if (k > kHighValence) cost.highValenceBytes += stencils + k * ring * (k + 8.0) * kPointBytes;
     if (k > cost.worstValence) {
       cost.worstValence = k;
       cost.worstVertex = v;
     }
-    if (k > 16) cost.bytes += sizeof(double) * ring * (k + 8.0) * (k + 2.0);
   }
   return cost;
 }
 
 std::string tooLarge(const mesh::ControlMesh& mesh, double needed, size_t limit,
-                     const SurfaceCost& cost) {
+                     const SurfaceCost& cost, const char* when) {
   std::string why;
-  if (cost.worstValence > 64) {
+  // The highest valence is to blame when most of the cost is around such vertices.
+  if (cost.worstValence > kHighValence && cost.highValenceBytes > 0.5 * cost.bytes) {
     const int line = mesh.vertexLine(cost.worstVertex);
     why = "vertex " + std::to_string(cost.worstVertex + 1) +
           (line > 0 ? " (line " + std::to_string(line) + ")" : std::string()) + " has valence " +
@@ -207,7 +216,7 @@ std::string tooLarge(const mesh::ControlMesh& mesh, double needed, size_t limit,
   }
   return mesh.sourceName() + ": " + why + "the limit surface would need about " +
          formatBytes(needed) + ", more than the " + formatBytes(double(limit)) +
-         " this process can allocate; refused before allocating";
+         " this process can allocate; refused " + when;
 }
 
 struct RefinedPoint {
@@ -427,7 +436,8 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
       options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
   const SurfaceCost cost =
       estimateSurfaceCost(baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp));
-  if (cost.bytes > double(memoryLimit)) return Error{tooLarge(mesh, cost.bytes, memoryLimit, cost)};
+  if (cost.bytes > double(memoryLimit))
+    return Error{tooLarge(mesh, cost.bytes, memoryLimit, cost, "before allocating")};
 
   std::vector<int> refinedFaces;  // faces evaluated on the refined mesh, ascending
   for (int f = 0; f < nf; ++f)
@@ -512,8 +522,10 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
   }
   impl->firstPoint[ns] = total;
   // Bfr has built its patches by now; its patch points are the bulk of what is left.
-  if (const double bytes = 3.0 * sizeof(double) * double(total); bytes > double(memoryLimit))
-    return Error{tooLarge(mesh, bytes, memoryLimit, cost)};
+  const size_t pointsLimit =
+      options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
+  if (const double bytes = 3.0 * sizeof(double) * double(total); bytes > double(pointsLimit))
+    return Error{tooLarge(mesh, bytes, pointsLimit, cost, "before allocating its patch points")};
   impl->points.resize(3 * total);
 
   const auto& positions = impl->mesh.positions();

@@ -101,13 +101,17 @@ TEST(ChartMesh, LeavesOutTheChartsItIsToldTo) {
   EXPECT_GT(drawn, 0);
 }
 
-// Every ptex face spans at least half a mesh edge, so the floor of segments per full edge gives
-// it at least (floor / 2)^2 grid cells of two triangles; the navigation mesh is far coarser.
+// The floor of segments per full edge gives a quad at least floor^2 grid cells of two triangles
+// and each of an n-gon's sub-faces (floor / 2)^2; the navigation mesh is far coarser.
 TEST(ChartMesh, DisplayMeshesKeepTheirFloorOfSegments) {
   test::SurfaceScene s("fish.obj");
   const ChartMesh display = ChartMesh::buildForDisplay(*s.atlas);
-  const int half = kDisplayMinSegmentsPerEdge / 2;
-  EXPECT_GE(display.triangleCount(), 2 * half * half * s.limit->ptexFaceCount());
+  const mesh::ControlMesh& m = s.limit->mesh();
+  const int floor = kDisplayMinSegmentsPerEdge, half = floor / 2;
+  int atTheFloor = 0;
+  for (int f = 0; f < m.faceCount(); ++f)
+    atTheFloor += m.faceSize(f) == 4 ? 2 * floor * floor : m.faceSize(f) * 2 * half * half;
+  EXPECT_GE(display.triangleCount(), atTheFloor);
   const ChartMesh navigation = ChartMesh::buildForDisplay(
       *s.atlas, {}, kNavigationRelativeTolerance, kNavigationMinSegmentsPerEdge);
   EXPECT_LT(navigation.triangleCount(), display.triangleCount() / 4);

@@ -16,6 +16,8 @@ TEST(Memory, FormatsBytesInDecimalUnits) {
   EXPECT_EQ(formatBytes(496e6), "496 MB");
   EXPECT_EQ(formatBytes(135e9), "135 GB");
   EXPECT_EQ(formatBytes(64e9), "64 GB");
+  EXPECT_EQ(formatBytes(999.7e6), "1.0 GB");
+  EXPECT_EQ(formatBytes(9.97e6), "10 MB");
 }
 
 size_t mappedBytes() {
@@ -32,6 +34,7 @@ TEST(Memory, AllocatableBytesFollowTheAddressSpaceLimit) {
   ASSERT_EQ(::getrlimit(RLIMIT_AS, &saved), 0);
   if (saved.rlim_cur != RLIM_INFINITY) GTEST_SKIP() << "already limited";
   constexpr size_t kRoom = size_t(256) << 20;
+  if (allocatableBytes() < kRoom) GTEST_SKIP() << "less than the room asked for is free";
   rlimit tight = saved;
   tight.rlim_cur = rlim_t(mappedBytes() + kRoom);
   ASSERT_EQ(::setrlimit(RLIMIT_AS, &tight), 0);

@@ -8,9 +8,10 @@
 
 namespace aspect {
 
-// The smaller of the system's available memory (/proc/meminfo MemAvailable, which counts
-// reclaimable caches) and the address-space limit (RLIMIT_AS) less what the process already
-// maps. SIZE_MAX when neither is known.
+// The smallest of the system's available memory (/proc/meminfo MemAvailable, which counts
+// reclaimable caches), what the process's cgroup still allows (memory.max less memory.current)
+// and the address-space limit (RLIMIT_AS) less what the process already maps. SIZE_MAX when
+// none is known.
 size_t allocatableBytes();
 
 // "1.3 GB", "640 MB", "12 KB": decimal units, two or three significant digits.
