@@ -59,7 +59,7 @@ nlohmann::json benchScalingRow(const std::string& kind, int size) {
   lap("limit_surface_seconds");
   manifold::Atlas atlas = manifold::Atlas::create(limit);
   lap("atlas_seconds");
-  raycast::Tessellation tess = raycast::Tessellation::build(limit);
+  raycast::Tessellation tess = orBadInput(raycast::Tessellation::create(limit));
   lap("tessellation_seconds");
   row["faces"] = mesh.faceCount();
   row["ptex_faces"] = mesh.ptexFaceCount();

@@ -36,7 +36,7 @@ void addChartsCommand(CLI::App& app) {
     LoadedSurface s = loadSurface(args->mesh);
     std::optional<camera::Camera> given;
     if (!args->camera.empty()) given = orBadInput(camera::Camera::load(args->camera));
-    raycast::Tessellation tessellation = raycast::Tessellation::build(*s.limit);
+    raycast::Tessellation tessellation = orBadInput(raycast::Tessellation::create(*s.limit));
     const Bounds3 surfaceBounds = tessellation.bounds();
     raycast::RayScene scene = orBadInput(raycast::RayScene::create(std::move(tessellation)));
     camera::Camera cam = given ? *given : camera::framingCamera(surfaceBounds, 800, 600);

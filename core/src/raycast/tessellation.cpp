@@ -15,6 +15,7 @@
 #include "aspect/subd/corner_coordinates.h"
 #include "aspect/util/check.h"
 #include "aspect/util/log.h"
+#include "aspect/util/memory.h"
 
 namespace aspect::raycast {
 namespace {
@@ -379,6 +380,13 @@ Vec2 sidePoint(int side, int i, int r) {
 
 Tessellation Tessellation::build(const subd::LimitSurface& surface,
                                  const TessellationOptions& options) {
+  auto made = create(surface, options);
+  ASPECT_CHECK_MSG(made.ok(), made.error().message);
+  return std::move(made).value();
+}
+
+Expected<Tessellation> Tessellation::create(const subd::LimitSurface& surface,
+                                            const TessellationOptions& options) {
   const mesh::ControlMesh& mesh = surface.mesh();
   Tessellation out;
   double scale = mesh.bounds().diagonal();
@@ -450,7 +458,8 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
       return inner(a, b);
     }
   };
-  auto pointsOf = [&](int f, int j, FacePoints& fp) {
+  // A ptex face's grid count and its sides' segments.
+  auto gridOf = [&](int f, int j, FacePoints& fp) {
     const int n = mesh.faceSize(f), offset = mesh.faceOffset(f), prev = (j + n - 1) % n;
     fp.ptex = mesh.firstPtexFace(f) + j;
     fp.G = rates.face[fp.ptex];
@@ -468,6 +477,41 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     // interior at the face's own count, the fan at a corner next to a sharp bump measured 2.5
     // times the tolerance.)
     if (!fp.uniform()) fp.G = std::max({fp.G, 2, fp.side[0], fp.side[1], fp.side[2], fp.side[3]});
+  };
+  auto trianglesOf = [](const FacePoints& fp) {
+    const size_t G = fp.G;
+    return fp.uniform() ? 2 * G * G
+                        : 2 * (G - 2) * (G - 2) + fp.side[0] + fp.side[1] + fp.side[2] +
+                              fp.side[3] + 4 * (G - 2);
+  };
+  // What the tessellation will hold, from the counts alone, before any of it is allocated.
+  {
+    size_t triangles = 0, points = 0;
+    FacePoints grid;
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+      if (mesh.isHole(f)) continue;
+      for (int j = 0; j < (mesh.faceSize(f) == 4 ? 1 : mesh.faceSize(f)); ++j) {
+        gridOf(f, j, grid);
+        triangles += trianglesOf(grid);
+        points += size_t(grid.G + 1) * size_t(grid.G + 1);
+      }
+    }
+    // Per triangle its indices and parameters; per point its position and, while building,
+    // its ptex coordinate. Points shared by faces are counted once per face: an upper bound.
+    const double bytes = double(triangles) * (3 * sizeof(uint32_t) + sizeof(TriangleParam)) +
+                         double(points) * (3 * sizeof(float) + sizeof(subd::PtexCoord));
+    const size_t limit =
+        options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
+    if (bytes > double(limit))
+      return Error{mesh.sourceName() + ": the tessellation would need " +
+                   std::to_string(triangles) + " triangles (about " + formatBytes(bytes) +
+                   ", up to " + std::to_string(rates.finest) +
+                   " segments per edge), more than the " + formatBytes(double(limit)) +
+                   " this process can allocate; refused before allocating"};
+  }
+  auto pointsOf = [&](int f, int j, FacePoints& fp) {
+    gridOf(f, j, fp);
+    const int n = mesh.faceSize(f), offset = mesh.faceOffset(f), prev = (j + n - 1) % n;
     for (int s = 0; s < 4; ++s) {
       const int r = fp.side[s];
       fp.ring[s].resize(r + 1);
@@ -503,10 +547,7 @@ Tessellation Tessellation::build(const subd::LimitSurface& surface,
     const int n = mesh.faceSize(f);
     for (int j = 0; j < (n == 4 ? 1 : n); ++j) {
       pointsOf(f, j, face);
-      const size_t G = face.G;
-      firstTriangle[f + 1] += face.uniform() ? 2 * G * G
-                                             : 2 * (G - 2) * (G - 2) + face.side[0] + face.side[1] +
-                                                   face.side[2] + face.side[3] + 4 * (G - 2);
+      firstTriangle[f + 1] += trianglesOf(face);
       interiorOf[face.ptex] = static_cast<uint32_t>(coords.size());
       for (int b = 1; b < face.G; ++b)
         for (int a = 1; a < face.G; ++a) {

@@ -103,8 +103,9 @@ uint64_t Tessellation::keyOf(const subd::LimitSurface& surface,
   uint64_t h = kFnvOffsetBasis;
   h = fnv1a(h, &kVersion, sizeof kVersion);
   hashMesh(surface.mesh(), h);
-  const int counts[4] = {options.minSegmentsPerEdge, options.maxSegmentsPerEdge,
-                         surface.options().approxLevelSmooth, surface.options().approxLevelSharp};
+  const int counts[5] = {options.minSegmentsPerEdge, options.maxSegmentsPerEdge,
+                         surface.options().approxLevelSmooth, surface.options().approxLevelSharp,
+                         surface.options().farAboveValence};
   h = fnv1a(h, &options.relativeTolerance, sizeof options.relativeTolerance);
   return fnv1a(h, counts, sizeof counts);
 }

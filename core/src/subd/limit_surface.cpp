@@ -4,6 +4,9 @@
 #include <opensubdiv/bfr/surface.h>
 #include <opensubdiv/bfr/surfaceFactoryCache.h>
 #include <opensubdiv/far/error.h>
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTable.h>
+#include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
@@ -151,32 +154,25 @@ int firstValence2Dart(const osd::Far::TopologyLevel& level) {
   return -1;
 }
 
-// What Bfr will store for the surfaces, estimated from the topology alone, before Bfr builds
-// anything. A regular face has 16 patch points; an irregular one (an n-gon, or a corner whose
+// What the surfaces will store, estimated from the topology alone, before anything is built.
+// For Bfr: a regular face has 16 patch points; an irregular one (an n-gon, or a corner whose
 // valence is not 4) about 64 plus (2L + 1)(k + 8) per irregular corner of valence k, L the
 // approximation level: measured within 0.75x-1.3x on the fish, the cube, the genus-2 example and
-// double cones of valence 100 to 1,000. A patch point is 3 doubles. Bfr also keeps, per distinct
-// irregular neighbourhood, a dense stencil matrix from the face's control points (about k + 2
-// around a vertex of valence k) to its patch points: negligible except around a high valence,
-// where it is counted once per vertex. Creases and faces built without Bfr's cache (their own
-// stencils) are not counted: the estimate can be low there, which the exact count of patch
-// points after Bfr's build (in create) catches before those are allocated.
-constexpr int kHighValence = 64;
-
-struct SurfaceCost {
-  double bytes = 0.0;
-  int worstVertex = -1;  // of the highest valence
-  int worstValence = 0;
-  double highValenceBytes =
-      0.0;  // what the faces at vertices of valence > 64 and their stencils cost
-};
-
-SurfaceCost estimateSurfaceCost(const osd::Far::TopologyLevel& level, int approxLevel) {
+// double cones of valence 100 to 1,000 (through Bfr). A patch point is 3 doubles. Bfr also keeps,
+// per distinct irregular neighbourhood, a dense stencil matrix from the face's control points to
+// its patch points, negligible at the valences Bfr is given (FarPatches takes the higher ones), and
+// creases and faces built without Bfr's cache are not counted: the estimate can be low there, which
+// the exact count of patch points after Bfr's build (in create) catches before those are allocated.
+// For Far (faces at a vertex of high valence): about (k + 8) refined vertices per level around
+// a vertex of valence k, and 16 indices and a patch per vertex each.
+double estimateSurfaceBytes(const osd::Far::TopologyLevel& level, int approxLevel,
+                            const std::vector<uint8_t>& farFace, int farValence) {
   const double ring = 2.0 * approxLevel + 1.0;
   constexpr double kPointBytes = 3 * sizeof(double), kPerFaceBytes = 256;
-  SurfaceCost cost;
+  constexpr double kFarPerVertex = kPointBytes + 16 * sizeof(int) + 32;
+  double bytes = 0.0;
   for (int f = 0; f < level.GetNumFaces(); ++f) {
-    if (level.IsFaceHole(f)) continue;
+    if (level.IsFaceHole(f) || farFace[static_cast<size_t>(f)]) continue;
     const auto corners = level.GetFaceVertices(f);
     double points = 64.0;
     bool regular = corners.size() == 4;
@@ -186,37 +182,19 @@ SurfaceCost estimateSurfaceCost(const osd::Far::TopologyLevel& level, int approx
       regular = regular && !irregular;
       if (irregular) points += ring * (k + 8);
     }
-    cost.bytes += (regular ? 16.0 : points) * kPointBytes + kPerFaceBytes;
+    bytes += (regular ? 16.0 : points) * kPointBytes + kPerFaceBytes;
   }
   for (int v = 0; v < level.GetNumVertices(); ++v) {
     const int k = level.GetVertexFaces(v).size();
-    const double stencils = k > 16 ? sizeof(double) * ring * (k + 8.0) * (k + 2.0) : 0.0;
-    cost.bytes += stencils;
-    if (k > kHighValence) cost.highValenceBytes += stencils + k * ring * (k + 8.0) * kPointBytes;
-    if (k > cost.worstValence) {
-      cost.worstValence = k;
-      cost.worstVertex = v;
-    }
+    if (k > farValence) bytes += kFarPerVertex * 4.0 * approxLevel * (k + 8.0);
   }
-  return cost;
+  return bytes;
 }
 
-std::string tooLarge(const mesh::ControlMesh& mesh, double needed, size_t limit,
-                     const SurfaceCost& cost, const char* when) {
-  std::string why;
-  // The highest valence is to blame when most of the cost is around such vertices.
-  if (cost.worstValence > kHighValence && cost.highValenceBytes > 0.5 * cost.bytes) {
-    const int line = mesh.vertexLine(cost.worstVertex);
-    why = "vertex " + std::to_string(cost.worstVertex + 1) +
-          (line > 0 ? " (line " + std::to_string(line) + ")" : std::string()) + " has valence " +
-          std::to_string(cost.worstValence) +
-          ", and Bfr's patches around a vertex grow with the square of its valence: ";
-  } else {
-    why = std::to_string(mesh.faceCount()) + " faces: ";
-  }
-  return mesh.sourceName() + ": " + why + "the limit surface would need about " +
-         formatBytes(needed) + ", more than the " + formatBytes(double(limit)) +
-         " this process can allocate; refused " + when;
+std::string tooLarge(const mesh::ControlMesh& mesh, double needed, size_t limit, const char* when) {
+  return mesh.sourceName() + ": " + std::to_string(mesh.faceCount()) +
+         " faces: the limit surface would need about " + formatBytes(needed) + ", more than the " +
+         formatBytes(double(limit)) + " this process can allocate; refused " + when;
 }
 
 struct RefinedPoint {
@@ -301,6 +279,7 @@ struct PtexMap {
   bool hasSurface = false;
   bool affine = false;     // false: the ptex (u, v) is Bfr's own
   bool quadrants = false;  // implies affine
+  bool far = false;        // evaluated by Impl::far (the face is at a vertex of high valence)
   double origin[2] = {0, 0};
   double axisU[2] = {1, 0};
   double axisV[2] = {0, 1};
@@ -315,6 +294,111 @@ double clamp01(double x) {
 
 }  // namespace
 
+// Bfr builds each face's irregular patch on its own, and a face at a vertex of valence k carries
+// that vertex's whole ring at every level: (2L + 1) k patch points per face, from a dense
+// stencil of k columns, so O(k^2) memory and time for the k faces (valence 1,000: 1.3 GB and
+// 25 s; 10,000: over 100 GB). Far refines the mesh around such a vertex once, shared by all its
+// faces (O(k L)), and its patch table evaluates them. Its end patches at the last level are
+// bilinear (Far's Gregory and B-spline end caps would take the whole ring per patch again), as
+// Bfr's are linear: within 2^-L of the vertex (ptex units) both approximate the limit, and at a
+// high valence not closely, as the control net closes in on the limit only by the subdominant
+// eigenvalue (about 0.65) per level. Measured on a fan of valence 100 at level 10: both put the
+// vertex itself 1.9e-3 (of a mesh 3.2 across) off its exact limit, and differ from each other by
+// up to 1.7e-3 within 2^-6 of it. Elsewhere both are the exact limit, the same B-spline patches
+// (equal to 1e-14).
+struct FarPatches {
+  std::unique_ptr<osd::Far::TopologyRefiner> refiner;
+  std::unique_ptr<osd::Far::PatchTable> table;
+  std::unique_ptr<osd::Far::PatchMap> map;
+  std::vector<RefinedPoint> points;  // every level's vertices, then the table's local points
+
+  template <int Order>
+  void eval(int ptexFace, double u, double v, LimitPoint& out) const {
+    const osd::Far::PatchTable::PatchHandle* handle = map->FindPatch(ptexFace, u, v);
+    ASPECT_CHECK_MSG(handle, "ptex face " + std::to_string(ptexFace) + " has no Far patch");
+    constexpr int kMax = 20;
+    double w[kMax], wu[kMax], wv[kMax], wuu[kMax], wuv[kMax], wvv[kMax];
+    if constexpr (Order == 0) {
+      table->EvaluateBasis(*handle, u, v, w);
+    } else if constexpr (Order == 1) {
+      table->EvaluateBasis(*handle, u, v, w, wu, wv);
+    } else {
+      table->EvaluateBasis(*handle, u, v, w, wu, wv, wuu, wuv, wvv);
+    }
+    const auto cvs = table->GetPatchVertices(*handle);
+    ASPECT_CHECK_LE(cvs.size(), kMax);
+    for (int i = 0; i < cvs.size(); ++i) {
+      const double* q = points[static_cast<size_t>(cvs[i])].p;
+      const Vec3 x(q[0], q[1], q[2]);
+      out.P += w[i] * x;
+      if constexpr (Order > 0) {
+        out.Du += wu[i] * x;
+        out.Dv += wv[i] * x;
+      }
+      if constexpr (Order == 2) {
+        out.Duu += wuu[i] * x;
+        out.Duv += wuv[i] * x;
+        out.Dvv += wvv[i] * x;
+      }
+    }
+    // On an n-gon's sub-faces Far differentiates with respect to a sub-face of size 1/2.
+    if (table->GetPatchParam(*handle).NonQuadRoot()) {
+      out.Du *= 0.5;
+      out.Dv *= 0.5;
+      out.Duu *= 0.25;
+      out.Duv *= 0.25;
+      out.Dvv *= 0.25;
+    }
+  }
+};
+
+// The faces at vertices of valence above `valence`, ascending.
+std::vector<int> facesAtHighValence(const osd::Far::TopologyLevel& level, int valence) {
+  std::vector<int> faces;
+  for (int f = 0; f < level.GetNumFaces(); ++f) {
+    if (level.IsFaceHole(f)) continue;
+    for (int v : level.GetFaceVertices(f))
+      if (level.GetVertexFaces(v).size() > valence) {
+        faces.push_back(f);
+        break;
+      }
+  }
+  return faces;
+}
+
+Expected<std::unique_ptr<FarPatches>> buildFarPatches(const mesh::ControlMesh& mesh,
+                                                      const std::vector<int>& faces, int level) {
+  auto far = std::make_unique<FarPatches>();
+  std::string messages;
+  far->refiner = buildRefiner(mesh, &messages);
+  if (!far->refiner) return Error{messages};
+  osd::Far::PatchTableFactory::Options po(static_cast<unsigned>(level));
+  po.SetEndCapType(osd::Far::PatchTableFactory::Options::ENDCAP_BILINEAR_BASIS);
+  po.SetPatchPrecision<double>();
+  po.useInfSharpPatch = true;  // sharp features as exact sharp patches, as Bfr does
+  const osd::Far::ConstIndexArray selected(faces.data(), static_cast<int>(faces.size()));
+  far->refiner->RefineAdaptive(po.GetRefineAdaptiveOptions(), selected);
+  far->table.reset(osd::Far::PatchTableFactory::Create(*far->refiner, po, selected));
+  if (!far->table) return Error{"Far cannot build the patch table"};
+  const int refined = far->refiner->GetNumVerticesTotal();
+  far->points.resize(static_cast<size_t>(refined + far->table->GetNumLocalPoints()));
+  for (int v = 0; v < mesh.vertexCount(); ++v)
+    for (int k = 0; k < 3; ++k) far->points[static_cast<size_t>(v)].p[k] = mesh.position(v)[k];
+  osd::Far::PrimvarRefinerReal<double> primvar(*far->refiner);
+  RefinedPoint* src = far->points.data();
+  for (int l = 1; l <= far->refiner->GetMaxLevel(); ++l) {
+    RefinedPoint* dst = src + far->refiner->GetLevel(l - 1).GetNumVertices();
+    primvar.Interpolate(l, src, dst);
+    src = dst;
+  }
+  if (far->table->GetNumLocalPoints() > 0)
+    far->table->GetLocalPointStencilTable<double>()->UpdateValues(far->points.data(),
+                                                                  far->points.data() + refined);
+
+  far->map = std::make_unique<osd::Far::PatchMap>(*far->table);
+  return far;
+}
+
 struct LimitSurface::Impl {
   mesh::ControlMesh mesh;
   LimitSurfaceOptions options;
@@ -324,6 +408,7 @@ struct LimitSurface::Impl {
   std::vector<size_t> firstPoint;  // per surface, index into points (3 doubles each)
   std::vector<double> points;      // every surface's patch points
   std::vector<PtexMap> ptex;
+  std::unique_ptr<FarPatches> far;  // for the faces at vertices of high valence, if any
 
   explicit Impl(const mesh::ControlMesh& m) : mesh(m) {}
 
@@ -345,6 +430,7 @@ struct LimitSurface::Impl {
     const PtexMap& m = checkedPtex(at.face);
     ASPECT_CHECK_MSG(std::isfinite(at.u) && std::isfinite(at.v), "non-finite (u, v)");
     const double u = clamp01(at.u), v = clamp01(at.v);
+    if (m.far) return far->eval<Order>(at.face, u, v, out);
     double uv[2] = {u, v};
     size_t surface = static_cast<size_t>(m.surface);
     if (m.affine) {
@@ -432,16 +518,21 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
                  ": valence-2 interior vertex with a single infinitely sharp edge (a dart); "
                  "OpenSubdiv 3.5.0 cannot evaluate this configuration"};
   }
+  const std::vector<int> farFaces = facesAtHighValence(baseLevel, options.farAboveValence);
+  std::vector<uint8_t> isFar(static_cast<size_t>(nf), 0);
+  for (int f : farFaces) isFar[static_cast<size_t>(f)] = 1;
   const size_t memoryLimit =
       options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
-  const SurfaceCost cost =
-      estimateSurfaceCost(baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp));
-  if (cost.bytes > double(memoryLimit))
-    return Error{tooLarge(mesh, cost.bytes, memoryLimit, cost, "before allocating")};
+  const double estimate =
+      estimateSurfaceBytes(baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp),
+                           isFar, options.farAboveValence);
+  if (estimate > double(memoryLimit))
+    return Error{tooLarge(mesh, estimate, memoryLimit, "before allocating")};
 
   std::vector<int> refinedFaces;  // faces evaluated on the refined mesh, ascending
   for (int f = 0; f < nf; ++f)
-    if (hitsBoundarySharpnessBug(baseLevel, f)) refinedFaces.push_back(f);
+    if (!isFar[static_cast<size_t>(f)] && hitsBoundarySharpnessBug(baseLevel, f))
+      refinedFaces.push_back(f);
 
   // What each surface is built from: a base face, or a face of the refined mesh (and its parent).
   struct Source {
@@ -495,6 +586,7 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
           auto& s = impl->surfaces[i];
           // The base face's own surface is not built where the refined mesh stands in for it.
           if (!src.refined && firstChild[static_cast<size_t>(src.face)] >= 0) continue;
+          if (!src.refined && isFar[static_cast<size_t>(src.face)]) continue;
           const bool ok = src.refined ? refinedFactory->InitVertexSurface<double>(src.face, &s)
                           : hasValence2InteriorCorner(baseLevel, src.face)
                               ? uncachedFactory.InitVertexSurface<double>(src.face, &s)
@@ -525,7 +617,7 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
   const size_t pointsLimit =
       options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
   if (const double bytes = 3.0 * sizeof(double) * double(total); bytes > double(pointsLimit))
-    return Error{tooLarge(mesh, bytes, pointsLimit, cost, "before allocating its patch points")};
+    return Error{tooLarge(mesh, bytes, pointsLimit, "before allocating its patch points")};
   impl->points.resize(3 * total);
 
   const auto& positions = impl->mesh.positions();
@@ -543,10 +635,33 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
         }
       });
 
+  if (!farFaces.empty()) {
+    auto far = buildFarPatches(mesh, farFaces,
+                               std::max(options.approxLevelSmooth, options.approxLevelSharp));
+    if (!far.ok())
+      return Error{name + ": OpenSubdiv cannot refine around its vertices of high valence: " +
+                   far.error().message};
+    impl->far = std::move(far).value();
+  }
+
   // Ptex faces: a quad maps directly; sub-face j of an n-gon maps affinely into Bfr's tiles. On
   // the refined mesh, sub-face j is child face j itself and a quad picks a child by quadrant.
+  // Faces at a vertex of high valence take Far's patches, whose ptex coordinates are ours.
   impl->ptex.resize(static_cast<size_t>(mesh.ptexFaceCount()));
   for (int f = 0; f < nf; ++f) {
+    if (isFar[static_cast<size_t>(f)]) {
+      for (int j = 0; j < (mesh.faceSize(f) == 4 ? 1 : mesh.faceSize(f)); ++j) {
+        const int p = mesh.firstPtexFace(f) + j;
+        PtexMap& m = impl->ptex[static_cast<size_t>(p)];
+        m.face = f;
+        m.hasSurface = m.far = true;
+        for (double u : {0.0, 0.5, 1.0})
+          for (double v : {0.0, 0.5, 1.0})
+            if (!impl->far->map->FindPatch(p, u, v))
+              return Error{name + ": OpenSubdiv has no patch for face " + std::to_string(f)};
+      }
+      continue;
+    }
     const auto& s = impl->surfaces[static_cast<size_t>(f)];
     const int n = mesh.faceSize(f);
     const int first = mesh.firstPtexFace(f);

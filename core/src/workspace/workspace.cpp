@@ -30,7 +30,9 @@ Expected<Workspace> Workspace::of(project::Project project,
                                   const std::filesystem::path& manifestPath) {
   auto surface = Surface::load(project.meshPath());
   if (!surface) return surface.error();
-  auto scene = raycast::RayScene::create(cachedTessellation(*surface->limit, manifestPath));
+  auto tessellation = cachedTessellation(*surface->limit, manifestPath);
+  if (!tessellation) return tessellation.error();
+  auto scene = raycast::RayScene::create(std::move(*tessellation));
   if (!scene) return scene.error();
   Workspace w{manifestPath, std::move(project), std::move(*surface),
               std::make_unique<raycast::RayScene>(std::move(*scene)), nullptr};
@@ -52,11 +54,11 @@ Expected<Workspace> Workspace::of(project::Project project,
   return w;
 }
 
-raycast::Tessellation cachedTessellation(const subd::LimitSurface& surface,
-                                         const std::filesystem::path& manifestPath,
-                                         const raycast::TessellationOptions& options) {
+Expected<raycast::Tessellation> cachedTessellation(const subd::LimitSurface& surface,
+                                                   const std::filesystem::path& manifestPath,
+                                                   const raycast::TessellationOptions& options) {
   namespace fs = std::filesystem;
-  if (manifestPath.empty()) return raycast::Tessellation::build(surface, options);
+  if (manifestPath.empty()) return raycast::Tessellation::create(surface, options);
   const uint64_t key = raycast::Tessellation::keyOf(surface, options);
   const std::string name = "tessellation-" + project::hashHex(key) + ".bin";
   const fs::path folder =
@@ -68,7 +70,9 @@ raycast::Tessellation cachedTessellation(const subd::LimitSurface& surface,
     if (stored) return std::move(*stored);
     log(LogLevel::Warning, stored.error().message + "; building it again");
   }
-  raycast::Tessellation built = raycast::Tessellation::build(surface, options);
+  auto made = raycast::Tessellation::create(surface, options);
+  if (!made) return made.error();
+  raycast::Tessellation built = std::move(*made);
   fs::create_directories(folder, ec);
   if (Status written = built.write(path, key); !written) {
     log(LogLevel::Info, "tessellation not cached: " + written.error().message);

@@ -385,11 +385,6 @@ TEST_F(Cli, BenchGeometryPrintsItsFigures) {
   CliRun row = run("bench geometry --scaling-row valence:12");
   ASSERT_EQ(row.status, 0) << row.err;
   EXPECT_EQ(nlohmann::json::parse(row.out)["faces"], 24);
-  // Valence 10,000 would need over 100 GB: refused at once, before allocating, by name.
-  CliRun huge = run("bench geometry --scaling-row valence:10000");
-  EXPECT_EQ(huge.status, 2);
-  EXPECT_NE(huge.err.find("valence 10000"), std::string::npos) << huge.err;
-  EXPECT_NE(huge.err.find("refused before allocating"), std::string::npos) << huge.err;
   EXPECT_EQ(run("bench geometry --scaling-row cubes:12").status, 2);
   EXPECT_EQ(run("bench geometry --scaling-row quads:x").status, 2);
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);

@@ -373,5 +373,26 @@ TEST(Tessellation, HoleFacesHaveNoTriangles) {
   EXPECT_EQ(boundary, 4 * N);
 }
 
+// The counts are known before anything is allocated: a tessellation that would need more than
+// the limit is refused with its size and the limit; one that fits is built, to the triangle as
+// the refusal counted it.
+TEST(Tessellation, RefusesWhatWouldExceedTheMemoryLimit) {
+  const auto cube = surfaceOf(test::cubeData());
+  const Tessellation fits = Tessellation::build(cube);
+  TessellationOptions tight;
+  tight.memoryLimitBytes = 900;
+  auto refused = Tessellation::create(cube, tight);
+  ASSERT_FALSE(refused.ok());
+  const std::string& message = refused.error().message;
+  EXPECT_NE(message.find(std::to_string(fits.triangleCount()) + " triangles"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("900 bytes"), std::string::npos) << message;
+  EXPECT_NE(message.find("refused before allocating"), std::string::npos) << message;
+  tight.memoryLimitBytes = 64u << 20;
+  auto made = Tessellation::create(cube, tight);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  EXPECT_EQ(made->triangleCount(), fits.triangleCount());
+}
+
 }  // namespace
 }  // namespace aspect::raycast

@@ -988,22 +988,26 @@ TEST(LimitSurface, RefusesBadOptionsNamingTheMesh) {
   }
 }
 
-// Bfr's storage grows with the square of a vertex's valence (a double cone of valence 1,000
-// needs 1.3 GB, one of 10,000 over 100 GB): the estimate refuses such a mesh before Bfr builds
-// anything, naming the vertex, the need and the limit, and accepts what fits.
+// A mesh whose surface would need more than the limit is refused before anything is built,
+// naming the need and the limit; what fits is accepted. (Valence 10,000, through Far, needs
+// 3.3 GB; through Bfr it would have needed over 100 GB.)
 TEST(LimitSurface, RefusesAMeshThatWouldExceedTheMemoryLimit) {
   const auto cone = mesh::ControlMesh::create(mesh::bipyramidMeshData(10000), "cone.obj");
   ASSERT_TRUE(cone.ok());
-  auto refused = LimitSurface::create(*cone, {.memoryLimitBytes = size_t(64e9)});
+  auto refused = LimitSurface::create(*cone, {.memoryLimitBytes = size_t(64e6)});
   ASSERT_FALSE(refused.ok());
   const std::string& message = refused.error().message;
-  for (const char* says : {"cone.obj", "vertex 10001", "valence 10000", "64 GB", "refused"})
+  for (const char* says : {"cone.obj", "20000 faces", "64 MB", "refused before allocating"})
     EXPECT_NE(message.find(says), std::string::npos) << says << " in " << message;
 
   const auto small = mesh::ControlMesh::create(mesh::bipyramidMeshData(100), "small.obj");
   ASSERT_TRUE(small.ok());
-  EXPECT_FALSE(LimitSurface::create(*small, {.memoryLimitBytes = size_t(4e6)}).ok());
+  EXPECT_FALSE(LimitSurface::create(*small, {.memoryLimitBytes = size_t(5e5)}).ok());
   EXPECT_TRUE(LimitSurface::create(*small, {.memoryLimitBytes = size_t(64e6)}).ok());
+  // Through Bfr (no faces left to Far) the same cone's estimate grows with the valence squared.
+  EXPECT_FALSE(
+      LimitSurface::create(*small, {.farAboveValence = 1000, .memoryLimitBytes = size_t(5e6)})
+          .ok());
 }
 
 // Without a limit of its own the surface takes what the process can allocate: a 10,000-face
@@ -1016,6 +1020,94 @@ TEST(LimitSurface, RefusesByFaceCountWhenNoVertexIsToBlame) {
   EXPECT_NE(refused.error().message.find("10000 faces"), std::string::npos)
       << refused.error().message;
   EXPECT_TRUE(LimitSurface::create(*grid).ok());
+}
+
+// A cylinder closed by two fans of `valence` triangles (a vertex of that valence at each end),
+// with two rings of quads between them: the fans' faces are at a high valence, the quads not.
+MeshData cappedCylinderData(int valence) {
+  MeshData d;
+  const int K = valence;
+  for (int ring = 0; ring < 3; ++ring)
+    for (int i = 0; i < K; ++i) {
+      const double a = 2 * M_PI * i / K;
+      d.positions.push_back({std::cos(a), std::sin(a), 1.0 - ring});
+    }
+  const int top = 3 * K, bottom = 3 * K + 1;
+  d.positions.push_back({0.0, 0.0, 1.6});
+  d.positions.push_back({0.0, 0.0, -1.6});
+  for (int i = 0; i < K; ++i) {
+    const int next = (i + 1) % K;
+    d.faceVertices.insert(d.faceVertices.end(), {i, next, top});
+    d.faceSizes.push_back(3);
+    for (int r = 0; r < 2; ++r) {
+      d.faceVertices.insert(d.faceVertices.end(),
+                            {r * K + i, (r + 1) * K + i, (r + 1) * K + next, r * K + next});
+      d.faceSizes.push_back(4);
+    }
+    d.faceVertices.insert(d.faceVertices.end(), {2 * K + next, 2 * K + i, bottom});
+    d.faceSizes.push_back(3);
+  }
+  return d;
+}
+
+// Far's shared refinement (faces at a vertex of valence above farAboveValence) gives Bfr's
+// surface: the same B-spline patches away from the vertex (measured 7.6e-15, derivatives
+// 6.5e-13), and next to it end patches that approximate the limit as Bfr's do.
+TEST(LimitSurface, FarAtHighValenceAgreesWithBfr) {
+  const ControlMesh m = test::build(cappedCylinderData(100));
+  const LimitSurface far = makeSurface(m);
+  const LimitSurface bfr = makeSurface(m, {.farAboveValence = 1000});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double away = 0.0, awayDerivative = 0.0, near = 0.0;
+  int nearSamples = 0;
+  for (int f = 0; f < m.faceCount(); ++f) {
+    if (m.faceSize(f) != 3) continue;
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 20; ++k) {
+        // Sub-face 2 has the apex at (0, 0); half its samples go near it.
+        const double scale = j == 2 && k % 2 ? 1e-3 : 1.0;
+        const PtexCoord at{m.firstPtexFace(f) + j, scale * unit(rng), scale * unit(rng)};
+        const LimitPoint a = far.evaluate(at), b = bfr.evaluate(at);
+        const double dp = (a.P - b.P).norm();
+        const double dd = std::max((a.Du - b.Du).norm(), (a.Dv - b.Dv).norm());
+        if (j == 2 && std::max(at.u, at.v) < 1.0 / 64) {
+          near = std::max(near, dp);
+          ++nearSamples;
+        } else {
+          away = std::max(away, dp);
+          awayDerivative = std::max(awayDerivative, dd);
+        }
+      }
+  }
+  EXPECT_GT(nearSamples, 100);
+  EXPECT_LT(away, 1e-9);
+  EXPECT_LT(awayDerivative, 1e-7);
+  // Both end patches approximate the limit there (see FarPatches): measured 1.7e-3 apart on a
+  // mesh 3.2 across.
+  EXPECT_LT(near, 3e-3);
+}
+
+// Where a fan's triangles (Far) meet the quads (Bfr), both sides give the same points.
+TEST(LimitSurface, FarAndBfrFacesMeetWithoutAGap) {
+  const int K = 100;
+  const ControlMesh m = test::build(cappedCylinderData(K));
+  const LimitSurface s = makeSurface(m);
+  double gap = 0.0;
+  for (int i = 0; i < K; ++i) {
+    const int fan = 4 * i, quad = 4 * i + 1;  // (i, next, top) and (i, ring 1 i, ring 1 next, next)
+    ASSERT_EQ(m.faceSize(fan), 3);
+    ASSERT_EQ(m.faceSize(quad), 4);
+    for (double t : {0.0, 0.1, 0.37, 0.5, 0.81, 1.0}) {
+      // On the triangle, edge 0 (i -> next): sub-face 0 from i to the midpoint, then sub-face 1
+      // along its incoming edge. On the quad, its edge 0 -> 3 (i -> next) is u = 0.
+      const PtexCoord onFan = t <= 0.5 ? PtexCoord{m.firstPtexFace(fan), 2 * t, 0.0}
+                                       : PtexCoord{m.firstPtexFace(fan) + 1, 0.0, 2 * (1 - t)};
+      const PtexCoord onQuad{m.firstPtexFace(quad), 0.0, t};
+      gap = std::max(gap, (s.position(onFan) - s.position(onQuad)).norm());
+    }
+  }
+  EXPECT_LT(gap, 1e-9);
 }
 
 TEST(LimitSurface, IgnoresUnusedVertices) {

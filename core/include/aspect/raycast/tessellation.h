@@ -32,6 +32,7 @@ struct TessellationOptions {
   double relativeTolerance = 2e-4;
   int minSegmentsPerEdge = 2;  // per full mesh edge; always even
   int maxSegmentsPerEdge = 64;
+  size_t memoryLimitBytes = 0;  // 0: what this process can allocate (create)
 };
 
 struct TriangleParam {
@@ -51,6 +52,11 @@ struct TriangleParam {
 
 class Tessellation {
  public:
+  // Refuses, before allocating, a tessellation that would need more memory than
+  // options.memoryLimitBytes (0: what this process can allocate), naming both.
+  static Expected<Tessellation> create(const subd::LimitSurface& surface,
+                                       const TessellationOptions& options = {});
+  // create() where running out of memory is a programming error (checked).
   static Tessellation build(const subd::LimitSurface& surface,
                             const TessellationOptions& options = {});
 

@@ -1,9 +1,10 @@
 #pragma once
-// The Catmull-Clark limit surface of a control mesh, evaluated exactly with OpenSubdiv Bfr.
+// The Catmull-Clark limit surface of a control mesh, evaluated exactly with OpenSubdiv Bfr
+// (and, at vertices of high valence, Far's patch tables: LimitSurfaceOptions::farAboveValence).
 // Boundaries are interpolated (edges and corners), creases and corners honoured, holes have no
 // surface. The surface keeps its own copy of the mesh.
-// Evaluation is const and thread-safe: every face's Bfr surface and patch points are
-// prepared once at construction, and evaluation neither locks nor allocates.
+// Evaluation is const and thread-safe: every face's surface and patch points are prepared once
+// at construction, and evaluation neither locks nor allocates.
 
 #include <memory>
 #include <span>
@@ -43,9 +44,14 @@ struct LimitSurfaceOptions {
   // level 10); elsewhere every level gives the exact limit.
   int approxLevelSmooth = 10;
   int approxLevelSharp = 10;
+  // Faces at a vertex of higher valence are evaluated through Far's adaptive refinement, shared
+  // by the vertex's faces, instead of Bfr's per-face patches, whose memory and time grow with
+  // the square of the valence. Far's end patches are bilinear: within 2^-level (in ptex units)
+  // of such a vertex the surface is off the limit by about its curvature times 4^-level.
+  int farAboveValence = 64;
   // What create() may allocate; 0: what this process can (allocatableBytes). A mesh whose
-  // surface would need more (Bfr's storage grows with the square of a vertex's valence) is
-  // refused, with both figures, before anything large is allocated.
+  // surface would need more is refused, with both figures, before anything large is
+  // allocated.
   size_t memoryLimitBytes = 0;
 };
 

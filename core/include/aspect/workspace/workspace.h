@@ -54,9 +54,10 @@ struct Workspace {
 // (atomically; a folder that cannot be written only costs the next command the build) and the
 // cache's other tessellations removed. A stale or damaged file is never used. With no manifest
 // (an unsaved project) it is only built.
-raycast::Tessellation cachedTessellation(const subd::LimitSurface& surface,
-                                         const std::filesystem::path& manifestPath,
-                                         const raycast::TessellationOptions& options = {});
+// Refused (Tessellation::create) when it would not fit in memory.
+Expected<raycast::Tessellation> cachedTessellation(
+    const subd::LimitSurface& surface, const std::filesystem::path& manifestPath,
+    const raycast::TessellationOptions& options = {});
 
 // A view's samples: its visible layers (the image, the paint over it; aspect/paint/brush.h)
 // composited and captured from its camera (capture/snapshot.h). No visible layer gives no
