@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -485,6 +486,7 @@ Expected<Tessellation> Tessellation::create(const subd::LimitSurface& surface,
                               fp.side[3] + 4 * (G - 2);
   };
   // What the tessellation will hold, from the counts alone, before any of it is allocated.
+  size_t plannedPoints = 0;
   {
     size_t triangles = 0, points = 0;
     FacePoints grid;
@@ -502,6 +504,13 @@ Expected<Tessellation> Tessellation::create(const subd::LimitSurface& surface,
                          double(points) * (3 * sizeof(float) + sizeof(subd::PtexCoord));
     const size_t limit =
         options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
+    // Vertices are ints and triangles are counted in ints.
+    constexpr size_t kMaxCount = size_t(std::numeric_limits<int>::max());
+    if (triangles > kMaxCount || points > kMaxCount)
+      return Error{mesh.sourceName() + ": the tessellation would need " +
+                   std::to_string(triangles) + " triangles, more than the " +
+                   std::to_string(kMaxCount) + " it can index; refused before allocating"};
+    plannedPoints = points;
     if (bytes > double(limit))
       return Error{mesh.sourceName() + ": the tessellation would need " +
                    std::to_string(triangles) + " triangles (about " + formatBytes(bytes) +
@@ -538,6 +547,7 @@ Expected<Tessellation> Tessellation::create(const subd::LimitSurface& surface,
   };
 
   // Pass 1: every point, where each face's interior points begin, and where its triangles do.
+  coords.reserve(plannedPoints);  // an upper bound: no doubling growth past what was counted
   std::vector<uint32_t> interiorOf(mesh.ptexFaceCount(), 0);
   std::vector<size_t> firstTriangle(mesh.faceCount() + 1, 0);
   FacePoints face;

@@ -163,16 +163,21 @@ int firstValence2Dart(const osd::Far::TopologyLevel& level) {
 // its patch points, negligible at the valences Bfr is given (FarPatches takes the higher ones), and
 // creases and faces built without Bfr's cache are not counted: the estimate can be low there, which
 // the exact count of patch points after Bfr's build (in create) catches before those are allocated.
-// For Far (faces at a vertex of high valence): about (k + 8) refined vertices per level around
-// a vertex of valence k, and 16 indices and a patch per vertex each.
+// For Far (faces at a vertex of high valence): its refinement, patches and points, about 16 KB
+// per face and level (measured 145-156 KB a face at level 10 on double cones of valence 300 to
+// 3,000, whose triangles' centres Far isolates too).
 double estimateSurfaceBytes(const osd::Far::TopologyLevel& level, int approxLevel,
-                            const std::vector<uint8_t>& farFace, int farValence) {
+                            const std::vector<uint8_t>& farFace) {
   const double ring = 2.0 * approxLevel + 1.0;
   constexpr double kPointBytes = 3 * sizeof(double), kPerFaceBytes = 256;
-  constexpr double kFarPerVertex = kPointBytes + 16 * sizeof(int) + 32;
+  const double farPerFace = 16e3 * approxLevel;
   double bytes = 0.0;
   for (int f = 0; f < level.GetNumFaces(); ++f) {
-    if (level.IsFaceHole(f) || farFace[static_cast<size_t>(f)]) continue;
+    if (level.IsFaceHole(f)) continue;
+    if (farFace[static_cast<size_t>(f)]) {
+      bytes += farPerFace;
+      continue;
+    }
     const auto corners = level.GetFaceVertices(f);
     double points = 64.0;
     bool regular = corners.size() == 4;
@@ -183,10 +188,6 @@ double estimateSurfaceBytes(const osd::Far::TopologyLevel& level, int approxLeve
       if (irregular) points += ring * (k + 8);
     }
     bytes += (regular ? 16.0 : points) * kPointBytes + kPerFaceBytes;
-  }
-  for (int v = 0; v < level.GetNumVertices(); ++v) {
-    const int k = level.GetVertexFaces(v).size();
-    if (k > farValence) bytes += kFarPerVertex * 4.0 * approxLevel * (k + 8.0);
   }
   return bytes;
 }
@@ -317,6 +318,8 @@ struct FarPatches {
     const osd::Far::PatchTable::PatchHandle* handle = map->FindPatch(ptexFace, u, v);
     ASPECT_CHECK_MSG(handle, "ptex face " + std::to_string(ptexFace) + " has no Far patch");
     constexpr int kMax = 20;
+    const auto cvs = table->GetPatchVertices(*handle);
+    ASPECT_CHECK_LE(cvs.size(), kMax);
     double w[kMax], wu[kMax], wv[kMax], wuu[kMax], wuv[kMax], wvv[kMax];
     if constexpr (Order == 0) {
       table->EvaluateBasis(*handle, u, v, w);
@@ -325,8 +328,6 @@ struct FarPatches {
     } else {
       table->EvaluateBasis(*handle, u, v, w, wu, wv, wuu, wuv, wvv);
     }
-    const auto cvs = table->GetPatchVertices(*handle);
-    ASPECT_CHECK_LE(cvs.size(), kMax);
     for (int i = 0; i < cvs.size(); ++i) {
       const double* q = points[static_cast<size_t>(cvs[i])].p;
       const Vec3 x(q[0], q[1], q[2]);
@@ -376,6 +377,8 @@ Expected<std::unique_ptr<FarPatches>> buildFarPatches(const mesh::ControlMesh& m
   po.SetEndCapType(osd::Far::PatchTableFactory::Options::ENDCAP_BILINEAR_BASIS);
   po.SetPatchPrecision<double>();
   po.useInfSharpPatch = true;  // sharp features as exact sharp patches, as Bfr does
+  po.generateLegacySharpCornerPatches = false;  // as Bfr
+  po.generateVaryingTables = false;             // only vertex data is evaluated
   const osd::Far::ConstIndexArray selected(faces.data(), static_cast<int>(faces.size()));
   far->refiner->RefineAdaptive(po.GetRefineAdaptiveOptions(), selected);
   far->table.reset(osd::Far::PatchTableFactory::Create(*far->refiner, po, selected));
@@ -486,6 +489,9 @@ Vec3 LimitPoint::normal() const {
 Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
                                             const LimitSurfaceOptions& options) {
   const std::string& name = mesh.sourceName();
+  if (options.farAboveValence < 4)
+    return Error{name + ": farAboveValence " + std::to_string(options.farAboveValence) +
+                 " is below 4 (regular vertices are Bfr's)"};
   for (int level : {options.approxLevelSmooth, options.approxLevelSharp}) {
     if (level < 1 || level > 10)
       return Error{name + ": limit surface approximation level " + std::to_string(level) +
@@ -523,9 +529,8 @@ Expected<LimitSurface> LimitSurface::create(const mesh::ControlMesh& mesh,
   for (int f : farFaces) isFar[static_cast<size_t>(f)] = 1;
   const size_t memoryLimit =
       options.memoryLimitBytes > 0 ? options.memoryLimitBytes : allocatableBytes();
-  const double estimate =
-      estimateSurfaceBytes(baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp),
-                           isFar, options.farAboveValence);
+  const double estimate = estimateSurfaceBytes(
+      baseLevel, std::max(options.approxLevelSmooth, options.approxLevelSharp), isFar);
   if (estimate > double(memoryLimit))
     return Error{tooLarge(mesh, estimate, memoryLimit, "before allocating")};
 

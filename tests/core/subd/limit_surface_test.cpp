@@ -1068,9 +1068,11 @@ TEST(LimitSurface, FarAtHighValenceAgreesWithBfr) {
         // Sub-face 2 has the apex at (0, 0); half its samples go near it.
         const double scale = j == 2 && k % 2 ? 1e-3 : 1.0;
         const PtexCoord at{m.firstPtexFace(f) + j, scale * unit(rng), scale * unit(rng)};
-        const LimitPoint a = far.evaluate(at), b = bfr.evaluate(at);
+        const LimitPoint a = far.evaluateSecondOrder(at), b = bfr.evaluateSecondOrder(at);
         const double dp = (a.P - b.P).norm();
-        const double dd = std::max((a.Du - b.Du).norm(), (a.Dv - b.Dv).norm());
+        const double dd =
+            std::max({(a.Du - b.Du).norm(), (a.Dv - b.Dv).norm(), (a.Duu - b.Duu).norm(),
+                      (a.Duv - b.Duv).norm(), (a.Dvv - b.Dvv).norm()});
         if (j == 2 && std::max(at.u, at.v) < 1.0 / 64) {
           near = std::max(near, dp);
           ++nearSamples;
@@ -1082,7 +1084,7 @@ TEST(LimitSurface, FarAtHighValenceAgreesWithBfr) {
   }
   EXPECT_GT(nearSamples, 100);
   EXPECT_LT(away, 1e-9);
-  EXPECT_LT(awayDerivative, 1e-7);
+  EXPECT_LT(awayDerivative, 1e-6);  // second derivatives included
   // Both end patches approximate the limit there (see FarPatches): measured 1.7e-3 apart on a
   // mesh 3.2 across.
   EXPECT_LT(near, 3e-3);

@@ -46,8 +46,10 @@ struct LimitSurfaceOptions {
   int approxLevelSharp = 10;
   // Faces at a vertex of higher valence are evaluated through Far's adaptive refinement, shared
   // by the vertex's faces, instead of Bfr's per-face patches, whose memory and time grow with
-  // the square of the valence. Far's end patches are bilinear: within 2^-level (in ptex units)
-  // of such a vertex the surface is off the limit by about its curvature times 4^-level.
+  // the square of the valence. Far's end patches are bilinear, Bfr's linear: within 2^-level (in
+  // ptex units) of such a vertex both approximate the limit, and not closely, as the control net
+  // closes in on it only by about 0.65 a level there (valence 100, level 10: 1.9e-3 of a mesh 3.2
+  // across at the vertex, for both). At least 4.
   int farAboveValence = 64;
   // What create() may allocate; 0: what this process can (allocatableBytes). A mesh whose
   // surface would need more is refused, with both figures, before anything large is
