@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <unordered_map>
 
@@ -135,7 +136,12 @@ ChartMesh ChartMesh::buildForDisplay(const manifold::Atlas& atlas,
                                      double relativeTolerance, int minSegmentsPerEdge) {
   raycast::TessellationOptions options;
   options.relativeTolerance = relativeTolerance;
-  options.minSegmentsPerEdge = minSegmentsPerEdge;
+  // The floor costs up to 2 floor^2 triangles a ptex face: on a large mesh it is lowered to keep
+  // under kDisplayFloorTriangles, and the tolerance alone decides (its triangles are far smaller
+  // than a CPU rasteriser's pixels there anyway).
+  const int ptexFaces = std::max(1, atlas.surface().ptexFaceCount());
+  const int affordable = int(std::sqrt(double(kDisplayFloorTriangles) / (2.0 * ptexFaces)));
+  options.minSegmentsPerEdge = std::max(2, std::min(minSegmentsPerEdge, affordable & ~1));
   return build(atlas, raycast::Tessellation::build(atlas.surface(), options), drawsChart);
 }
 

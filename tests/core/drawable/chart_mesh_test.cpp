@@ -5,6 +5,7 @@
 #include <random>
 
 #include "aspect/compress/image_representation.h"
+#include "aspect/mesh/primitives.h"
 #include "aspect/subd/corner_coordinates.h"
 #include "test_scene.h"
 
@@ -116,6 +117,16 @@ TEST(ChartMesh, DisplayMeshesKeepTheirFloorOfSegments) {
       *s.atlas, {}, kNavigationRelativeTolerance, kNavigationMinSegmentsPerEdge);
   EXPECT_LT(navigation.triangleCount(), display.triangleCount() / 4);
   EXPECT_GT(navigation.triangleCount(), 0);
+}
+
+// On a large mesh the floor alone would make millions of triangles: it is lowered to stay under
+// kDisplayFloorTriangles (10,000 quads: at most 6 segments instead of 10, 2 million triangles).
+TEST(ChartMesh, ALargeMeshLowersTheFloor) {
+  test::SurfaceScene s(
+      std::move(mesh::ControlMesh::create(mesh::torusMeshData(100, 100, 3.0, 1.0), "t")).value());
+  const ChartMesh display = ChartMesh::buildForDisplay(*s.atlas);
+  EXPECT_LE(display.triangleCount(), kDisplayFloorTriangles);
+  EXPECT_GE(display.triangleCount(), 2 * 4 * 4 * s.limit->ptexFaceCount());
 }
 
 }  // namespace

@@ -49,6 +49,9 @@ inline constexpr double kDisplayRelativeTolerance = 1e-3;
 // lookup: 2 (the tolerance alone) 36.2-39.0 dB, 8 40.3-45.0 dB, 10 43.8-48.6 dB, 12 44.8-48.8 dB.
 // On the fish the floor sets every face: 84,600 triangles.
 inline constexpr int kDisplayMinSegmentsPerEdge = 10;
+// The floor is lowered on meshes where it alone would make more triangles than this (from about
+// 5,000 ptex faces on).
+inline constexpr int kDisplayFloorTriangles = 1'000'000;
 // While the camera moves, when the editor draws at half the size or less: on the fish 13,536
 // triangles (a floor of 4 at a tolerance of 6e-3), whose half-size picture is not told apart from
 // that of 30,456 (a floor of 6), and a frame in half the time of the display mesh's on a CPU
