@@ -53,6 +53,23 @@ for camera in "$views"/between/*.camera.json; do
   fi
 done
 
+echo "== The fish exported as a glTF asset, drawn by Aspect's OpenGL and in headless Chromium"
+mkdir -p "$out/asset"
+"$aspect" export "$project" -o "$out/asset/fish.glb"
+node resources/web-viewer/validate.mjs "$out/asset/fish.glb" > "$out/asset/validator.json" &&
+  echo "glTF-Validator: no errors or warnings ($out/asset/validator.json)"
+camera="$views/between/right_front.camera.json"
+if "$aspect" render --asset "$out/asset/fish.glb" --camera "$camera" -o "$out/asset/aspect.png"; then
+  printf 'The asset drawn by OpenGL against the CPU image method: '
+  "$aspect" eval "$out/asset/aspect.png" "$out/image/right_front-cpu.png" --margin 1
+fi
+if node resources/web-viewer/capture.mjs "$out/asset/fish.glb" "$camera" "$out/asset/browser.png" &&
+  node resources/web-viewer/capture.mjs "$out/asset/fish.glb" "$camera" \
+    "$out/asset/browser-base-colour.png" base-colour; then
+  printf 'The asset in Chromium (three.js) against the CPU image method: '
+  "$aspect" eval "$out/asset/browser.png" "$out/image/right_front-cpu.png" --margin 1
+fi
+
 echo "== Chart pictures of the bundled examples"
 charts="$root/out/examples"
 mkdir -p "$charts"
@@ -66,6 +83,7 @@ echo "The fish project is $project (open it in build/release/editor/aspect-edito
 echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
 echo "Renders between them (the report's Figure 19): $out/between/"
 echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
+echo "The fish as a glTF asset ($out/asset/fish.glb), drawn by OpenGL and in a browser, with its plain-viewer base colour: $out/asset/"
 echo "Chart pictures of the examples: $charts/"
 
 # With a display, the fish in the editor (headless machines stop here).

@@ -54,6 +54,14 @@ aspect_add_test(cli_tests
           core/cli/synth_cli_test.cpp
   DEPS aspect::util aspect::io aspect::project nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>")
+# The exported asset in the glTF validator and the web viewer (node, chromium).
+aspect_add_test(web_viewer_tests
+  LABEL web
+  SOURCES core/cli/web_viewer_cli_test.cpp
+  DEPS aspect::io nlohmann_json::nlohmann_json)
+target_compile_definitions(web_viewer_tests PRIVATE ASPECT_CLI_PATH="$<TARGET_FILE:aspect>"
+                                                    ASPECT_WEB_VIEWER_DIR="${PROJECT_SOURCE_DIR}/resources/web-viewer")
+add_dependencies(web_viewer_tests aspect)
 add_dependencies(cli_tests aspect)
 aspect_add_test(io_tests
   SOURCES core/io/image_io_test.cpp core/io/image_metrics_test.cpp
@@ -92,9 +100,12 @@ aspect_add_test(drawable_tests
   SOURCES core/drawable/chart_mesh_test.cpp core/drawable/eye_slice_test.cpp core/drawable/overlay_geometry_test.cpp
   DEPS aspect::drawable aspect::capture)
 # Labelled apart: OpenGL (Mesa) is not built for the sanitizers' run (.ci/run runs -L core).
+aspect_add_test(asset_tests
+  SOURCES core/asset/gltf_export_test.cpp
+  DEPS aspect::asset aspect::capture nlohmann_json::nlohmann_json)
 aspect_add_test(gpu_tests
   LABEL gpu
-  SOURCES core/gpu/surface_renderer_test.cpp
+  SOURCES core/gpu/surface_renderer_test.cpp core/gpu/asset_renderer_test.cpp
   DEPS aspect::gpu aspect::capture aspect::render)
 
 # The fuzz targets (tests/fuzz/fuzz_targets.h). fuzz_tests replays their committed seeds and every

@@ -13,6 +13,7 @@ add_executable(aspect
   cmd_eval.cpp
   cmd_synth.cpp
   cmd_repair.cpp
+  cmd_export.cpp
   bench_geometry.cpp
   bench_reconstruct.cpp
   bench_synthetic.cpp

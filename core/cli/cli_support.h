@@ -60,5 +60,6 @@ void addEditCommands(CLI::App& app);     // show, remove-view, rename-view, set,
 void addEvalCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
 void addRepairCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
 
 }  // namespace aspect::cli

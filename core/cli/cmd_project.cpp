@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cstdio>
 
+#include "aspect/asset/gltf_import.h"
 #include "aspect/camera/preset_views.h"
 #include "aspect/capture/snapshot.h"
 #include "aspect/compress/image_representation.h"
 #include "aspect/compress/representation_cache.h"
 #include "aspect/drawable/chart_mesh.h"
 #include "aspect/drawable/eye_slice.h"
+#include "aspect/gpu/asset_renderer.h"
 #include "aspect/gpu/headless_context.h"
 #include "aspect/gpu/surface_renderer.h"
 #include "aspect/io/image_io.h"
@@ -216,22 +218,57 @@ io::ImageRGBA renderOnGpu(const ProjectSession& s, const compress::ImageRepresen
   return orBadInput(renderer->render(cam, shading, supersampling));
 }
 
+// An exported asset drawn by OpenGL through a headless EGL context, as its viewers draw it.
+void renderAsset(const std::string& assetPath, const std::string& cameraPath,
+                 const std::string& output, gpu::AssetLook look, int width, int height,
+                 int supersampling) {
+  refuseProjectOutput(output);
+  const camera::Camera cam =
+      resizedCamera(orBadInput(camera::Camera::load(cameraPath)), width, height);
+  const asset::ImportedAsset imported = orBadInput(asset::importGltf(assetPath));
+  const auto start = std::chrono::steady_clock::now();
+  auto context = orBadInput(gpu::HeadlessContext::create());
+  auto renderer = orBadInput(gpu::AssetRenderer::create(imported));
+  const io::ImageRGBA picture = orBadInput(renderer->render(cam, look, supersampling));
+  long hits = 0;
+  for (size_t i = 0; i < size_t(picture.width) * picture.height; ++i)
+    hits += picture.pixels[i * 4 + 3] > 0.0f;
+  if (hits == 0) throw BadInput{cameraPath + ": the camera does not see the asset"};
+  orBadInput(io::writeImage(picture, output));
+  std::printf("%s: %dx%d, %s of %s, OpenGL (%s), %ld of %d pixels hit, %.2f s\n", output.c_str(),
+              cam.width(), cam.height(),
+              look == gpu::AssetLook::BaseColour ? "base colour" : "view-dependent",
+              assetPath.c_str(), context->description().c_str(), hits, cam.width() * cam.height(),
+              secondsSince(start));
+}
+
 void addRender(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "Render the project from a camera: every pixel ray cast and reconstructed");
   struct Args {
-    std::string project, camera, output, method = "lwr", shader = "slice";
+    std::string project, camera, output, method = "lwr", shader = "slice", asset,
+                                         look = "view-dependent";
     ReconstructArgs reconstruct;
     LayoutArgs layout;
     int width = 0, height = 0, supersampling = 1;
     bool gpu = false;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)")->required();
+  auto* projectOption = cmd->add_option("PROJECT", args->project, "Project manifest (NAME.aspect)");
   cmd->add_option("--camera", args->camera, "Camera JSON (see README)")->required();
   cmd->add_option("-o,--output", args->output,
                   "Output image (.png, .jpg, .exr); RGBA, alpha = surface coverage")
       ->required();
+  auto* assetOption = cmd->add_option(
+      "--asset", args->asset,
+      "Draw an exported asset (aspect export) with OpenGL (headless EGL) instead of a project: "
+      "through its own shader, or as a plain glTF viewer shows it (--look base-colour)");
+  assetOption->excludes(projectOption);
+  cmd->add_option("--look", args->look,
+                  "--asset: view-dependent (the asset's shader) or base-colour (its fallback "
+                  "texture alone)")
+      ->check(CLI::IsMember({"view-dependent", "base-colour"}))
+      ->capture_default_str();
   addReconstructOptions(*cmd, args->reconstruct);
   auto* method =
       cmd->add_option("--method", args->method,
@@ -259,7 +296,14 @@ void addRender(CLI::App& app) {
                   "pixel for pixel)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
-  cmd->callback([args, method] {
+  cmd->callback([args, method, assetOption] {
+    if (assetOption->count() > 0)
+      return renderAsset(
+          args->asset, args->camera, args->output,
+          args->look == "base-colour" ? gpu::AssetLook::BaseColour : gpu::AssetLook::ViewDependent,
+          args->width, args->height, args->supersampling);
+    if (args->project.empty())
+      throw BadInput{"render: give a project (or an exported asset with --asset)"};
     if (args->gpu && method->count() > 0 && args->method == "lwr")
       throw BadInput{"--gpu draws the image representation; it cannot be used with --method lwr"};
     const bool image = args->gpu || args->method == "image";

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   aspect::cli::addInfoCommand(app);
   aspect::cli::addChartsCommand(app);
   aspect::cli::addProjectCommands(app);
+  aspect::cli::addExportCommand(app);
   aspect::cli::addEditCommands(app);
   aspect::cli::addBenchCommand(app);
   aspect::cli::addEvalCommand(app);

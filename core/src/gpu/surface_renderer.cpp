@@ -6,7 +6,8 @@
 #include <cstring>
 #include <string>
 
-#include "aspect/gpu/shader_sources.h"
+#include "aspect/shaders/shader_sources.h"
+#include "gl_program.h"
 
 namespace aspect::gpu {
 namespace {
@@ -20,50 +21,13 @@ std::string glslHeader() {
   return "#version 330 core\n";
 }
 
-Expected<GLuint> compile(GLenum type, const std::string& source, const char* name) {
-  GLuint shader = glCreateShader(type);
-  const char* text = source.c_str();
-  glShaderSource(shader, 1, &text, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok) return shader;
-  GLint length = 0;
-  glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-  std::string log(std::max(length, 1), '\0');
-  glGetShaderInfoLog(shader, length, nullptr, log.data());
-  glDeleteShader(shader);
-  return Error{std::string("OpenGL: shader ") + name + " does not compile: " + log.c_str()};
-}
-
 Expected<GLuint> link(const std::string& vertex, const std::string& fragment, const char* name) {
-  auto vs = compile(GL_VERTEX_SHADER, vertex, name);
-  if (!vs) return vs.error();
-  auto fs = compile(GL_FRAGMENT_SHADER, fragment, name);
-  if (!fs) {
-    glDeleteShader(*vs);
-    return fs.error();
-  }
-  GLuint program = glCreateProgram();
-  glAttachShader(program, *vs);
-  glAttachShader(program, *fs);
-  glBindFragDataLocation(program, 0, "colour");
-  glLinkProgram(program);
-  glDeleteShader(*vs);
-  glDeleteShader(*fs);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    GLint length = 0;
-    glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
-    std::string log(std::max(length, 1), '\0');
-    glGetProgramInfoLog(program, length, nullptr, log.data());
-    glDeleteProgram(program);
-    return Error{std::string("OpenGL: program ") + name + " does not link: " + log.c_str()};
-  }
-  glUseProgram(program);
+  auto program =
+      linkProgram(vertex, fragment, name, [](GLuint p) { glBindFragDataLocation(p, 0, "colour"); });
+  if (!program) return program;
+  glUseProgram(*program);
   auto bindUnit = [&](const char* sampler, int unit) {
-    const GLint at = glGetUniformLocation(program, sampler);
+    const GLint at = glGetUniformLocation(*program, sampler);
     if (at >= 0) glUniform1i(at, unit);
   };
   bindUnit("chartTable", kChartTable);
@@ -71,17 +35,6 @@ Expected<GLuint> link(const std::string& vertex, const std::string& fragment, co
   bindUnit("slice", kSlice);
   bindUnit("pages", kPages);
   return program;
-}
-
-GLuint makeTexture(GLenum target, GLint filter) {
-  GLuint texture = 0;
-  glGenTextures(1, &texture);
-  glBindTexture(target, texture);
-  glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
-  glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
-  glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  return texture;
 }
 
 }  // namespace
@@ -206,7 +159,7 @@ Expected<std::unique_ptr<SurfaceRenderer>> SurfaceRenderer::create(
   r->origin_ = mesh.origin();
   r->localBounds_ = mesh.localBounds();
 
-  auto source = [](const char* name) { return std::string(shaderSource(name)); };
+  auto source = [](const char* name) { return std::string(shaders::shaderSource(name)); };
   const std::string header = glslHeader();
   const std::string vertex = header + source("surface.vert");
   const std::string common = header + source("chart_table.glsl");
@@ -567,29 +520,7 @@ Expected<io::ImageRGBA> SurfaceRenderer::render(const camera::Camera& camera, Sh
   DrawSettings linear = settings;
   linear.encodeSrgb = false;
   draw(fine, shading, gl.outputFbo, W, H, linear);
-  std::vector<float> pixels(size_t(W) * H * 4);
-  glBindFramebuffer(GL_FRAMEBUFFER, gl.outputFbo);
-  glReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, pixels.data());
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
-    return Error{"OpenGL: drawing failed (GL error " + std::to_string(e) + ")"};
-  // GL's rows start at the bottom; each output pixel averages its ss x ss subpixels
-  // (premultiplied, then divided by the coverage, as render::castSupersampled does).
-  io::ImageRGBA image(camera.width(), camera.height());
-  const float share = 1.0f / float(ss * ss);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float* p = pixels.data() + (size_t(H - 1 - y) * W + x) * 4;
-      float* o = image.at(x / ss, y / ss);
-      for (int c = 0; c < 3; ++c) o[c] += p[c] * p[3] * share;
-      o[3] += p[3] * share;
-    }
-  for (size_t i = 0; i < image.pixels.size(); i += 4) {
-    const float a = image.pixels[i + 3];
-    for (int c = 0; c < 3; ++c) image.pixels[i + c] = a > 0 ? image.pixels[i + c] / a : 0.0f;
-    image.pixels[i + 3] = std::min(a, 1.0f);
-  }
-  return image;
+  return readBack(gl.outputFbo, W, H, ss, camera.width(), camera.height());
 }
 
 }  // namespace aspect::gpu

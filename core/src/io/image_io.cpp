@@ -1,5 +1,6 @@
 #include "aspect/io/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/half.h>
 #include <OpenImageIO/imageio.h>
 #include <png.h>
@@ -19,6 +20,8 @@
 #include <string_view>
 #include <system_error>
 #include <utility>
+
+#include <unistd.h>
 
 #include "aspect/util/atomic_file.h"
 #include "aspect/util/input_file.h"
@@ -144,8 +147,11 @@ Status validate(const ImageRGBA& image, const fs::path& path) {
   return {};
 }
 
+// Writes to `temp` (named `target` in messages), or into `memory` when given (`temp` then only
+// names the format).
 Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp,
-                     const fs::path& target, const WriteOptions& options) {
+                     const fs::path& target, const WriteOptions& options,
+                     OIIO::Filesystem::IOProxy* memory = nullptr) {
   const size_t count = size_t(image.width) * size_t(image.height);
   const int channels = kind == FileKind::Jpeg ? 3 : 4;
   OIIO::ImageSpec spec;
@@ -189,7 +195,7 @@ Status writeWithOiio(const ImageRGBA& image, FileKind kind, const fs::path& temp
     data = bytes.data();
   }
 
-  auto out = OIIO::ImageOutput::create(temp.string());
+  auto out = OIIO::ImageOutput::create(temp.string(), memory);
   if (!out) {
     return Error{target.string() +
                  ": cannot write image: " + mentionTarget(OIIO::geterror(), temp, target)};
@@ -590,6 +596,45 @@ Status writeImage(const ImageRGBA& image, const fs::path& path, const WriteOptio
   return replaceFileAtomically(path, [&](const fs::path& temp) -> Status {
     return writeWithOiio(image, kind, temp, path, options);
   });
+}
+
+Expected<std::string> encodeImage(const ImageRGBA& image, std::string_view extension,
+                                  const WriteOptions& options) {
+  const fs::path name = "image" + std::string(extension);
+  const FileKind kind = kindOf(name);
+  if (kind != FileKind::Png && kind != FileKind::Jpeg)
+    return Error{"cannot encode an image as '" + std::string(extension) + "' (.png or .jpg)"};
+  if (Status valid = validate(image, name); !valid.ok()) return valid.error();
+  if (options.jpegQuality < 1 || options.jpegQuality > 100)
+    return Error{"JPEG quality must be 1 to 100 (got " + std::to_string(options.jpegQuality) + ")"};
+  OIIO::Filesystem::IOVecOutput memory;
+  if (Status written = writeWithOiio(image, kind, name, name, options, &memory); !written.ok())
+    return written.error();
+  const std::vector<unsigned char>& bytes = memory.buffer();
+  return std::string(bytes.begin(), bytes.end());
+}
+
+Expected<ImageRGBA> decodeImage(std::string_view bytes, const std::string& name) {
+  // Through a temporary file, so that an embedded image meets every check readImage makes of a
+  // file (the truncation and size guards read the file itself); messages name `name`.
+  std::string pattern = (fs::temp_directory_path() / "aspect-image-XXXXXX").string();
+  const int fd = mkstemp(pattern.data());
+  if (fd < 0) return Error{name + ": cannot decode image: no temporary file"};
+  const fs::path temp = pattern;
+  size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n <= 0) break;
+    written += size_t(n);
+  }
+  ::close(fd);
+  Expected<ImageRGBA> image = written == bytes.size()
+                                  ? readImage(temp)
+                                  : Expected<ImageRGBA>(Error{temp.string() + ": cannot write"});
+  std::error_code ec;
+  fs::remove(temp, ec);
+  if (image) return image;
+  return Error{mentionTarget(image.error().message, temp, name)};
 }
 
 namespace {

@@ -327,8 +327,8 @@ TEST_F(Cli, AnUnknownCommandIsNamed) {
   EXPECT_EQ(
       r.err,
       "aspect: unknown command \"frobnicate\" (the commands are info, charts, new, "
-      "add-view, render, bake, show, remove-view, rename-view, set, paint, bench, eval, synth, "
-      "repair; see aspect --help)\n");
+      "add-view, render, bake, export, show, remove-view, rename-view, set, paint, bench, eval, "
+      "synth, repair; see aspect --help)\n");
 }
 
 TEST_F(Cli, PictureSizesOutOfRangeAreRefused) {

@@ -389,6 +389,103 @@ TEST_F(ProjectCli, AddViewAndRenderRefuseWhatTheyCannotUse) {
   EXPECT_EQ(enough.status, 0) << enough.err;
 }
 
+// aspect export, then render --asset: the asset drawn through its own shader is the picture
+// OpenGL draws of the project's image representation (render --gpu --shader full; the two differ
+// by the pages' 8 bits), and close to the CPU's (the views here are per-pixel noise, where the
+// display mesh's interpolated chart coordinates cost the GPU drawings 37 dB against the CPU's;
+// smooth textures measure 53 dB). Its base colour alone, a plain glTF viewer's picture, covers
+// the same pixels.
+TEST_F(ProjectCli, AnExportedAssetRendersLikeTheProject) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront), side = write("side.json", kSide);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + front + " --image " +
+                image("front.png", noise(kWidth, kHeight, 1)))
+                .status,
+            0);
+  ASSERT_EQ(run("add-view " + project + " --name side --camera " + side + " --image " +
+                image("side.png", noise(kWidth, kHeight, 2)))
+                .status,
+            0);
+  const std::string glb = (dir / "cube.glb").string(), gltf = (dir / "cube.gltf").string();
+  CliRun exported = run("export " + project + " -o " + glb + " --format png");
+  ASSERT_EQ(exported.status, 0) << exported.err;
+  EXPECT_TRUE(contains(exported.out, glb)) << exported.out;
+  CliRun text = run("export " + project + " -o " + gltf + " --quality 80");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_EQ(readBytes(glb).compare(0, 4, "glTF"), 0);
+  EXPECT_TRUE(json::parse(readBytes(gltf))["extensionsUsed"].dump().find(
+                  "ASPECT_view_dependent_texture") != std::string::npos);
+
+  const std::string byImage = (dir / "image.exr").string(), byAsset = (dir / "asset.exr").string();
+  const std::string base = (dir / "base.exr").string(), byText = (dir / "text.exr").string();
+  ASSERT_EQ(run("render " + project + " --camera " + side + " --method image -o " + byImage).status,
+            0);
+  CliRun drawn = run("render --asset " + glb + " --camera " + side + " -o " + byAsset);
+  ASSERT_EQ(drawn.status, 0) << drawn.err;
+  ASSERT_EQ(run("render --asset " + gltf + " --camera " + side + " -o " + byText).status, 0);
+  CliRun plain =
+      run("render --asset " + glb + " --camera " + side + " --look base-colour -o " + base);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const std::string byGpu = (dir / "gpu.exr").string();
+  ASSERT_EQ(
+      run("render " + project + " --camera " + side + " --gpu --shader full -o " + byGpu).status,
+      0);
+  CliRun same = run("eval " + byAsset + " " + byGpu + " --margin 1 --json");
+  ASSERT_EQ(same.status, 0) << same.err;
+  EXPECT_GE(psnrOf(same), 50.0) << same.out;
+  CliRun near = run("eval " + byAsset + " " + byImage + " --margin 1 --json");
+  ASSERT_EQ(near.status, 0) << near.err;
+  EXPECT_GE(psnrOf(near), 33.0) << near.out;
+  CliRun jpeg = run("eval " + byText + " " + byGpu + " --margin 1 --json");
+  ASSERT_EQ(jpeg.status, 0) << jpeg.err;
+  EXPECT_GE(psnrOf(jpeg), 30.0) << jpeg.out;  // JPEG at quality 80 on noise
+  auto asset = aspect::io::readImage(byAsset), fallback = aspect::io::readImage(base);
+  ASSERT_TRUE(asset.ok() && fallback.ok());
+  long both = 0, either = 0;
+  for (size_t i = 3; i < asset->pixels.size(); i += 4) {
+    both += asset->pixels[i] > 0 && fallback->pixels[i] > 0;
+    either += asset->pixels[i] > 0 || fallback->pixels[i] > 0;
+  }
+  EXPECT_GT(both, kWidth * kHeight / 10);
+  EXPECT_EQ(both, either);
+}
+
+TEST_F(ProjectCli, ExportAndRenderAssetRefuseWhatTheyCannotUse) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront);
+  const std::string out = (dir / "out.glb").string();
+  expectRefused("export " + project + " -o " + out, project, {"no samples"});
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + front + " --image " +
+                image("front.png", noise(kWidth, kHeight, 1)))
+                .status,
+            0);
+  const std::string notFolder = write("file.txt", "x");
+  expectRefused("export " + project + " -o " + notFolder + "/out.glb", notFolder,
+                {"does not exist"});
+  expectRefused("export " + project + " -o " + (dir / "out.obj").string(), "out.obj",
+                {".glb or .gltf"});
+  expectRefused("export " + project + " -o " + out + " --representation wavelet",
+                "--representation");
+  expectRefused("export " + project + " -o " + out + " --format webp", "--format");
+  expectRefused("export " + project + " -o " + out + " --quality 0", "--quality");
+  expectRefused("export " + project + " -o " + out + " --quality 101", "--quality");
+
+  // Damaged assets: named, nothing written.
+  ASSERT_EQ(run("export " + project + " -o " + out).status, 0);
+  const std::string whole = readBytes(out);
+  const std::string picture = (dir / "picture.png").string();
+  const std::string renderAs = "render --camera " + front + " -o " + picture + " --asset ";
+  for (size_t keep : {size_t(0), size_t(20), whole.size() / 2, whole.size() - 10}) {
+    const std::string cut = write("cut" + std::to_string(keep) + ".glb", whole.substr(0, keep));
+    expectRefused(renderAs + cut, cut);
+  }
+  expectRefused(renderAs + write("noise.glb", std::string(4096, '\x7f')), "noise.glb");
+  const std::string plain = write("plain.gltf", R"({"asset": {"version": "2.0"}})");
+  expectRefused(renderAs + plain, plain, {"no mesh"});
+  expectRefused(renderAs + (dir / "missing.glb").string(), "missing.glb");
+  EXPECT_FALSE(fs::exists(picture));
+}
+
 TEST_F(ProjectCli, NewRefusesToOverwriteOrToUseABadMesh) {
   ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
   expectRefused("new --mesh " + cube + " -o " + project, project, {"already exists"});
@@ -888,8 +985,10 @@ TEST_F(ProjectCli, KillNineDuringBakeLosesNothing) {
 }
 
 TEST_F(ProjectCli, HelpForEachCommand) {
-  const std::pair<const char*, const char*> commands[] = {
-      {"new", "--force"}, {"add-view", "--replace"}, {"render", "--samples-per-direction"}};
+  const std::pair<const char*, const char*> commands[] = {{"new", "--force"},
+                                                          {"add-view", "--replace"},
+                                                          {"render", "--samples-per-direction"},
+                                                          {"export", "--quality"}};
   for (const auto& [command, option] : commands) {
     CliRun r = run(std::string(command) + " --help");
     EXPECT_EQ(r.status, 0) << command << ": " << r.err;

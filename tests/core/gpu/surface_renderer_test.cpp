@@ -5,9 +5,9 @@
 #include "aspect/capture/snapshot.h"
 #include "aspect/drawable/overlay_geometry.h"
 #include "aspect/gpu/headless_context.h"
-#include "aspect/gpu/shader_sources.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
+#include "aspect/shaders/shader_sources.h"
 #include "test_scene.h"
 
 namespace aspect::gpu {
@@ -88,9 +88,9 @@ io::ImageRGBA cpuImage(const BakedFish& f, const camera::Camera& cam) {
 
 TEST(SurfaceRenderer, EveryShaderIsEmbedded) {
   for (const char* name : {"surface.vert", "chart_table.glsl", "slice.frag", "full.frag",
-                           "overlay.vert", "overlay.frag"})
-    EXPECT_FALSE(shaderSource(name).empty()) << name;
-  EXPECT_TRUE(shaderSource("missing.frag").empty());
+                           "overlay.vert", "overlay.frag", "asset.vert", "asset.frag"})
+    EXPECT_FALSE(shaders::shaderSource(name).empty()) << name;
+  EXPECT_TRUE(shaders::shaderSource("missing.frag").empty());
 }
 
 TEST(SurfaceRenderer, ProjectionPutsPointsWhereTheCameraDoes) {

@@ -3,6 +3,8 @@
 // 8-bit files (PNG, JPEG) are sRGB and converted once, here, at the edge.
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "aspect/util/expected.h"
@@ -34,9 +36,15 @@ struct WriteOptions {
 Status writeImage(const ImageRGBA& image, const std::filesystem::path& path,
                   const WriteOptions& options = {});
 
-// Reads PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP and PNM files through OpenImageIO, recognised by
-// their content whatever the extension; other files are refused. 8-bit and 16-bit integer data is
-// taken as sRGB and decoded to linear; float data is taken as linear. Grey becomes RGB; missing
+// The bytes of a PNG or JPEG file (`extension` ".png", ".jpg" or ".jpeg") of the image, as
+// writeImage would write them, made in memory (assets that embed their images).
+Expected<std::string> encodeImage(const ImageRGBA& image, std::string_view extension,
+                                  const WriteOptions& options = {});
+// readImage of a file's bytes held in memory (an asset's embedded image); errors name `name`.
+Expected<ImageRGBA> decodeImage(std::string_view bytes, const std::string& name);
+// Reads PNG, JPEG, TIFF, OpenEXR, Radiance HDR, BMP and PNM files through OpenImageIO, recognised
+// by their content whatever the extension; other files are refused. 8-bit and 16-bit integer data
+// is taken as sRGB and decoded to linear; float data is taken as linear. Grey becomes RGB; missing
 // alpha becomes 1. Errors name the file and the reason (no such file, not an image, truncated).
 Expected<ImageRGBA> readImage(const std::filesystem::path& path);
 
