@@ -19,6 +19,7 @@ add_library(aspect_editor_lib STATIC
   docks/direction_sphere.cpp
   dialogs/camera_dialog.cpp
   dialogs/point_pairs_dialog.cpp
+  dialogs/export_dialog.cpp
   bench/editor_bench.cpp
   window/main_window.cpp)
 target_include_directories(aspect_editor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,4 +1,6 @@
-// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME [--dialog camera]] [--overlay LIST]
+// aspect-editor [PROJECT.aspect | MESH.obj] [--view NAME [--dialog camera|points]] [--dialog
+// export]
+// [--overlay LIST]
 // [--screenshot OUT.png]:
 // the editor's window on a project, a new project on a mesh, or nothing.
 #include <QApplication>
@@ -89,8 +91,8 @@ int main(int argc, char** argv) {
   QCommandLineOption view("view", "Look through the camera of view NAME", "NAME");
   parser.addOption(view);
   QCommandLineOption dialog("dialog",
-                            "Open a dialog on the view: camera, or points (the camera dialog's "
-                            "Solve From Points)",
+                            "Open a dialog: camera, or points (the camera dialog's Solve From "
+                            "Points), on the view; or export (File → Export Asset)",
                             "NAME");
   parser.addOption(dialog);
   QCommandLineOption bench("bench",
@@ -168,6 +170,7 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (parser.value(dialog) == "export") window.chooseAndExport();
   if (parser.isSet(coverage) && window.viewport()) window.showCoverage(true);
   for (const QString& name : parser.value(overlay).split(',', Qt::SkipEmptyParts)) {
     using aspect::editor::SurfaceOverlay;

@@ -15,6 +15,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSettings>
 #include <QStatusBar>
@@ -22,6 +23,7 @@
 
 #include "aspect/camera/preset_views.h"
 #include "dialogs/camera_dialog.h"
+#include "dialogs/export_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/direction_sphere.h"
 #include "docks/paint_dock.h"
@@ -88,6 +90,26 @@ MainWindow::MainWindow() {
                              : 0),
                 8000);
           });
+  connect(&export_, &QFutureWatcher<Status>::finished, this, [this] {
+    if (!exporting_) return;
+    exporting_ = false;
+    const Status result = export_.result();
+    if (exportProgress_) exportProgress_->reset();
+    if (!result.ok()) {
+      exportProblem_ = QString::fromStdString(result.error().message);
+      if (*exportCancel_)
+        statusBar()->showMessage(tr("Export cancelled; nothing was written"), 8000);
+      else
+        showError(exportProblem_);
+      return;
+    }
+    exportProblem_.clear();
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(exportPath_, ec);
+    statusBar()->showMessage(
+        tr("Exported %1 (%2 MB)").arg(display(exportPath_)).arg(double(bytes) / 1e6, 0, 'f', 1),
+        8000);
+  });
   auto* hint = new QLabel(tr("Open a project (.aspect) or a mesh (.obj) with File \u2192 Open, or "
                              "drop one here."),
                           this);
@@ -100,6 +122,7 @@ MainWindow::MainWindow() {
 MainWindow::~MainWindow() {
   if (importCancel_) *importCancel_ = true;
   import_.waitForFinished();
+  stopExport();
   // The viewport and docks refer to the document and the engine: they go first.
   delete viewport_;
   delete viewsDock_;
@@ -122,6 +145,11 @@ void MainWindow::buildMenus() {
   saveAction->setShortcut(QKeySequence::Save);
   QAction* saveAsAction = file->addAction(tr("Save &As\u2026"), this, &MainWindow::chooseAndSaveAs);
   saveAsAction->setShortcut(QKeySequence::SaveAs);
+  file->addSeparator();
+  QAction* exportAction =
+      file->addAction(tr("&Export Asset\u2026"), this, &MainWindow::chooseAndExport);
+  exportAction->setShortcut(QKeySequence(tr("Ctrl+E")));
+  exportAction->setToolTip(tr("Write the project as a glTF asset for renderers and web viewers"));
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
@@ -235,6 +263,7 @@ void MainWindow::setDocument(std::unique_ptr<ProjectDocument> document) {
   if (importCancel_) *importCancel_ = true;
   import_.waitForFinished();
   importing_ = false;
+  stopExport();
   progress_->hide();
   delete viewport_;
   delete viewsDock_;
@@ -469,6 +498,77 @@ void MainWindow::importImage(const std::string& view, const std::filesystem::pat
     return std::make_shared<Expected<ImageImport>>(
         editor::importImage(*workspace, target, image, layer.get(), keepGoing));
   }));
+}
+
+void MainWindow::stopExport() {
+  if (exportCancel_) *exportCancel_ = true;
+  export_.waitForFinished();
+  exporting_ = false;
+  if (exportProgress_) exportProgress_->reset();
+}
+
+bool MainWindow::exportAsset(const std::filesystem::path& path,
+                             const asset::ExportOptions& options) {
+  if (!document_ || exporting_) return false;
+  const std::shared_ptr<Preview>& preview = engine_->preview();
+  if (!preview || !preview->representation) {
+    showError(tr("There is nothing to export yet: import an image into a view or paint first."));
+    return false;
+  }
+  if (!engine_->upToDate()) {
+    showError(tr("The preview is still baking the latest changes; export once it is done."));
+    return false;
+  }
+  exporting_ = true;
+  exportPath_ = path;
+  exportCancel_ = std::make_shared<std::atomic<bool>>(false);
+  if (!exportProgress_) {
+    exportProgress_ = new QProgressDialog(this);
+    exportProgress_->setWindowTitle(tr("Export Asset"));
+    exportProgress_->setRange(0, 100);
+    exportProgress_->setMinimumDuration(300);
+    exportProgress_->setAutoReset(false);
+    exportProgress_->setAutoClose(false);
+    connect(exportProgress_, &QProgressDialog::canceled, this, [this] {
+      if (exportCancel_) *exportCancel_ = true;
+    });
+  }
+  exportProgress_->setLabelText(tr("Exporting %1\u2026").arg(display(path)));
+  exportProgress_->setValue(0);
+  std::shared_ptr<const compress::ImageRepresentation> rep = preview->representation;
+  asset::ExportOptions chosen = options;
+  chosen.generator = "Aspect editor";
+  QPointer<QProgressDialog> dialog = exportProgress_;
+  auto cancel = exportCancel_;
+  export_.setFuture(QtConcurrent::run([rep, path, chosen, cancel, dialog]() -> Status {
+    // Every chart drawn: the fallback texture takes each triangle's face chart.
+    const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(rep->atlas());
+    if (*cancel) return Error{path.string() + ": export cancelled"};
+    return asset::exportGltf(*rep, mesh, path, chosen, [&](double fraction) {
+      QMetaObject::invokeMethod(
+          dialog,
+          [dialog, fraction] {
+            if (dialog) dialog->setValue(int(fraction * 100));
+          },
+          Qt::QueuedConnection);
+      return !*cancel;
+    });
+  }));
+  return true;
+}
+
+ExportDialog* MainWindow::chooseAndExport() {
+  if (!document_) return nullptr;
+  std::filesystem::path suggested = document_->path();
+  suggested = std::filesystem::absolute(
+      suggested.empty() ? std::filesystem::path("asset.glb")
+                        : suggested.parent_path() / (suggested.stem().string() + ".glb"));
+  auto* dialog = new ExportDialog(suggested, this);
+  dialog->setAttribute(Qt::WA_DeleteOnClose);
+  connect(dialog, &QDialog::accepted, this,
+          [this, dialog] { exportAsset(dialog->path(), dialog->options()); });
+  dialog->open();  // window-modal
+  return dialog;
 }
 
 void MainWindow::addViewFromViewport(const std::string& name) {

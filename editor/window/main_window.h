@@ -10,16 +10,19 @@
 #include <filesystem>
 #include <memory>
 
+#include "aspect/asset/gltf_export.h"
 #include "document/image_import.h"
 #include "document/project_document.h"
 
 class QLabel;
 class QMenu;
 class QProgressBar;
+class QProgressDialog;
 
 namespace aspect::editor {
 
 class CameraDialog;
+class ExportDialog;
 
 class Autosaver;
 class BlendDock;
@@ -66,6 +69,17 @@ class MainWindow : public QMainWindow {
   PaintDock* paintDock() const { return paintDock_; }
   // True from importImage() until its edit has landed (or failed).
   bool importing() const { return importing_; }
+  // Exports the preview's image representation as a glTF asset (File → Export Asset), in the
+  // background behind a progress dialog whose Cancel stops it (nothing is then written). False,
+  // after telling the user, when there is nothing to export yet (no samples, or the preview is
+  // still baking the latest edit) or an export is under way.
+  bool exportAsset(const std::filesystem::path& path, const asset::ExportOptions& options);
+  // File → Export Asset: the dialog of choices (window-modal, open on return), which exports
+  // when accepted; null without a document.
+  ExportDialog* chooseAndExport();
+  bool exporting() const { return exporting_; }
+  // The last export's outcome: empty when it succeeded, else what went wrong ("cancelled").
+  const QString& exportProblem() const { return exportProblem_; }
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -84,6 +98,7 @@ class MainWindow : public QMainWindow {
   void chooseAndSaveAs();
   void chooseAndImport(const std::string& view);
   void askAndAddView();
+  void stopExport();
   void buildMenus();
 
   std::unique_ptr<ProjectDocument> document_;
@@ -108,6 +123,13 @@ class MainWindow : public QMainWindow {
   std::string importView_;
   bool importing_ = false;
   std::shared_ptr<std::atomic<bool>> importCancel_;
+
+  QFutureWatcher<Status> export_;
+  bool exporting_ = false;
+  std::shared_ptr<std::atomic<bool>> exportCancel_;
+  QProgressDialog* exportProgress_ = nullptr;
+  std::filesystem::path exportPath_;
+  QString exportProblem_;
 };
 
 }  // namespace aspect::editor

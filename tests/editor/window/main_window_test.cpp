@@ -14,6 +14,7 @@
 #include <QListWidget>
 #include <QMimeData>
 #include <QMouseEvent>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSlider>
 #include <QSurfaceFormat>
@@ -29,6 +30,7 @@
 
 #include <unistd.h>
 
+#include "aspect/asset/gltf_import.h"
 #include "aspect/camera/image_alignment.h"
 #include "aspect/compress/representation_cache.h"
 #include "aspect/io/image_metrics.h"
@@ -162,6 +164,40 @@ TEST_F(MainWindowTest, ThePreviewShowsWhatTheCoreRendersFromTheSameCamera) {
   EXPECT_GT(result->psnr, 35.0) << result->pixels << " pixels compared";
   std::printf("preview against the CPU render: %.2f dB over %ld pixels\n", result->psnr,
               result->pixels);
+}
+
+// File → Export Asset writes the preview's representation as glTF in the background; its
+// progress dialog's Cancel stops it and writes nothing.
+TEST_F(MainWindowTest, ExportWritesThePreviewAsAnAssetAndCancelWritesNothing) {
+  ASSERT_TRUE(openAndConverge(*dir / "fish.aspect"));
+  const auto& rep = *window->previewEngine()->preview()->representation;
+  const fs::path out = *dir / "exported.glb";
+  asset::ExportOptions options;
+  ASSERT_TRUE(window->exportAsset(out, options));
+  EXPECT_TRUE(window->exporting());
+  EXPECT_FALSE(window->exportAsset(*dir / "second.glb", options));  // one at a time
+  ASSERT_TRUE(waitFor([&] { return !window->exporting(); }, 300));
+  EXPECT_TRUE(window->exportProblem().isEmpty()) << window->exportProblem().toStdString();
+  auto imported = asset::importGltf(out);
+  ASSERT_TRUE(imported.ok()) << imported.error().message;
+  EXPECT_EQ(imported->chartCount, rep.chartCount());
+  EXPECT_EQ(imported->pages.size(), size_t(rep.pageCount()));
+
+  const fs::path cancelled = *dir / "cancelled.glb";
+  ASSERT_TRUE(window->exportAsset(cancelled, options));
+  auto* dialog = window->findChild<QProgressDialog*>();
+  ASSERT_NE(dialog, nullptr);
+  auto* cancel = dialog->findChild<QPushButton*>();
+  ASSERT_NE(cancel, nullptr);
+  EXPECT_EQ(cancel->text(), "Cancel");
+  cancel->click();
+  ASSERT_TRUE(waitFor([&] { return !window->exporting(); }, 300));
+  EXPECT_TRUE(window->exportProblem().contains("cancelled"))
+      << window->exportProblem().toStdString();
+  EXPECT_FALSE(fs::exists(cancelled));
+  for (const auto& entry : fs::directory_iterator(*dir))  // no temporary left behind
+    EXPECT_EQ(entry.path().filename().string().find("cancelled"), std::string::npos)
+        << entry.path();
 }
 
 TEST_F(MainWindowTest, EditsThroughTheDocksUndoSaveAndReopen) {
