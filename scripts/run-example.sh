@@ -3,8 +3,9 @@
 # examples/fish/fish.aspect (examples/fish.obj with the nine drawings of examples/fish-views
 # imported as views and its image representation baked, by examples/fish/make_fish_project.sh),
 # renders with one and with four samples per direction at the imported views and between them,
-# and the image representation drawn between the views on the CPU and by OpenGL (EGL, headless).
-# Also draws the chart pictures of every bundled example. Says where the pictures are; with a
+# and the image representation drawn between the views on the CPU and by OpenGL (EGL, headless);
+# exports the fish as a glTF asset and draws it by OpenGL and in headless Chromium. Also draws the
+# chart pictures of every bundled example. Says where the pictures are; with a
 # display, opens the fish in the editor.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -18,6 +18,7 @@
 #include "aspect/io/image_io.h"
 #include "aspect/reconstruct/reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
+#include "aspect/shaders/shader_sources.h"
 #include "camera_args.h"
 #include "cli_support.h"
 #include "image_args.h"
@@ -225,7 +226,16 @@ void renderAsset(const std::string& assetPath, const std::string& cameraPath,
   refuseProjectOutput(output);
   const camera::Camera cam =
       resizedCamera(orBadInput(camera::Camera::load(cameraPath)), width, height);
-  const asset::ImportedAsset imported = orBadInput(asset::importGltf(assetPath));
+  asset::ImportedAsset imported = orBadInput(asset::importGltf(assetPath));
+  // An asset's shader is code that a damaged or hostile file could make hang the GL: the asset
+  // is drawn with this Aspect's own copy of the reference shader, and a difference is named.
+  const std::string vertex(shaders::shaderSource("asset.vert"));
+  const std::string fragment(shaders::shaderSource("asset.frag"));
+  if (imported.vertexShader != vertex || imported.fragmentShader != fragment)
+    std::printf("%s: its shader is not this Aspect's; drawn with this Aspect's\n",
+                assetPath.c_str());
+  imported.vertexShader = vertex;
+  imported.fragmentShader = fragment;
   const auto start = std::chrono::steady_clock::now();
   auto context = orBadInput(gpu::HeadlessContext::create());
   auto renderer = orBadInput(gpu::AssetRenderer::create(imported));

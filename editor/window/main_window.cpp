@@ -94,7 +94,10 @@ MainWindow::MainWindow() {
     if (!exporting_) return;
     exporting_ = false;
     const Status result = export_.result();
-    if (exportProgress_) exportProgress_->reset();
+    if (exportProgress_) {
+      exportProgress_->reset();
+      exportProgress_->hide();  // reset() alone hides only an auto-closing dialog
+    }
     if (!result.ok()) {
       exportProblem_ = QString::fromStdString(result.error().message);
       if (*exportCancel_)
@@ -504,7 +507,10 @@ void MainWindow::stopExport() {
   if (exportCancel_) *exportCancel_ = true;
   export_.waitForFinished();
   exporting_ = false;
-  if (exportProgress_) exportProgress_->reset();
+  if (exportProgress_) {
+    exportProgress_->reset();
+    exportProgress_->hide();
+  }
 }
 
 bool MainWindow::exportAsset(const std::filesystem::path& path,

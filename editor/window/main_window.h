@@ -72,7 +72,7 @@ class MainWindow : public QMainWindow {
   // Exports the preview's image representation as a glTF asset (File → Export Asset), in the
   // background behind a progress dialog whose Cancel stops it (nothing is then written). False,
   // after telling the user, when there is nothing to export yet (no samples, or the preview is
-  // still baking the latest edit) or an export is under way.
+  // still baking the latest edit); false and nothing else while an export is under way.
   bool exportAsset(const std::filesystem::path& path, const asset::ExportOptions& options);
   // File → Export Asset: the dialog of choices (window-modal, open on return), which exports
   // when accepted; null without a document.

@@ -41,8 +41,19 @@ const finish = (status, message) => {
   };
   if (!browser || exited) return done();
   browser.on('exit', () => done());
-  browser.kill('SIGKILL');
+  killBrowser();
 };
+// Chromium runs in a process group of its own, helpers and all, so that all of it goes.
+const killBrowser = () => {
+  try {
+    process.kill(-browser.pid, 'SIGKILL');
+  } catch {
+    browser.kill('SIGKILL');
+  }
+};
+for (const signal of ['SIGINT', 'SIGTERM', 'SIGHUP'])
+  process.on(signal, () => finish(1, `stopped by ${signal}`));
+
 
 const server = await serveViewer({
   asset,
@@ -50,8 +61,13 @@ const server = await serveViewer({
   onResult: (body) => {
     if (!body.startsWith('data:image/png;base64,')) return finish(1, 'the viewer says: ' + body);
     const temp = `${out}.tmp${process.pid}`;
-    fs.writeFileSync(temp, Buffer.from(body.slice(body.indexOf(',') + 1), 'base64'));
-    fs.renameSync(temp, out);
+    try {
+      fs.writeFileSync(temp, Buffer.from(body.slice(body.indexOf(',') + 1), 'base64'));
+      fs.renameSync(temp, out);
+    } catch (error) {
+      fs.rmSync(temp, { force: true });
+      return finish(1, `cannot write ${out}: ${error.message}`);
+    }
     finish(0);
   },
 });
@@ -62,7 +78,7 @@ browser = spawn(chromium, [
   '--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
   '--no-first-run', `--user-data-dir=${profile}`, '--window-size=1280,1024', page,
-], { stdio: ['ignore', 'ignore', 'pipe'] });
+], { stdio: ['ignore', 'ignore', 'pipe'], detached: true });
 let log = '';
 browser.stderr.on('data', (d) => { log = (log + d).slice(-4000); });
 browser.on('error', (e) => {

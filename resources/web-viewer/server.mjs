@@ -26,8 +26,13 @@ export function serveViewer({ asset, camera = null, port = 0, onResult = null })
     if (url.pathname === '/asset') file = asset;
     else if (url.pathname === '/camera' && camera) file = camera;
     else {
-      const local = path.join(here, path.normalize(decodeURIComponent(url.pathname)));
-      if (local.startsWith(here + path.sep)) file = local;
+      let local = null;
+      try {
+        local = path.join(here, path.normalize(decodeURIComponent(url.pathname)));
+      } catch {
+        // a malformed escape: not a file of ours
+      }
+      if (local && local.startsWith(here + path.sep)) file = local;
     }
     if (!file) {
       response.statusCode = 404;

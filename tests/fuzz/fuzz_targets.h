@@ -24,6 +24,7 @@ bool imageTarget(Bytes input);     // an image file read by io::readImage (OpenI
 bool layoutTarget(Bytes input);    // an image representation layout, beside fixed pages
 bool strokesTarget(Bytes input);   // strokes JSON: parse, paint onto a layer, JSON round trip
 bool pointsTarget(Bytes input);    // picked points JSON: parse, solve a camera
+bool assetTarget(Bytes input);     // an exported glTF asset read by asset::importGltf
 
 // Inputs only a target's fixture can make because they name its files by content hash (a valid
 // manifest, layout or samples file), all of which it accepts. The replay test runs them, and the
@@ -31,6 +32,7 @@ bool pointsTarget(Bytes input);    // picked points JSON: parse, solve a camera
 std::vector<std::string> manifestFixtureSeeds();
 std::vector<std::string> samplesFixtureSeeds();
 std::vector<std::string> layoutFixtureSeeds();
+std::vector<std::string> assetFixtureSeeds();
 
 struct Target {
   const char* name;  // the folder names under tests/fuzz/ and the program `<name>_fuzz`
@@ -47,6 +49,7 @@ inline constexpr Target kTargets[] = {
     {"layout", layoutTarget, layoutFixtureSeeds},
     {"strokes", strokesTarget, nullptr},
     {"points", pointsTarget, nullptr},
+    {"asset", assetTarget, assetFixtureSeeds},
 };
 
 }  // namespace aspect::fuzz

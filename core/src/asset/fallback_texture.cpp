@@ -106,10 +106,16 @@ Expected<FallbackTexture> bakeFallbackTexture(const compress::ImageRepresentatio
       tileOf[size_t(c)] = int(charts.size());
       charts.push_back(c);
     }
-  const int inner = std::max(2, options.texelsPerTile), gutter = std::max(0, options.gutter);
-  const int side = inner + 2 * gutter;
+  // Square-ish, and at most kMaxSide wide and tall (what renderers take): tiles shrink to fit.
+  const int gutter = std::max(0, options.gutter);
   const int columns = std::max(1, int(std::ceil(std::sqrt(double(charts.size())))));
   const int rows = std::max(1, int((charts.size() + size_t(columns) - 1) / size_t(columns)));
+  const int inner = std::min(std::max(2, options.texelsPerTile),
+                             kMaxFallbackSide / std::max(columns, rows) - 2 * gutter);
+  if (inner < 2)
+    return Error{std::to_string(charts.size()) + " tiles do not fit a base colour texture of " +
+                 std::to_string(kMaxFallbackSide) + " texels"};
+  const int side = inner + 2 * gutter;
   FallbackTexture out;
   out.tiles = int(charts.size());
   out.image = io::ImageRGBA(columns * side, rows * side);

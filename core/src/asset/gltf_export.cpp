@@ -233,9 +233,14 @@ Status exportGltf(const compress::ImageRepresentation& rep, const drawable::Char
       }
     cells += long(L.cells) * L.cells;
   }
+  // Counts and first cells travel as floats, exact below 2^24 (and so does a viewer's texture).
+  if (cells >= (1L << 24) || rep.chartCount() >= (1 << 24))
+    return Error{name + ": " + std::to_string(cells) + " cells in " +
+                 std::to_string(rep.chartCount()) +
+                 " charts: the asset's tables hold at most 2^24 of each (fewer --cells)"};
+  if (cellTable.empty()) cellTable.assign(8, 0.0f);  // a buffer view is never empty
   const int chartView = buffer.addView(chartTable.data(), chartTable.size() * sizeof(float));
-  const int cellView =
-      buffer.addView(cellTable.data(), std::max<size_t>(cellTable.size(), 1) * sizeof(float));
+  const int cellView = buffer.addView(cellTable.data(), cellTable.size() * sizeof(float));
 
   const nlohmann::json extension = {
       {"version", kExtensionVersion},

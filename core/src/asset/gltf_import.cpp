@@ -13,8 +13,17 @@
 namespace aspect::asset {
 namespace {
 
-// Largest asset read: far past any export (the fish with PNG pages is 85 MB).
-constexpr InputLimit kAssetFileLimit{4 * kGiB, "an asset"};
+// Largest asset read: far past any export (the fish with PNG pages is 85 MB), and under a .glb's
+// 32-bit length.
+constexpr InputLimit kAssetFileLimit{2 * kGiB, "an asset"};
+// Deepest nesting of JSON arrays and objects accepted: tinygltf turns extras and extensions into
+// trees recursively, so a file of nothing but brackets would overflow the stack. Aspect's own
+// assets nest 6 deep.
+constexpr int kMaxJsonDepth = 64;
+// Most atlas pages (GL's array textures have at least 256 layers, most 2048).
+constexpr size_t kMaxPages = 2048;
+// Largest texture side accepted (GL's limit on llvmpipe and most GPUs).
+constexpr int kMaxTextureSide = 16384;
 
 // Keeps tinygltf from decoding images (Aspect decodes them through OpenImageIO).
 bool keepImageBytes(tinygltf::Image*, const int, std::string*, std::string*, int, int,
@@ -22,11 +31,87 @@ bool keepImageBytes(tinygltf::Image*, const int, std::string*, std::string*, int
   return true;
 }
 
+// Assets are self-contained: tinygltf is not to open any file a URI names (a FIFO would block
+// it, a huge file would be read without limit).
+bool anyFileExists(const std::string&, void*) {
+  return true;  // so that tinygltf asks to read it, and is told why not
+}
+std::string sameName(const std::string& path, void*) {
+  return path;
+}
+bool refuseExternalRead(std::vector<unsigned char>*, std::string* err, const std::string& file,
+                        void*) {
+  if (err) *err = "refers to an external file (" + file + "); Aspect's assets embed everything";
+  return false;
+}
+bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+  return false;
+}
+
+// The deepest nesting of arrays and objects in JSON text (strings skipped).
+int jsonDepth(std::string_view text) {
+  int depth = 0, deepest = 0;
+  bool inString = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+uint32_t little32(const std::string& bytes, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, bytes.data() + at, 4);
+  return v;  // glTF is little-endian, as is every machine Aspect builds on
+}
+
+// A .glb's framing, checked before tinygltf reads it (it trusts the chunk lengths too far): the
+// header's length is the file's, the JSON chunk and the optional BIN chunk, headers included,
+// lie inside it. Says what is wrong, or nothing; `json` is the JSON chunk.
+std::optional<std::string> glbProblem(const std::string& bytes, std::string_view* json) {
+  if (bytes.size() < 20) return "a .glb shorter than its headers";
+  if (little32(bytes, 4) != 2) return "a .glb of version " + std::to_string(little32(bytes, 4));
+  if (little32(bytes, 8) != bytes.size())
+    return "its header says " + std::to_string(little32(bytes, 8)) + " bytes, the file has " +
+           std::to_string(bytes.size()) + " (truncated?)";
+  const size_t jsonLength = little32(bytes, 12);
+  if (little32(bytes, 16) != 0x4E4F534Au) return "its first chunk is not JSON";
+  if (jsonLength > bytes.size() - 20) return "its JSON chunk runs past the file";
+  *json = std::string_view(bytes).substr(20, jsonLength);
+  const size_t bin = 20 + ((jsonLength + 3) & ~size_t(3));
+  if (bin >= bytes.size()) return std::nullopt;
+  if (bytes.size() - bin < 8) return "a chunk header runs past the file";
+  const size_t binLength = little32(bytes, bin);
+  if (binLength > bytes.size() - bin - 8) return "its binary chunk runs past the file";
+  return std::nullopt;
+}
+
 struct Reader {
   const tinygltf::Model& model;
   std::string name;
 
   Error fail(const std::string& what) const { return Error{name + ": " + what}; }
+
+  // A JSON number that is an integer in [lo, hi], or an error naming `what`.
+  Expected<long> integer(const nlohmann::json& j, const std::string& what, long lo, long hi) const {
+    if (!j.is_number()) return fail(what + " must be a number");
+    const double v = j.get<double>();
+    if (!(v >= double(lo) && v <= double(hi)) || v != std::floor(v))
+      return fail(what + " must be a whole number from " + std::to_string(lo) + " to " +
+                  std::to_string(hi));
+    return long(v);
+  }
 
   // The bytes of buffer view `index`, checked against its buffer.
   Expected<std::string_view> view(int index, const std::string& what) const {
@@ -98,20 +183,34 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
   const std::string name = path.string();
   auto content = readInputFile(path, kAssetFileLimit);
   if (!content) return content.error();
-  const std::string& bytes = *content;
+  std::string& bytes = *content;
+  const size_t size = bytes.size();
+  const bool binary = size >= 4 && bytes.compare(0, 4, "glTF") == 0;
+  std::string_view json = bytes;
+  if (binary)
+    if (auto problem = glbProblem(bytes, &json))
+      return Error{name + ": not a readable glTF asset: " + *problem};
+  if (jsonDepth(json) > kMaxJsonDepth)
+    return Error{name + ": not a readable glTF asset: its JSON nests deeper than " +
+                 std::to_string(kMaxJsonDepth) + " levels"};
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepImageBytes, nullptr);
   loader.SetStoreOriginalJSONForExtrasAndExtensions(true);
+  loader.SetFsCallbacks({anyFileExists, sameName, refuseExternalRead, refuseWrite, nullptr});
   std::string err, warn;
-  const std::string folder = path.has_parent_path() ? path.parent_path().string() : ".";
-  const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
-  const bool loaded =
-      binary ? loader.LoadBinaryFromMemory(&model, &err, &warn,
-                                           reinterpret_cast<const unsigned char*>(bytes.data()),
-                                           unsigned(bytes.size()), folder)
-             : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()),
-                                          folder);
+  bool loaded = false;
+  bytes.append(16, '\0');  // slack past the end, whatever a reader's arithmetic does
+  try {
+    loaded =
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                             reinterpret_cast<const unsigned char*>(bytes.data()),
+                                             unsigned(size), "")
+               : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(size), "");
+  } catch (const std::exception& e) {  // tinygltf's own checks throw on some damage
+    loaded = false;
+    err = e.what();
+  }
   if (!loaded) {
     std::string reason = err.empty() ? "not a glTF 2.0 asset" : err;
     while (!reason.empty() && (reason.back() == '\n' || reason.back() == ' ')) reason.pop_back();
@@ -139,10 +238,11 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
 
   ImportedAsset out;
   try {
-    if (ext.at("version").get<int>() != kExtensionVersion)
-      return r.fail(std::string(kExtensionName) + " version " +
-                    std::to_string(ext.at("version").get<int>()) + " (this Aspect reads " +
-                    std::to_string(kExtensionVersion) + ")");
+    auto version = r.integer(ext.at("version"), "the extension's version", 0, 1 << 30);
+    if (!version) return version.error();
+    if (*version != kExtensionVersion)
+      return r.fail(std::string(kExtensionName) + " version " + std::to_string(*version) +
+                    " (this Aspect reads " + std::to_string(kExtensionVersion) + ")");
     const nlohmann::json& attributes = ext.at("attributes");
     auto attribute = [&](const std::string& semantic, int width, std::vector<float>& to) -> Status {
       const auto it = primitive.attributes.find(semantic);
@@ -173,21 +273,29 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
     for (uint32_t i : out.indices)
       if (i >= nv) return r.fail("an index points past the mesh's vertices");
 
-    out.chartCount = ext.at("charts").at("count").get<int>();
-    out.cellCount = ext.at("cells").at("count").get<long>();
-    if (out.chartCount < 1 || out.cellCount < 0) return r.fail("no charts in the extension");
+    // Counts and indices travel as floats in the tables (exact below 2^24).
+    constexpr long kMaxIndex = 1L << 24;
+    auto charts = r.integer(ext.at("charts").at("count"), "the chart count", 1, kMaxIndex);
+    if (!charts) return charts.error();
+    auto cells = r.integer(ext.at("cells").at("count"), "the cell count", 0, kMaxIndex);
+    if (!cells) return cells.error();
+    out.chartCount = int(*charts);
+    out.cellCount = *cells;
     for (auto [key, count, to] : {std::tuple<const char*, long, std::vector<float>*>{
                                       "charts", out.chartCount, &out.chartTable},
                                   {"cells", out.cellCount, &out.cellTable}}) {
-      auto table = r.view(ext.at(key).at("bufferView").get<int>(), key);
+      auto index =
+          r.integer(ext.at(key).at("bufferView"), std::string(key) + "'s buffer view", 0, 1 << 30);
+      if (!index) return index.error();
+      auto table = r.view(int(*index), key);
       if (!table) return table.error();
-      const size_t need = size_t(count) * 8 * sizeof(float);
       if (size_t(count) > table->size() / (8 * sizeof(float)))
         return r.fail(std::string(key) + ": the buffer view is too short for its count");
       to->resize(size_t(count) * 8);
-      std::memcpy(to->data(), table->data(), need);
+      if (count > 0) std::memcpy(to->data(), table->data(), to->size() * sizeof(float));
       for (float f : *to)
-        if (!std::isfinite(f)) return r.fail(std::string(key) + ": not a finite number");
+        if (!(std::abs(f) <= float(kMaxIndex)))
+          return r.fail(std::string(key) + ": a value that is not finite or is past 2^24");
     }
     for (float c : out.chartIds)
       if (c != -1.0f && !(c >= 0.0f && c < float(out.chartCount) && c == std::floor(c)))
@@ -199,17 +307,25 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
     const nlohmann::json& hole = ext.at("holeColor");
     out.holeColour =
         Vec3(hole.at(0).get<double>(), hole.at(1).get<double>(), hole.at(2).get<double>());
-    out.layerWidth = ext.at("layerSize").at(0).get<int>();
-    out.layerHeight = ext.at("layerSize").at(1).get<int>();
+    auto layerWidth = r.integer(ext.at("layerSize").at(0), "layerSize", 1, kMaxTextureSide);
+    if (!layerWidth) return layerWidth.error();
+    auto layerHeight = r.integer(ext.at("layerSize").at(1), "layerSize", 1, kMaxTextureSide);
+    if (!layerHeight) return layerHeight.error();
+    out.layerWidth = int(*layerWidth);
+    out.layerHeight = int(*layerHeight);
     out.vertexShader = ext.at("shader").at("vertex").get<std::string>();
     out.fragmentShader = ext.at("shader").at("fragment").get<std::string>();
 
-    auto imageOfTexture = [&](int texture, const std::string& what) -> Expected<io::ImageRGBA> {
-      if (texture < 0 || texture >= int(model.textures.size()))
+    // Each image is decoded once at most: a small file naming one large image many times
+    // would otherwise take memory without bound.
+    std::vector<uint8_t> decoded(model.images.size(), 0);
+    auto imageOfTexture = [&](long texture, const std::string& what) -> Expected<io::ImageRGBA> {
+      if (texture < 0 || texture >= long(model.textures.size()))
         return r.fail(what + ": no texture " + std::to_string(texture));
       const int source = model.textures[size_t(texture)].source;
       if (source < 0 || source >= int(model.images.size()))
         return r.fail(what + ": the texture has no image");
+      if (decoded[size_t(source)]++) return r.fail(what + ": its image is used twice");
       const tinygltf::Image& image = model.images[size_t(source)];
       if (image.bufferView < 0) return r.fail(what + ": the image is not embedded");
       auto data = r.view(image.bufferView, what);
@@ -217,40 +333,53 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
       return io::decodeImage(*data, name + " (" + what + ")");
     };
     const nlohmann::json& pages = ext.at("pages");
+    if (!pages.is_array() || pages.empty() || pages.size() > kMaxPages)
+      return r.fail("the extension's pages must be 1 to " + std::to_string(kMaxPages) +
+                    " textures");
     for (size_t p = 0; p < pages.size(); ++p) {
-      auto page = imageOfTexture(pages[p].at("index").get<int>(), "page " + std::to_string(p));
+      const std::string what = "page " + std::to_string(p);
+      auto texture = r.integer(pages[p].at("index"), what + "'s texture", 0, 1 << 30);
+      if (!texture) return texture.error();
+      auto page = imageOfTexture(*texture, what);
       if (!page) return page.error();
       if (page->width > out.layerWidth || page->height > out.layerHeight)
-        return r.fail("page " + std::to_string(p) + " is larger than layerSize");
+        return r.fail(what + " is larger than layerSize");
       out.pages.push_back(std::move(*page));
     }
-    if (out.pages.empty()) return r.fail("the extension has no pages");
     if (model.materials.empty() ||
         model.materials[0].pbrMetallicRoughness.baseColorTexture.index < 0)
       return r.fail("the asset has no base colour texture");
     auto fallback = imageOfTexture(model.materials[0].pbrMetallicRoughness.baseColorTexture.index,
                                    "base colour");
     if (!fallback) return fallback.error();
+    if (fallback->width > kMaxTextureSide || fallback->height > kMaxTextureSide)
+      return r.fail("the base colour texture is larger than " + std::to_string(kMaxTextureSide));
     out.fallback = std::move(*fallback);
   } catch (const nlohmann::json::exception& e) {
     return r.fail(std::string(kExtensionName) + " is malformed: " + e.what());
   }
 
-  // The tables against each other and the pages: what the shader reads stays in range.
+  // The tables against each other and the pages: what the shader reads stays in range. (Every
+  // table value is finite and within 2^24 of 0, checked above, so the conversions are exact.)
+  if (!std::isfinite(out.colorScale) || !out.holeColour.allFinite())
+    return r.fail("colorScale and holeColor must be finite");
   for (int c = 0; c < out.chartCount; ++c) {
     const float* t = out.chartTable.data() + size_t(c) * 8;
-    const int n = int(t[3]), m = int(t[4]), page = int(t[2]);
-    if (n == 0) continue;
     const std::string where = "chart " + std::to_string(c) + ": ";
+    for (int k : {0, 1, 2, 3, 4, 6})
+      if (t[k] != std::floor(t[k])) return r.fail(where + "a table entry is not a whole number");
+    const long n = long(t[3]), m = long(t[4]), page = long(t[2]);
+    if (n == 0) continue;
     if (n < 0 || n > 1024 || m < 1 || m > 1024 || !(t[5] >= 1.0f && t[5] <= 4.0f))
       return r.fail(where + "cells, directions or radius out of range");
-    if (page < 0 || page >= int(out.pages.size()) || t[0] < 0 || t[1] < 0 ||
-        long(t[0]) + long(n) * m > out.pages[size_t(page)].width ||
-        long(t[1]) + long(n) * m > out.pages[size_t(page)].height)
+    if (page < 0 || page >= long(out.pages.size()) || t[0] < 0 || t[1] < 0 ||
+        long(t[0]) + n * m > out.pages[size_t(page)].width ||
+        long(t[1]) + n * m > out.pages[size_t(page)].height)
       return r.fail(where + "its tile lies outside its page");
-    if (t[6] < 0 || long(t[6]) + long(n) * n > out.cellCount)
+    if (t[6] < 0 || long(t[6]) + n * n > out.cellCount)
       return r.fail(where + "its cells run past the cell table");
   }
+
   if (!model.nodes.empty() && model.nodes[0].translation.size() == 3)
     out.translation = Vec3(model.nodes[0].translation[0], model.nodes[0].translation[1],
                            model.nodes[0].translation[2]);

@@ -54,6 +54,8 @@ AssetRenderer::~AssetRenderer() = default;
 
 Expected<std::unique_ptr<AssetRenderer>> AssetRenderer::create(const asset::ImportedAsset& a) {
   if (epoxy_gl_version() < 33) return Error{"OpenGL: version 3.3 core is needed"};
+  while (glGetError() != GL_NO_ERROR) {
+  }  // errors of earlier calls are not this one's
   std::unique_ptr<AssetRenderer> r(new AssetRenderer);
   r->gl_ = std::make_unique<Gl>();
   Gl& gl = *r->gl_;
@@ -162,6 +164,8 @@ Expected<io::ImageRGBA> AssetRenderer::render(const camera::Camera& camera, Asse
   glViewport(0, 0, W, H);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
   glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

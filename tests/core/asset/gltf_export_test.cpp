@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -179,7 +181,7 @@ TEST(FallbackTexture, HoldsAConstantColourAndKeepsEachVertexInItsTile) {
   EXPECT_GT(seen, long(texture->image.width) * texture->image.height / 2);
   EXPECT_EQ(off, 0);
   // The tiles are (inner + 2 gutter) texels square; a vertex's coordinates stay inside the inner
-  // part of one of them.
+  // part of one of them (which one, and which way up, the test below checks).
   const int side = options.texelsPerTile + 2 * options.gutter;
   size_t outside = 0;
   for (size_t i = 0; i < c.mesh->vertices().size(); ++i) {
@@ -190,6 +192,44 @@ TEST(FallbackTexture, HoldsAConstantColourAndKeepsEachVertexInItsTile) {
                ty < options.gutter - 1e-3 || ty > side - options.gutter + 1e-3;
   }
   EXPECT_EQ(outside, 0u);
+}
+
+// The texel at each vertex's coordinates holds the hemisphere mean at the vertex's own surface
+// point (found from its face chart's grid coordinates): the right tile, the right way up.
+TEST(FallbackTexture, EachVertexReadsTheMeanAtItsOwnPoint) {
+  BakedCube& c = cube();
+  FallbackTextureOptions options;
+  auto texture = bakeFallbackTexture(*c.rep, *c.mesh, options);
+  ASSERT_TRUE(texture.ok()) << texture.error().message;
+  const HemisphereMean mean(*c.rep);
+  const manifold::Atlas& atlas = *c.s.atlas;
+  long compared = 0, close = 0;
+  double largest = 0.0;
+  for (size_t i = 0; i < c.mesh->vertices().size(); ++i) {
+    const drawable::ChartVertex& v = c.mesh->vertices()[i];
+    int slot = 0;
+    while (slot < drawable::kChartsPerVertex &&
+           (v.chart[slot] < 0 || atlas.kind(v.chart[slot]) != manifold::ChartKind::Face))
+      ++slot;
+    ASSERT_LT(slot, drawable::kChartsPerVertex);
+    const Vec2 st =
+        compress::chartFromGrid(atlas, v.chart[slot], Vec2(v.grid[slot][0], v.grid[slot][1]));
+    const auto corner = atlas.cornerFromChart(v.chart[slot], st);
+    if (!corner) continue;
+    const auto want = mean.at(*corner);
+    if (!want) continue;
+    const int x =
+        std::clamp(int(texture->uv[i * 2] * texture->image.width), 0, texture->image.width - 1);
+    const int y = std::clamp(int(texture->uv[i * 2 + 1] * texture->image.height), 0,
+                             texture->image.height - 1);
+    const float* p = texture->image.at(x, y);
+    const double d = (Vec3(p[0], p[1], p[2]) - *want).cwiseAbs().maxCoeff();
+    largest = std::max(largest, d);
+    ++compared;
+    close += d < 0.03;  // half a texel away at most, on a smooth mean
+  }
+  EXPECT_GT(compared, long(c.mesh->vertices().size() / 2));
+  EXPECT_GE(double(close), 0.98 * double(compared)) << "largest difference " << largest;
 }
 
 // A damaged or foreign asset is refused with the file and the problem named.
@@ -217,7 +257,7 @@ TEST(GltfImport, RefusesDamagedAssets) {
   changed[nlohmann::json::json_pointer(ext + "/version")] = 7;
   refused("version", changed, "version 7");
   changed = asset;
-  changed[nlohmann::json::json_pointer(ext + "/cells/count")] = 1 << 30;
+  changed[nlohmann::json::json_pointer(ext + "/cells/count")] = 1 << 20;
   refused("cells", changed, "too short for its count");
   changed = asset;
   changed[nlohmann::json::json_pointer(ext + "/charts/count")] = 2;
@@ -234,6 +274,97 @@ TEST(GltfImport, RefusesDamagedAssets) {
   changed = asset;
   changed["accessors"][0]["count"] = 1 << 28;
   refused("accessor", changed, "past its buffer");
+  changed = asset;
+  changed[nlohmann::json::json_pointer(ext + "/layerSize/0")] = 1e300;
+  refused("layer", changed, "layerSize must be a whole number");
+  changed = asset;
+  changed["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"] =
+      changed[nlohmann::json::json_pointer(ext + "/pages/0/index")];  // a page's image
+  refused("twice", changed, "used twice");
+  changed = asset;
+  changed["buffers"][0]["uri"] = "/dev/zero";  // would never end; not opened at all
+  refused("external", changed, "external file");
+  changed = asset;
+  changed["images"][1].erase("bufferView");
+  changed["images"][1]["uri"] = "/dev/zero";
+  refused("image", changed, "not embedded");
+  changed = asset;
+  std::string deep = "1";
+  for (int i = 0; i < 200; ++i) deep = "[" + deep + "]";
+  changed["extras"] = nlohmann::json::parse(deep);
+  refused("deep", changed, "nests deeper");
+  // Tables whose entries point outside the pages or the cell table, through the buffer itself.
+  auto withTable = [&](const std::string& name, int entry, float value,
+                       const std::string& problem) {
+    const fs::path base = scratch(name + ".glb");
+    ASSERT_TRUE(exportGltf(*c.rep, *c.mesh, base, options).ok());
+    std::ifstream glb(base, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(glb)), {});
+    glb.close();
+    uint32_t jsonLength = 0;
+    std::memcpy(&jsonLength, bytes.data() + 12, 4);
+    const nlohmann::json j = nlohmann::json::parse(bytes.substr(20, jsonLength));
+    const int view =
+        j["meshes"][0]["primitives"][0]["extensions"][kExtensionName]["charts"]["bufferView"];
+    const size_t bin = 20 + ((jsonLength + 3) & ~3u) + 8;
+    const size_t at = bin + j["bufferViews"][view]["byteOffset"].get<size_t>();
+    for (int chart = 0; chart < c.rep->chartCount(); ++chart)
+      if (c.rep->chart(chart).cells > 0) {
+        std::memcpy(bytes.data() + at + (size_t(chart) * 8 + size_t(entry)) * 4, &value, 4);
+        break;
+      }
+    std::ofstream(base, std::ios::binary) << bytes;
+    auto imported = importGltf(base);
+    ASSERT_FALSE(imported.ok()) << name;
+    EXPECT_NE(imported.error().message.find(problem), std::string::npos)
+        << name << ": " << imported.error().message;
+  };
+  withTable("tile", 0, 1e6f, "outside its page");
+  withTable("huge", 0, 1e30f, "past 2^24");
+  withTable("first-cell", 6, 1e6f, "past the cell table");
+  withTable("directions", 4, 0.0f, "out of range");
+  withTable("fraction", 3, 2.5f, "not a whole number");
+  // A .glb whose binary chunk claims more than the file holds, and one cut inside a chunk
+  // header.
+  {
+    const fs::path base = scratch("framing.glb");
+    ASSERT_TRUE(exportGltf(*c.rep, *c.mesh, base, options).ok());
+    std::ifstream glb(base, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(glb)), {});
+    glb.close();
+    uint32_t jsonLength = 0;
+    std::memcpy(&jsonLength, bytes.data() + 12, 4);
+    const size_t bin = 20 + ((jsonLength + 3) & ~3u);
+    std::string longer = bytes;
+    const uint32_t claim = uint32_t(bytes.size() - bin);  // 8 more than there is
+    std::memcpy(longer.data() + bin, &claim, 4);
+    std::ofstream(base, std::ios::binary) << longer;
+    auto imported = importGltf(base);
+    ASSERT_FALSE(imported.ok());
+    EXPECT_NE(imported.error().message.find("binary chunk runs past"), std::string::npos)
+        << imported.error().message;
+    // A buffer of length 0 beside a binary chunk (tinygltf throws on it).
+    nlohmann::json j = nlohmann::json::parse(bytes.substr(20, jsonLength));
+    j["buffers"][0]["byteLength"] = 0;
+    std::string text = j.dump();
+    ASSERT_LE(text.size(), jsonLength);
+    text.resize(jsonLength, ' ');
+    std::string empty = bytes;
+    empty.replace(20, jsonLength, text);
+    std::ofstream(base, std::ios::binary) << empty;
+    imported = importGltf(base);
+    ASSERT_FALSE(imported.ok());
+    EXPECT_NE(imported.error().message.find("not a readable glTF asset"), std::string::npos)
+        << imported.error().message;
+    std::string cut = bytes.substr(0, bin + 4);
+    const uint32_t length = uint32_t(cut.size());
+    std::memcpy(cut.data() + 8, &length, 4);
+    std::ofstream(base, std::ios::binary) << cut;
+    imported = importGltf(base);
+    ASSERT_FALSE(imported.ok());
+    EXPECT_NE(imported.error().message.find("chunk header runs past"), std::string::npos)
+        << imported.error().message;
+  }
   const fs::path cut = scratch("cut.gltf");
   std::ofstream(cut) << asset.dump().substr(0, 200);
   auto truncated = importGltf(cut);

@@ -178,6 +178,8 @@ TEST_F(MainWindowTest, ExportWritesThePreviewAsAnAssetAndCancelWritesNothing) {
   EXPECT_FALSE(window->exportAsset(*dir / "second.glb", options));  // one at a time
   ASSERT_TRUE(waitFor([&] { return !window->exporting(); }, 300));
   EXPECT_TRUE(window->exportProblem().isEmpty()) << window->exportProblem().toStdString();
+  ASSERT_NE(window->findChild<QProgressDialog*>(), nullptr);
+  EXPECT_FALSE(window->findChild<QProgressDialog*>()->isVisible());  // closed when done
   auto imported = asset::importGltf(out);
   ASSERT_TRUE(imported.ok()) << imported.error().message;
   EXPECT_EQ(imported->chartCount, rep.chartCount());
@@ -195,6 +197,7 @@ TEST_F(MainWindowTest, ExportWritesThePreviewAsAnAssetAndCancelWritesNothing) {
   EXPECT_TRUE(window->exportProblem().contains("cancelled"))
       << window->exportProblem().toStdString();
   EXPECT_FALSE(fs::exists(cancelled));
+  EXPECT_FALSE(dialog->isVisible());
   for (const auto& entry : fs::directory_iterator(*dir))  // no temporary left behind
     EXPECT_EQ(entry.path().filename().string().find("cancelled"), std::string::npos)
         << entry.path();

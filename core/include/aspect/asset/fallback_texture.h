@@ -36,8 +36,11 @@ class HemisphereMean {
   std::vector<uint8_t> valid_;
 };
 
+// The base colour texture's largest side: what GPUs and WebGL take (tiles shrink to fit).
+inline constexpr int kMaxFallbackSide = 8192;
+
 struct FallbackTextureOptions {
-  int texelsPerTile = 48;                 // inner texels along each side of a chart's tile
+  int texelsPerTile = 48;                 // inner texels along each side of a chart's tile, at most
   int gutter = 2;                         // edge texels around each tile
   Vec3 holeColour = Vec3(0.5, 0.0, 0.5);  // surface no sample describes, as render:: draws it
 };

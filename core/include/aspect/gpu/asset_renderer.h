@@ -1,9 +1,10 @@
 #pragma once
 // Draws an exported asset (asset::ImportedAsset) the way its viewers do, through OpenGL 3.3
-// core: with the asset's own shader (GLSL ES 3.00, which desktop GL takes too), as a viewer
-// that knows the ASPECT_view_dependent_texture extension draws it, or with its base colour
-// texture alone, as a plain glTF viewer does. `aspect render --asset` draws with it, so that an
-// export is checked against the image representation it came from.
+// core: with the asset's shader (GLSL ES 3.00: desktop GL takes it with ARB_ES3_compatibility,
+// as Mesa's does; where it does not, create() says so), as a viewer that knows the
+// ASPECT_view_dependent_texture extension draws it, or with its base colour texture alone, as a
+// plain glTF viewer does. `aspect render --asset` draws with it, so that an export is checked
+// against the image representation it came from.
 //
 // Every call needs the GL context current that was current at create(); so does destruction.
 
