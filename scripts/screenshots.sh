@@ -38,6 +38,7 @@ run() {
 run editor-main --view left
 run editor-camera-dialog --view left --dialog camera
 run editor-points-dialog --view left --dialog points
+run editor-export-dialog --dialog export
 run editor-coverage --view right --coverage
 run editor-overlays --view right-up --overlay charts,mesh
 run editor-samples --view front --overlay samples
