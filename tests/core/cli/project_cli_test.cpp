@@ -751,9 +751,13 @@ void restoreProject(const fs::path& manifestPath, const Tree& tree) {
   }
 }
 
+// Atomic writes' temporaries (".NAME.tmp-..."), and a bake's pages under their working names
+// ("cache/image-new-N.EXT", renamed to their content's hash once written): a kill between the
+// two leaves one, and the next bake removes it (compress::tidyCache).
 bool isTemporaryName(const std::string& path) {
   const std::string name = fs::path(path).filename().string();
-  return name.rfind(".", 0) == 0 && name.find(".tmp-") != std::string::npos;
+  if (name.rfind(".", 0) == 0 && name.find(".tmp-") != std::string::npos) return true;
+  return fs::path(path).parent_path().filename() == "cache" && name.rfind("image-new-", 0) == 0;
 }
 
 struct KillOutcome {
