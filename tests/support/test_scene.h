@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
+
+#include "aspect/camera/camera.h"
+#include "aspect/io/image_io.h"
 
 #include "aspect/manifold/atlas.h"
 #include "aspect/raycast/ray_scene.h"
@@ -25,5 +29,16 @@ struct SurfaceScene {
   std::unique_ptr<manifold::Atlas> atlas;
   std::unique_ptr<raycast::RayScene> scene;
 };
+
+// A camera on a circle around the scene's bounds, looking at their centre (degrees).
+inline camera::Camera orbitCamera(const SurfaceScene& s, double azimuth, double elevation,
+                                  int width, int height) {
+  const Bounds3 b = s.scene->tessellation().bounds();
+  const double a = azimuth * kPi / 180, e = elevation * kPi / 180;
+  const Vec3 dir(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
+  return camera::Camera::lookAt(b.center() + 1.2 * b.diagonal() * dir, b.center(), Vec3::UnitY(),
+                                35.0, width, height)
+      .value();
+}
 
 }  // namespace aspect::test

@@ -7,8 +7,11 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <numeric>
+
+#include "aspect/compress/chart_blend.h"
 
 namespace aspect::compress {
 namespace {
@@ -561,22 +564,24 @@ std::optional<ImageRepresentation> ImageRepresentation::bakeFrom(
   return rep;
 }
 
-Expected<ImageRepresentation> ImageRepresentation::assemble(
-    const manifold::Atlas& atlas, std::vector<ChartLayout> charts,
-    std::vector<std::pair<int, int>> pageSizes, std::vector<std::vector<float>> pages,
-    std::vector<std::vector<uint32_t>> emptyCells, std::vector<uint64_t> chartKeys) {
+Status ImageRepresentation::checkLayout(const manifold::Atlas& atlas,
+                                        const std::vector<ChartLayout>& charts,
+                                        const std::vector<std::pair<int, int>>& pageSizes,
+                                        const std::vector<std::vector<uint32_t>>& emptyCells) {
   if (int(charts.size()) != atlas.chartCount())
     return Error{"the layout has " + std::to_string(charts.size()) + " charts, the mesh " +
                  std::to_string(atlas.chartCount())};
-  if (pages.size() != pageSizes.size() || emptyCells.size() != charts.size())
-    return Error{"the layout's pages or empty cells do not match its charts"};
-  if (chartKeys.empty()) chartKeys.resize(charts.size());
-  if (chartKeys.size() != charts.size())
-    return Error{"the layout's chart keys do not match its charts"};
-  for (size_t p = 0; p < pages.size(); ++p)
-    if (pageSizes[p].first <= 0 || pageSizes[p].second <= 0 ||
-        pages[p].size() != size_t(pageSizes[p].first) * pageSizes[p].second * 3)
+  if (emptyCells.size() != charts.size())
+    return Error{"the layout's empty cells do not match its charts"};
+  long pagePixels = 0, pixels = 0, cells = 0;
+  for (size_t p = 0; p < pageSizes.size(); ++p) {
+    if (pageSizes[p].first <= 0 || pageSizes[p].second <= 0 || pageSizes[p].first > kMaxPageSide ||
+        pageSizes[p].second > kMaxPageSide)
       return Error{"page " + std::to_string(p) + " has the wrong size"};
+    pagePixels += long(pageSizes[p].first) * pageSizes[p].second;
+    if (pagePixels > kMaxPagePixels)
+      return Error{"the pages have more than " + std::to_string(kMaxPagePixels) + " pixels"};
+  }
   for (size_t c = 0; c < charts.size(); ++c) {
     const ChartLayout& L = charts[c];
     const std::string where = "chart " + std::to_string(c) + ": ";
@@ -589,7 +594,7 @@ Expected<ImageRepresentation> ImageRepresentation::assemble(
       return Error{where + "cells or directions out of range"};
     if (!(L.radius >= 1.0f && L.radius <= float(kMaxRadius) * 1.001f))
       return Error{where + "direction radius out of range"};
-    if (L.page < 0 || L.page >= int(pages.size()) || L.x < 0 || L.y < 0 ||
+    if (L.page < 0 || L.page >= int(pageSizes.size()) || L.x < 0 || L.y < 0 ||
         L.x + L.tileSize() > pageSizes[L.page].first ||
         L.y + L.tileSize() > pageSizes[L.page].second)
       return Error{where + "tile outside its page"};
@@ -597,7 +602,61 @@ Expected<ImageRepresentation> ImageRepresentation::assemble(
       if (emptyCells[c][i] >= uint32_t(L.cells) * L.cells ||
           (i > 0 && emptyCells[c][i] <= emptyCells[c][i - 1]))
         return Error{where + "empty cells out of range or not ascending"};
+    pixels += long(L.tileSize()) * L.tileSize();
+    cells += long(L.cells) * L.cells;
+    if (pixels > kMaxPixels || cells > kMaxCells)
+      return Error{"the tiles have more than " + std::to_string(kMaxPixels) + " pixels or " +
+                   std::to_string(kMaxCells) + " cells"};
   }
+  // No two tiles overlap: a sweep down each page, keeping the tiles the sweep line crosses by
+  // their left edges (they never overlap, so a new tile need only be checked against the tiles
+  // either side of it).
+  struct Event {
+    int page, y, opens, chart;  // closing events first at the same y: tiles are [y, y + t)
+  };
+  std::vector<Event> events;
+  for (size_t c = 0; c < charts.size(); ++c)
+    if (charts[c].cells > 0) {
+      events.push_back({charts[c].page, charts[c].y, 1, int(c)});
+      events.push_back({charts[c].page, charts[c].y + charts[c].tileSize(), 0, int(c)});
+    }
+  std::sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
+    return std::tie(a.page, a.y, a.opens, a.chart) < std::tie(b.page, b.y, b.opens, b.chart);
+  });
+  std::map<int, int> crossing;  // left edge -> right edge (exclusive), on the current page
+  int page = -1;
+  for (const Event& e : events) {
+    if (e.page != page) {
+      crossing.clear();
+      page = e.page;
+    }
+    const int x0 = charts[size_t(e.chart)].x, x1 = x0 + charts[size_t(e.chart)].tileSize();
+    if (!e.opens) {
+      crossing.erase(x0);
+      continue;
+    }
+    const auto next = crossing.lower_bound(x0);
+    if ((next != crossing.end() && next->first < x1) ||
+        (next != crossing.begin() && std::prev(next)->second > x0))
+      return Error{"chart " + std::to_string(e.chart) + ": its tile overlaps another"};
+    crossing.emplace(x0, x1);
+  }
+  return Status();
+}
+
+Expected<ImageRepresentation> ImageRepresentation::assemble(
+    const manifold::Atlas& atlas, std::vector<ChartLayout> charts,
+    std::vector<std::pair<int, int>> pageSizes, std::vector<std::vector<float>> pages,
+    std::vector<std::vector<uint32_t>> emptyCells, std::vector<uint64_t> chartKeys) {
+  if (pages.size() != pageSizes.size())
+    return Error{"the layout's pages do not match its page sizes"};
+  if (chartKeys.empty()) chartKeys.resize(charts.size());
+  if (chartKeys.size() != charts.size())
+    return Error{"the layout's chart keys do not match its charts"};
+  if (Status s = checkLayout(atlas, charts, pageSizes, emptyCells); !s.ok()) return s.error();
+  for (size_t p = 0; p < pages.size(); ++p)
+    if (pages[p].size() != size_t(pageSizes[p].first) * pageSizes[p].second * 3)
+      return Error{"page " + std::to_string(p) + " has the wrong size"};
   for (const auto& page : pages)
     for (float v : page)
       if (!std::isfinite(v) || v < 0.0f) return Error{"pixels must be finite and non-negative"};
@@ -723,21 +782,8 @@ std::optional<Vec3> ImageRepresentation::radianceInChart(int chart, const Vec2& 
 
 std::optional<Vec3> ImageRepresentation::radiance(const subd::PtexCoord& p,
                                                   const Vec3& outgoing) const {
-  const manifold::ChartPoints charts = atlas_->chartsAt(p);
-  Vec3 sum = Vec3::Zero();
-  double weight = 0.0;
-  for (const manifold::ChartPoint& cp : charts) {
-    if (cp.weight <= 0.0) continue;
-    if (auto c = radianceInChart(cp.chart, cp.st, outgoing)) {
-      sum += cp.weight * *c;
-      weight += cp.weight;
-    }
-  }
-  if (weight > 0.0) return Vec3(sum / weight);
-  for (const manifold::ChartPoint& cp : charts)
-    if (cp.weight <= 0.0)
-      if (auto c = radianceInChart(cp.chart, cp.st, outgoing)) return c;
-  return std::nullopt;
+  return blendOverCharts(
+      *atlas_, p, [&](int chart, const Vec2& st) { return radianceInChart(chart, st, outgoing); });
 }
 
 }  // namespace aspect::compress

@@ -42,16 +42,6 @@ io::ImageRGBA patternImage(int w, int h, int seed) {
   return image;
 }
 
-camera::Camera orbitCamera(const test::SurfaceScene& s, double azimuth, double elevation, int w,
-                           int h) {
-  const Bounds3 b = s.scene->tessellation().bounds();
-  const double a = azimuth * kPi / 180, e = elevation * kPi / 180;
-  const Vec3 dir(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
-  return camera::Camera::lookAt(b.center() + 1.2 * b.diagonal() * dir, b.center(), Vec3::UnitY(),
-                                35.0, w, h)
-      .value();
-}
-
 // The fish seen from three sides, baked at a fixed small layout.
 struct BakedFish {
   test::SurfaceScene s{"fish.obj"};

@@ -120,6 +120,17 @@ class ImageRepresentation {
                                                 std::vector<std::vector<uint32_t>> emptyCells,
                                                 std::vector<uint64_t> chartKeys = {});
 
+  // What assemble() checks of a layout without its pixels: the charts match the atlas, tiles lie
+  // in their pages (each at most kMaxPageSide on a side) without overlapping, empty cells are in
+  // range and ascending, and the pixels and cells in all stay within the bounds below (so that a
+  // small file cannot ask for gigabytes: the fish's default bake has 25 million pixels and 0.7
+  // million cells).
+  static constexpr int kMaxPageSide = 65536;
+  static constexpr long kMaxPixels = 1L << 27, kMaxPagePixels = 1L << 28, kMaxCells = 1L << 24;
+  static Status checkLayout(const manifold::Atlas& atlas, const std::vector<ChartLayout>& charts,
+                            const std::vector<std::pair<int, int>>& pageSizes,
+                            const std::vector<std::vector<uint32_t>>& emptyCells);
+
   // The colour of surface point `p` toward `outgoing` (unit, surface to eye), blended over the
   // charts there; nullopt where no chart has data.
   std::optional<Vec3> radiance(const subd::PtexCoord& p, const Vec3& outgoing) const;
