@@ -20,6 +20,7 @@ target_link_libraries(aspect_opensubdiv INTERFACE ${OPENSUBDIV_CPU_LIBRARY})
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # libpng directly, to check PNGs quietly before OpenImageIO reads them (image_io.cpp).
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # the wavelet representation deflates its coefficients
 # OpenGL and EGL entry points, loaded at run time (the GPU renderer; DESIGN.md section 4).
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 

@@ -93,9 +93,10 @@ aspect_module(render
 
 aspect_module(compress PARSES
   SOURCES src/compress/image_representation.cpp src/compress/image_representation_file.cpp
-          src/compress/representation_cache.cpp
+          src/compress/representation_cache.cpp src/compress/wavelet_representation.cpp
+          src/compress/fitted_representation.cpp
   DEPS aspect::reconstruct aspect::manifold aspect::io aspect::project
-  PRIVATE_DEPS TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
 aspect_module(drawable
   SOURCES src/drawable/chart_mesh.cpp src/drawable/eye_slice.cpp src/drawable/overlay_geometry.cpp

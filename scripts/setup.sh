@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libosd-dev libembree-dev libopenimageio-dev libpng-dev libeigen3-dev libtbb-dev
+  libosd-dev libembree-dev libopenimageio-dev libpng-dev zlib1g-dev libeigen3-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev libtinygltf-dev
   libgtest-dev libgmock-dev
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
