@@ -17,7 +17,9 @@ add_executable(aspect
   bench_geometry.cpp
   bench_reconstruct.cpp
   bench_synthetic.cpp
-  bench_image.cpp)
+  bench_image.cpp
+  bench_fish.cpp
+  bench_compress.cpp)
 target_link_libraries(aspect PRIVATE aspect::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json embree
                                      aspect_warnings)
 target_compile_definitions(aspect PRIVATE ASPECT_VERSION="${PROJECT_VERSION}"

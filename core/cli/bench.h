@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aspect/bench/bench_report.h"
+#include "aspect/io/image_io.h"
 
 #include <chrono>
 #include <filesystem>
@@ -43,6 +44,7 @@ struct ImageBenchOptions {
   std::filesystem::path mesh;     // the fish
   std::filesystem::path views;    // its nine views, with between/
   int cells = 0, directions = 0;  // the layout (0: from the samples, as `aspect bake`)
+  double pixelsPerSample = 0.0;   // the layout's budget (0: the default, as `aspect bake`)
   bool quick = false;
 };
 nlohmann::json benchImage(const ImageBenchOptions& options);
@@ -56,5 +58,18 @@ struct SyntheticBenchOptions {
   bool quick = false;
 };
 nlohmann::json benchSynthetic(const SyntheticBenchOptions& options);
+
+// Pictures side by side, `columns` to a row, over a dark grey (alpha composited).
+io::ImageRGBA pictureSheet(const std::vector<const io::ImageRGBA*>& images, int columns);
+
+struct CompressBenchOptions {
+  std::filesystem::path fishMesh, fishViews;     // the fish and its nine views, with between/
+  std::filesystem::path sphereMesh, experiment;  // the bumpy sphere and its snapshots/ and novel/
+  std::filesystem::path torusMesh;               // empty: no torus (cameras in `experiment`)
+  std::vector<std::string> materials = {"plastic", "metal", "textured"};
+  std::filesystem::path pictures;  // empty: none
+  bool quick = false;
+};
+nlohmann::json benchCompress(const CompressBenchOptions& options);
 
 }  // namespace aspect::cli

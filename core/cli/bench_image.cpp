@@ -22,69 +22,11 @@
 #include "aspect/reconstruct/reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
 #include "bench.h"
+#include "bench_fish.h"
 #include "cli_support.h"
 
 namespace aspect::cli {
 namespace {
-
-const char* kViews[] = {"top",     "front",     "back",     "left",      "right",
-                        "left-up", "left-down", "right-up", "right-down"};
-const char* kBetween[] = {"right_right-up", "right_front",  "top_right-down",
-                          "back_left",      "left-up_left", "front_top"};
-// The report's Table 2: the fish's image representation, in floats.
-constexpr double kPaperFishFloats = 8670000;
-
-struct Query {
-  subd::PtexCoord ptex;
-  Vec3 outgoing;
-};
-
-// The hits of the in-between views, shuffled so threads do not share coherence.
-std::vector<Query> betweenQueries(const raycast::RayScene& scene,
-                                  const std::filesystem::path& views, size_t count) {
-  std::vector<Query> queries;
-  for (const char* name : kBetween) {
-    const camera::Camera cam =
-        orBadInput(camera::Camera::load((views / "between" / name).string() + ".camera.json"));
-    std::mutex mutex;
-    scene.castImage(cam, [&](const raycast::TileHits& tile) {
-      std::vector<Query> local;
-      for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
-        for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
-          const auto& hit =
-              tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
-          if (hit) local.push_back({hit->ptex, -cam.ray(x + 0.5, y + 0.5).direction});
-        }
-      std::lock_guard lock(mutex);
-      queries.insert(queries.end(), local.begin(), local.end());
-      return true;
-    });
-  }
-  std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
-    return std::tie(a.ptex.face, a.ptex.u, a.ptex.v) < std::tie(b.ptex.face, b.ptex.u, b.ptex.v);
-  });
-  std::shuffle(queries.begin(), queries.end(), std::mt19937(7));
-  queries.resize(std::min(queries.size(), count));
-  return queries;
-}
-
-// Queries answered per second on `threads` threads by `answer`.
-template <class Answer>
-double queryRate(const std::vector<Query>& queries, int threads, double minSeconds,
-                 const Answer& answer) {
-  const double seconds = inArena(threads, [&] {
-    return secondsPerRun(
-        [&] {
-          tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 256),
-                            [&](const tbb::blocked_range<size_t>& r) {
-                              for (size_t i = r.begin(); i < r.end(); ++i)
-                                answer(queries[i].ptex, queries[i].outgoing);
-                            });
-        },
-        minSeconds);
-  });
-  return double(queries.size()) / seconds;
-}
 
 camera::Camera orbitCamera(const Bounds3& b, double azimuthDegrees, int width, int height) {
   const double a = azimuthDegrees * kPi / 180, e = 20 * kPi / 180;
@@ -107,17 +49,10 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
       orBadInput(raycast::RayScene::create(raycast::Tessellation::build(*s.limit)));
   nlohmann::json figures;
 
-  std::vector<camera::Camera> cams;
-  std::vector<io::ImageRGBA> drawings;
   samples::SampleStore store(*s.atlas);
-  for (const char* name : kViews) {
-    const auto base = options.views / name;
-    cams.push_back(orBadInput(camera::Camera::load(base.string() + ".camera.json")));
-    drawings.push_back(orBadInput(io::readImage(base.string() + ".png")));
-    const samples::SourceId source = samples::SourceId(cams.size());
-    store.setSource(source, orBadInput(capture::captureSnapshot(*s.atlas, scene, cams.back(),
-                                                                drawings.back(), source, name)));
-  }
+  const FishViews fish = captureFishViews(s, scene, options.views, store);
+  const std::vector<camera::Camera>& cams = fish.cameras;
+  const std::vector<io::ImageRGBA>& drawings = fish.drawings;
   figures["samples"] = store.sampleCount();
   const reconstruct::Reconstructor lwr(store);
 
@@ -125,12 +60,17 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
   compress::BakeOptions bake;
   bake.layout.fixedCells = options.cells;
   bake.layout.fixedDirections = options.directions;
+  if (options.pixelsPerSample > 0) bake.layout.maxPixelsPerSample = options.pixelsPerSample;
   compress::BakeStats bakeStats;
   auto start = std::chrono::steady_clock::now();
   const auto rep = compress::ImageRepresentation::bake(lwr, bake, {}, &bakeStats);
   if (!rep) throw BadInput{"bake cancelled"};
   figures["bake_seconds"] = secondsSince(start);
   figures["image_pixels"] = rep->pixelCount();
+  figures["image_pixels_per_sample"] = double(rep->pixelCount()) / double(store.sampleCount());
+  // How far lookups at the samples are from the samples' colours, before and after the fit.
+  figures["bake_rms_before_fit"] = bakeStats.rmsBeforeFit;
+  figures["bake_rms_after_fit"] = bakeStats.rmsAfterFit;
   figures["fish_image_float_bytes"] = rep->floatBytes();
   figures["paper_table2_fish_float_bytes"] = kPaperFishFloats * sizeof(float);
   {
@@ -150,7 +90,7 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
   }
 
   // Query rates: LWR (k = 1, the bake's, and k = 4) against the image lookup, same queries.
-  const std::vector<Query> queries =
+  const std::vector<SurfaceQuery> queries =
       betweenQueries(scene, options.views, options.quick ? 5000 : 100000);
   reconstruct::ReconstructOptions k1, k4;
   k4.samplesPerDirection = 4;
@@ -354,6 +294,7 @@ nlohmann::json benchImage(const ImageBenchOptions& options) {
             {"views", options.views.string()},
             {"cells", options.cells},
             {"directions", options.directions},
+            {"pixels_per_sample", bake.layout.maxPixelsPerSample},
             {"quick", options.quick}}},
           {"figures", figures}};
 }

@@ -13,22 +13,13 @@
 #include "aspect/reconstruct/reference_reconstructor.h"
 #include "aspect/render/reconstruction_render.h"
 #include "bench.h"
+#include "bench_fish.h"
 #include "cli_support.h"
 
 namespace aspect::cli {
 namespace {
 
 using clock_type = std::chrono::steady_clock;
-
-const char* kViews[] = {"top",     "front",     "back",     "left",      "right",
-                        "left-up", "left-down", "right-up", "right-down"};
-const char* kBetween[] = {"right_right-up", "right_front",  "top_right-down",
-                          "back_left",      "left-up_left", "front_top"};
-
-struct Query {
-  subd::PtexCoord ptex;
-  Vec3 outgoing;
-};
 
 }  // namespace
 
@@ -44,7 +35,7 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
   std::vector<io::ImageRGBA> images;
   std::vector<std::vector<samples::Sample>> captured;
   double pixels = 0, captureSeconds[2] = {0, 0}, rawSeconds[2] = {0, 0};
-  for (const char* name : kViews) {
+  for (const char* name : kFishViews) {
     const auto base = views / name;
     cams.push_back(orBadInput(camera::Camera::load(base.string() + ".camera.json")));
     images.push_back(orBadInput(io::readImage(base.string() + ".png")));
@@ -90,30 +81,8 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
   figures["filled_pairs"] = stats.filledPairs;
   figures["direct_pairs"] = stats.directPairs;
 
-  // Queries: the hits of the in-between views, shuffled so threads do not share coherence.
-  std::vector<Query> queries;
-  for (const char* name : kBetween) {
-    const camera::Camera cam =
-        orBadInput(camera::Camera::load((views / "between" / name).string() + ".camera.json"));
-    std::mutex mutex;
-    scene.castImage(cam, [&](const raycast::TileHits& tile) {
-      std::vector<Query> local;
-      for (int y = tile.rect.y0; y < tile.rect.y1; ++y)
-        for (int x = tile.rect.x0; x < tile.rect.x1; ++x) {
-          const auto& hit =
-              tile.hits[size_t(y - tile.rect.y0) * tile.rect.width() + (x - tile.rect.x0)];
-          if (hit) local.push_back({hit->ptex, -cam.ray(x + 0.5, y + 0.5).direction});
-        }
-      std::lock_guard lock(mutex);
-      queries.insert(queries.end(), local.begin(), local.end());
-      return true;
-    });
-  }
-  std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
-    return std::tie(a.ptex.face, a.ptex.u, a.ptex.v) < std::tie(b.ptex.face, b.ptex.u, b.ptex.v);
-  });
-  std::shuffle(queries.begin(), queries.end(), std::mt19937(7));
-  queries.resize(std::min(queries.size(), size_t(options.quick ? 5000 : 100000)));
+  const std::vector<SurfaceQuery> queries =
+      betweenQueries(scene, views, options.quick ? 5000 : 100000);
 
   const reconstruct::Reconstructor reconstructor(store);
   std::atomic<long> holes{0};
@@ -181,7 +150,7 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
   // LWR against a plain lookup (the nearest bin's sample closest on the surface), one chart per
   // query, one thread: the cost of the regression over what a texture fetch-like lookup costs.
   std::vector<std::pair<manifold::ChartPoint, Vec3>> chartQueries;
-  for (const Query& q : queries)
+  for (const SurfaceQuery& q : queries)
     chartQueries.push_back({s.atlas->chartsAt(q.ptex).items[0], q.outgoing});
   Vec3 sink = Vec3::Zero();
   const double lookup = inArena(1, [&] {
@@ -210,7 +179,8 @@ nlohmann::json benchReconstruct(const BenchOptions& options, const std::filesyst
   // A 512 x 512 render of an in-between view, and the fidelity at the imported views.
   // 512 x 512 from the same eye with the same vertical field of view and square pixels.
   nlohmann::json betweenJson =
-      orBadInput(camera::Camera::load((views / "between" / kBetween[0]).string() + ".camera.json"))
+      orBadInput(
+          camera::Camera::load((views / "between" / kFishBetween[0]).string() + ".camera.json"))
           .toJson();
   betweenJson["width"] = 512;
   betweenJson["height"] = 512;

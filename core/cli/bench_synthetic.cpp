@@ -95,35 +95,6 @@ Method lumigraphMethod() {
           }};
 }
 
-// Pictures: images side by side over a dark grey, 8-bit sRGB (high values clip at white).
-io::ImageRGBA sheet(const std::vector<const io::ImageRGBA*>& images, int columns) {
-  const int gap = 4;
-  int cellW = 0, cellH = 0;
-  for (const auto* image : images) {
-    cellW = std::max(cellW, image->width);
-    cellH = std::max(cellH, image->height);
-  }
-  const int rows = (int(images.size()) + columns - 1) / columns;
-  io::ImageRGBA out(columns * cellW + (columns + 1) * gap, rows * cellH + (rows + 1) * gap);
-  const float background = io::srgbToLinear(0.16f);
-  for (size_t i = 0; i < out.pixels.size(); i += 4) {
-    out.pixels[i] = out.pixels[i + 1] = out.pixels[i + 2] = background;
-    out.pixels[i + 3] = 1.0f;
-  }
-  for (size_t n = 0; n < images.size(); ++n) {
-    const int x0 = gap + int(n % columns) * (cellW + gap),
-              y0 = gap + int(n / columns) * (cellH + gap);
-    const io::ImageRGBA& image = *images[n];
-    for (int y = 0; y < image.height; ++y)
-      for (int x = 0; x < image.width; ++x) {
-        const float* p = image.at(x, y);
-        float* q = out.at(x0 + x, y0 + y);
-        for (int c = 0; c < 3; ++c) q[c] = p[3] * p[c] + (1 - p[3]) * q[c];
-      }
-  }
-  return out;
-}
-
 // The report's Figure 9: one chart's samples on a grid x grid division of its domain; in each
 // square, the samples' directions projected stereographically in the frame at the square's
 // centre (the outward hemisphere fills the disk) in their colours; grey where there are none.
@@ -188,6 +159,35 @@ void writePicture(const fs::path& dir, const std::string& name, const io::ImageR
 }
 
 }  // namespace
+
+// Pictures: images side by side over a dark grey, 8-bit sRGB (high values clip at white).
+io::ImageRGBA pictureSheet(const std::vector<const io::ImageRGBA*>& images, int columns) {
+  const int gap = 4;
+  int cellW = 0, cellH = 0;
+  for (const auto* image : images) {
+    cellW = std::max(cellW, image->width);
+    cellH = std::max(cellH, image->height);
+  }
+  const int rows = (int(images.size()) + columns - 1) / columns;
+  io::ImageRGBA out(columns * cellW + (columns + 1) * gap, rows * cellH + (rows + 1) * gap);
+  const float background = io::srgbToLinear(0.16f);
+  for (size_t i = 0; i < out.pixels.size(); i += 4) {
+    out.pixels[i] = out.pixels[i + 1] = out.pixels[i + 2] = background;
+    out.pixels[i + 3] = 1.0f;
+  }
+  for (size_t n = 0; n < images.size(); ++n) {
+    const int x0 = gap + int(n % columns) * (cellW + gap),
+              y0 = gap + int(n / columns) * (cellH + gap);
+    const io::ImageRGBA& image = *images[n];
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) {
+        const float* p = image.at(x, y);
+        float* q = out.at(x0 + x, y0 + y);
+        for (int c = 0; c < 3; ++c) q[c] = p[3] * p[c] + (1 - p[3]) * q[c];
+      }
+  }
+  return out;
+}
 
 nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
   const bool quick = options.quick;
@@ -297,8 +297,8 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
       std::vector<const io::ImageRGBA*> all;
       for (size_t i = 0; i < snapshots.size(); ++i)
         all.push_back(&experiment.snapshotImage(int(i)));
-      writePicture(options.pictures, "figure12-" + materialName + "-snapshots.png", sheet(all, 7),
-                   pictures);
+      writePicture(options.pictures, "figure12-" + materialName + "-snapshots.png",
+                   pictureSheet(all, 7), pictures);
       // Figure 13's layout, one row per novel view: truth, Aspect (headline), ULR, Aspect from
       // uniform samples, and a fifth column: the image representation baked from the headline;
       // the first row an original snapshot and its k = 1 reconstruction.
@@ -312,7 +312,8 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
         rows.push_back(&rendered["uniform_k4"][v]);
         rows.push_back(&rendered["snapshot_k4_image"][v]);
       }
-      writePicture(options.pictures, "figure13-" + materialName + ".png", sheet(rows, 5), pictures);
+      writePicture(options.pictures, "figure13-" + materialName + ".png", pictureSheet(rows, 5),
+                   pictures);
       // Figure 9: one face chart's samples from uniform capture (left) and from the snapshots.
       const int faceChart = s.atlas->chartCount() - 1;
       const io::ImageRGBA uniformSamples =
@@ -320,7 +321,7 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
       const io::ImageRGBA snapshotSamples =
           chartSamplesPicture(experiment.store(CaptureStyle::Snapshot), faceChart, 6, 56);
       writePicture(options.pictures, "figure9-" + materialName + "-chart-samples.png",
-                   sheet({&uniformSamples, &snapshotSamples}, 2), pictures);
+                   pictureSheet({&uniformSamples, &snapshotSamples}, 2), pictures);
     }
     materials[materialName] = m;
     std::fprintf(stderr,
@@ -370,7 +371,7 @@ nlohmann::json benchSynthetic(const SyntheticBenchOptions& options) {
       torus[materialName] = tm;
     }
     if (!options.pictures.empty())
-      writePicture(options.pictures, "torus-inside.png", sheet(row, 2), pictures);
+      writePicture(options.pictures, "torus-inside.png", pictureSheet(row, 2), pictures);
   }
 
   nlohmann::json inputs = {

@@ -107,6 +107,52 @@ void addBenchCommand(CLI::App& app) {
     if (!soutput->empty()) orBadInput(writeFileAtomically(*soutput, text));
   });
 
+  auto* compressCmd = cmd->add_subcommand(
+      "compress",
+      "The representations side by side (sizes and PSNR): the image stored as JPEG, PNG and EXR, "
+      "the Haar and smooth wavelets, beside LWR, on the fish and the sphere's three materials");
+  auto cargs = std::make_shared<CompressBenchOptions>();
+  cargs->fishMesh = std::string(ASPECT_EXAMPLES_DIR) + "/fish.obj";
+  cargs->fishViews = std::string(ASPECT_EXAMPLES_DIR) + "/fish-views";
+  cargs->sphereMesh = std::string(ASPECT_EXAMPLES_DIR) + "/bumpy-sphere.obj";
+  cargs->experiment = std::string(ASPECT_EXAMPLES_DIR) + "/sphere-experiment";
+  cargs->torusMesh = std::string(ASPECT_EXAMPLES_DIR) + "/torus.obj";
+  auto coutput = std::make_shared<std::string>();
+  compressCmd->add_option("--fish", cargs->fishMesh, "The fish's control mesh")
+      ->capture_default_str();
+  compressCmd
+      ->add_option("--fish-views", cargs->fishViews,
+                   "Folder of NAME.camera.json + NAME.png for the nine views, with between/")
+      ->capture_default_str();
+  compressCmd->add_option("--sphere", cargs->sphereMesh, "The sphere's control mesh")
+      ->capture_default_str();
+  compressCmd
+      ->add_option("--experiment", cargs->experiment,
+                   "Folder with the sphere's snapshots/ and novel/ (NAME.camera.json)")
+      ->capture_default_str();
+  compressCmd->add_option("--torus", cargs->torusMesh, "The torus mesh (\"\" to skip it)")
+      ->capture_default_str();
+  compressCmd
+      ->add_option("--materials", cargs->materials, "Sphere materials to run (none: skip it)")
+      ->check(CLI::IsMember({"plastic", "metal", "textured"}))
+      ->capture_default_str();
+  compressCmd->add_flag(
+      "--no-sphere", [cargs](int64_t) { cargs->materials.clear(); }, "Only the fish");
+  compressCmd->add_option("--pictures", cargs->pictures,
+                          "Write each material's truth, LWR, image and wavelets side by side "
+                          "(PNG) into this folder");
+  compressCmd->add_option("-o,--output", *coutput, "Also write the JSON to this file");
+  compressCmd->add_flag("--quick", cargs->quick,
+                        "Fewer views, one wavelet step, no budget sweep (smoke test)");
+  compressCmd->callback([cargs, coutput] {
+    if (!coutput->empty()) refuseProjectOutput(*coutput);
+    if (!cargs->pictures.empty()) refuseProjectOutput(cargs->pictures);
+    nlohmann::json result = benchCompress(*cargs);
+    const std::string text = result.dump(2) + "\n";
+    std::fputs(text.c_str(), stdout);
+    if (!coutput->empty()) orBadInput(writeFileAtomically(*coutput, text));
+  });
+
   auto* image = cmd->add_subcommand(
       "image",
       "The image representation on the fish: LWR vs. image lookups, bake, sizes (vs. the "
@@ -126,6 +172,10 @@ void addBenchCommand(CLI::App& app) {
       ->add_option("--directions", iargs->directions,
                    "Direction pixels per cell axis (default: from the samples)")
       ->check(CLI::Range(1, 64));
+  image
+      ->add_option("--pixels-per-sample", iargs->pixelsPerSample,
+                   "The layout's pixel budget per sample of each chart (default: as `aspect bake`)")
+      ->check(CLI::Range(0.25, 1024.0));
   image->add_option("-o,--output", *ioutput, "Also write the JSON to this file");
   image->add_flag("--quick", iargs->quick, "Fewer repetitions and queries (smoke test)");
   image->callback([iargs, ioutput] {

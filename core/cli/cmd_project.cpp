@@ -8,8 +8,10 @@
 #include "aspect/asset/gltf_import.h"
 #include "aspect/camera/preset_views.h"
 #include "aspect/capture/snapshot.h"
+#include "aspect/compress/fitted_representation.h"
 #include "aspect/compress/image_representation.h"
 #include "aspect/compress/representation_cache.h"
+#include "aspect/compress/wavelet_representation.h"
 #include "aspect/drawable/chart_mesh.h"
 #include "aspect/drawable/eye_slice.h"
 #include "aspect/gpu/asset_renderer.h"
@@ -257,7 +259,10 @@ void addRender(CLI::App& app) {
       "render", "Render the project from a camera: every pixel ray cast and reconstructed");
   struct Args {
     std::string project, camera, output, method = "lwr", shader = "slice", asset,
-                                         look = "view-dependent";
+                                         look = "view-dependent", wavelet = "cdf53";
+    double waveletStep = compress::WaveletOptions{}.step;
+    compress::FitOptions fit;
+    int networkInputs = 5;
     ReconstructArgs reconstruct;
     LayoutArgs layout;
     int width = 0, height = 0, supersampling = 1;
@@ -282,11 +287,40 @@ void addRender(CLI::App& app) {
   addReconstructOptions(*cmd, args->reconstruct);
   auto* method =
       cmd->add_option("--method", args->method,
-                      "Reconstruction: lwr (the regression at every pixel) or image (the seed's "
+                      "Reconstruction: lwr (the regression at every pixel), image (the seed's "
                       "image representation, baked from LWR, or the project's bake when it is "
-                      "fresh, and interpolated from sixteen pixels)")
-          ->check(CLI::IsMember({"lwr", "image"}))
+                      "fresh, and interpolated from sixteen pixels) or wavelet (the image "
+                      "representation through a 4D wavelet, its small coefficients dropped), "
+                      "network (one hidden layer per chart, trained on the samples) or mixture "
+                      "(Gaussians per chart, fitted to the samples)")
+          ->check(CLI::IsMember({"lwr", "image", "wavelet", "network", "mixture"}))
           ->capture_default_str();
+  cmd->add_option("--wavelet", args->wavelet,
+                  "--method wavelet: cdf53 (smooth, CDF 5/3) or haar (the seed's, blocky)")
+      ->check(CLI::IsMember({"cdf53", "haar"}))
+      ->capture_default_str();
+  cmd->add_option("--wavelet-step", args->waveletStep,
+                  "--method wavelet: the quantizer step in sRGB units; coefficients under it are "
+                  "dropped (larger: smaller and coarser)")
+      ->check(CLI::Range(1e-5, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--network-inputs", args->networkInputs,
+                  "--method network: 5 (grid point and world direction) or 4 (grid point and the "
+                  "direction in the chart's centre frame)")
+      ->check(CLI::IsMember({4, 5}))
+      ->capture_default_str();
+  cmd->add_option("--hidden-units", args->fit.hiddenUnits, "--method network: hidden units")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--gaussians", args->fit.gaussians, "--method mixture: Gaussians per chart")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--epochs", args->fit.epochs,
+                  "--method network or mixture: training passes over each chart's samples")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("--seed", args->fit.seed, "--method network or mixture: the random seed")
+      ->capture_default_str();
   addLayoutOptions(*cmd, args->layout);
   cmd->add_flag("--gpu", args->gpu,
                 "Draw the image representation with OpenGL (headless EGL) instead of ray casting "
@@ -314,9 +348,10 @@ void addRender(CLI::App& app) {
           args->width, args->height, args->supersampling);
     if (args->project.empty())
       throw BadInput{"render: give a project (or an exported asset with --asset)"};
-    if (args->gpu && method->count() > 0 && args->method == "lwr")
-      throw BadInput{"--gpu draws the image representation; it cannot be used with --method lwr"};
-    const bool image = args->gpu || args->method == "image";
+    if (args->gpu && method->count() > 0 && args->method != "image")
+      throw BadInput{"--gpu draws the image representation; it cannot be used with --method " +
+                     args->method};
+    const bool image = args->gpu || args->method == "image" || args->method == "wavelet";
     refuseProjectOutput(args->output);
     ProjectSession s = ProjectSession::open(args->project);
     const camera::Camera cam =
@@ -329,9 +364,40 @@ void addRender(CLI::App& app) {
     options.supersampling = args->supersampling;
     const reconstruct::Reconstructor reconstructor(*s.store);
     std::optional<compress::ImageRepresentation> representation;
+    std::optional<compress::FittedRepresentation> fitted;
+    if (args->method == "network" || args->method == "mixture") {
+      compress::FitOptions fo = args->fit;
+      fo.model = args->method == "mixture"  ? compress::FittedModel::Mixture
+                 : args->networkInputs == 4 ? compress::FittedModel::Network4
+                                            : compress::FittedModel::Network5;
+      compress::FitStats fs;
+      fitted = compress::FittedRepresentation::fit(*s.store, fo, printProgress("training"), &fs);
+      if (!fitted) throw BadInput{"cancelled"};
+      std::printf(
+          "%s: %d charts, %ld samples, %.2f MB of parameters, RMS %.4f (their mean: %.4f), "
+          "%.1f s\n",
+          compress::fittedModelName(fo.model), fs.charts, fs.samples, double(fs.bytes) / 1e6,
+          fs.rmsAfter, fs.rmsBefore, fs.seconds);
+    }
     if (image)
       representation =
           representationFor(s, reconstructor, bakeOptions(options.reconstruct, args->layout));
+    if (args->method == "wavelet") {
+      compress::WaveletOptions wo;
+      wo.wavelet = args->wavelet == "haar" ? compress::Wavelet::Haar : compress::Wavelet::Cdf53;
+      wo.step = args->waveletStep;
+      compress::WaveletStats ws;
+      const auto wavelet = compress::WaveletRepresentation::compress(*representation, wo,
+                                                                     printProgress("wavelet"), &ws);
+      if (!wavelet) throw BadInput{args->project + ": " + wavelet.error().message};
+      std::printf(
+          "wavelet representation: %s, step %g, %ld of %ld coefficients kept (%.1f%%), %.2f MB "
+          "(the image's pixels as floats: %.2f MB), %.2f s\n",
+          compress::waveletName(wo.wavelet), wo.step, ws.kept, ws.coefficients,
+          100.0 * double(ws.kept) / double(std::max(ws.coefficients, 1L)), double(ws.bytes) / 1e6,
+          double(representation->floatBytes()) / 1e6, ws.seconds);
+      representation = wavelet->decode();
+    }
     const auto start = std::chrono::steady_clock::now();
     io::ImageRGBA picture;
     long hits = 0, rays = 0, holes = -1;
@@ -343,13 +409,17 @@ void addRender(CLI::App& app) {
       for (int i = 0; i < rays; ++i) hits += picture.pixels[size_t(i) * 4 + 3] > 0.0f;
     } else {
       render::ReconstructionRenderStats stats;
-      auto rendered = representation ? render::renderRadiance(
-                                           [&](const subd::PtexCoord& p, const Vec3& d) {
-                                             return representation->radiance(p, d);
-                                           },
-                                           *s.scene, cam, options, {}, &stats)
-                                     : render::renderReconstruction(reconstructor, *s.scene, cam,
-                                                                    options, {}, &stats);
+      auto rendered =
+          fitted ? render::renderRadiance([&](const subd::PtexCoord& p,
+                                              const Vec3& d) { return fitted->radiance(p, d); },
+                                          *s.scene, cam, options, {}, &stats)
+          : representation
+              ? render::renderRadiance(
+                    [&](const subd::PtexCoord& p, const Vec3& d) {
+                      return representation->radiance(p, d);
+                    },
+                    *s.scene, cam, options, {}, &stats)
+              : render::renderReconstruction(reconstructor, *s.scene, cam, options, {}, &stats);
       if (!rendered) throw BadInput{"cancelled"};
       picture = std::move(*rendered);
       hits = stats.hits;

@@ -10,6 +10,15 @@
 #include "aspect/workspace/workspace.h"
 
 namespace aspect::cli {
+namespace {
+
+std::string budgetText(double pixelsPerSample) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", pixelsPerSample);
+  return text;
+}
+
+}  // namespace
 
 void addReconstructOptions(CLI::App& cmd, ReconstructArgs& args) {
   cmd.add_option("-k,--samples-per-direction", args.k,
@@ -52,6 +61,10 @@ void addLayoutOptions(CLI::App& cmd, LayoutArgs& args) {
   cmd.add_option("--directions", args.directions,
                  "image: direction pixels along each axis of a cell (default: from the samples)")
       ->check(CLI::Range(1, 64));
+  cmd.add_option("--pixels-per-sample", args.pixelsPerSample,
+                 "image: the pixel budget, per sample of each chart (default " +
+                     budgetText(compress::ImageLayoutOptions{}.maxPixelsPerSample) + ")")
+      ->check(CLI::Range(0.25, 1024.0));
 }
 
 compress::BakeOptions bakeOptions(const reconstruct::ReconstructOptions& reconstruct,
@@ -60,6 +73,7 @@ compress::BakeOptions bakeOptions(const reconstruct::ReconstructOptions& reconst
   options.reconstruct = reconstruct;
   options.layout.fixedCells = layout.cells;
   options.layout.fixedDirections = layout.directions;
+  if (layout.pixelsPerSample > 0) options.layout.maxPixelsPerSample = layout.pixelsPerSample;
   return options;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // What render, bake and bench share: the options that choose a reconstruction (-k,
-// --direction-bins, --yiq, --fit) and an image representation's layout (--cells, --directions),
+// --direction-bins, --yiq, --fit) and an image representation's layout (--cells, --directions,
+// --pixels-per-sample),
 // and the representation a command draws from (the project's baked cache when it is fresh).
 
 #include <string>
@@ -26,6 +27,7 @@ reconstruct::ReconstructOptions reconstructOptions(const ReconstructArgs& args,
 
 struct LayoutArgs {
   int cells = 0, directions = 0;  // 0: from the samples
+  double pixelsPerSample = 0.0;   // 0: the default budget
 };
 void addLayoutOptions(CLI::App& command, LayoutArgs& args);
 compress::BakeOptions bakeOptions(const reconstruct::ReconstructOptions& reconstruct,

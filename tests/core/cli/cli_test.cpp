@@ -390,6 +390,43 @@ TEST_F(Cli, BenchGeometryPrintsItsFigures) {
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);
 }
 
+// The figures issue 11 names, each a number, from the quick run on the fish and one material.
+TEST_F(Cli, BenchCompressPrintsItsFigures) {
+  CliRun r = run("bench compress --quick --materials plastic");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["benchmark"], "compress");
+  const auto& f = j["figures"];
+  for (const char* key : {"fish_image_jpeg90_bytes",
+                          "fish_image_jpeg90_psnr_db",
+                          "fish_lwr_psnr_db",
+                          "fish_image_jpeg90_psnr_db_between",
+                          "fish_wavelet_haar_bytes",
+                          "fish_wavelet_smooth_bytes",
+                          "fish_wavelet_smooth_psnr_db",
+                          "fish_lwr_vs_image_time_per_query",
+                          "sphere_lwr_psnr_db_plastic",
+                          "sphere_image_jpeg90_psnr_db_plastic",
+                          "sphere_wavelet_smooth_psnr_db_plastic",
+                          "sphere_wavelet_haar_psnr_db_plastic",
+                          "sphere_wavelet_haar_bytes_plastic",
+                          "fish_network5_psnr_db",
+                          "fish_network4_bytes",
+                          "fish_mixture_train_seconds",
+                          "sphere_network5_psnr_db_plastic",
+                          "sphere_network4_psnr_db_plastic",
+                          "sphere_mixture_psnr_db_plastic",
+                          "sphere_mixture_bytes_plastic"}) {
+    ASSERT_TRUE(f.contains(key)) << key;
+    ASSERT_TRUE(f[key].is_number()) << key;
+    EXPECT_GT(f[key].get<double>(), 0.0) << key;
+  }
+  // Stored as JPEG, the fish is smaller than its pixels as floats, and LWR reproduces the
+  // drawings it was given.
+  EXPECT_LT(f["fish_image_jpeg90_bytes"].get<double>(), f["fish_image_float_bytes"].get<double>());
+  EXPECT_GE(f["fish_lwr_psnr_db"].get<double>(), 60.0);
+}
+
 TEST_F(Cli, BenchReconstructPrintsItsFigures) {
   CliRun r = run("bench reconstruct --quick");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -450,6 +450,48 @@ TEST_F(ProjectCli, AnExportedAssetRendersLikeTheProject) {
   EXPECT_EQ(both, either);
 }
 
+// render --method wavelet: the image representation through a 4D wavelet. A fine step draws the
+// image's picture; a coarse one drops coefficients and costs quality, but never coverage.
+TEST_F(ProjectCli, TheWaveletMethodDrawsTheImageRepresentationWithinItsStep) {
+  ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
+  const std::string front = write("front.json", kFront), side = write("side.json", kSide);
+  ASSERT_EQ(run("add-view " + project + " --name front --camera " + front + " --image " +
+                image("front.png", noise(kWidth, kHeight, 1)))
+                .status,
+            0);
+  const std::string byImage = (dir / "image.exr").string();
+  ASSERT_EQ(
+      run("render " + project + " --camera " + front + " --method image -o " + byImage).status, 0);
+  double previous = 1000.0;
+  for (const char* wavelet : {"haar", "cdf53"})
+    for (const char* step : {"0.0001", "0.2"}) {
+      const std::string out = (dir / (std::string(wavelet) + step + ".exr")).string();
+      CliRun r = run("render " + project + " --camera " + front + " --method wavelet --wavelet " +
+                     wavelet + " --wavelet-step " + step + " -o " + out);
+      ASSERT_EQ(r.status, 0) << r.err;
+      EXPECT_TRUE(contains(r.out, std::string("wavelet representation: ") + wavelet)) << r.out;
+      CliRun compared = run("eval " + out + " " + byImage + " --json");
+      ASSERT_EQ(compared.status, 0) << compared.err;
+      const double psnr = psnrOf(compared);
+      if (std::string(step) == "0.0001") {
+        EXPECT_GE(psnr, 60.0) << wavelet;
+        previous = psnr;
+      } else {
+        EXPECT_LT(psnr, previous - 3.0) << wavelet;
+        EXPECT_GE(psnr, 15.0) << wavelet;
+      }
+    }
+  const std::string out = (dir / "refused.png").string();
+  expectRefused("render " + project + " --camera " + front + " --method wavelet --gpu -o " + out,
+                "--gpu", {"cannot be used with --method wavelet"});
+  expectRefused(
+      "render " + project + " --camera " + front + " --method wavelet --wavelet-step 2 -o " + out,
+      "--wavelet-step", {"--wavelet-step"});
+  expectRefused(
+      "render " + project + " --camera " + front + " --method wavelet --wavelet db4 -o " + out,
+      "--wavelet", {"db4"});
+}
+
 TEST_F(ProjectCli, ExportAndRenderAssetRefuseWhatTheyCannotUse) {
   ASSERT_EQ(run("new --mesh " + cube + " -o " + project).status, 0);
   const std::string front = write("front.json", kFront);
