@@ -5,7 +5,7 @@
 #
 # Usage: scripts/fuzz.sh [seconds-per-target] [target...]
 #   seconds   run time of each target (default 60)
-#   target    obj camera manifest samples image layout strokes points asset (default: all)
+#   target    obj camera manifest samples image layout strokes points asset wavelet (default: all)
 # FUZZ_RUNS=N stops a target after N executions instead (the time still caps it); FUZZ_SEED=S
 # fixes libFuzzer's random seed, so that a run can be repeated (CI uses 1).
 #
@@ -19,13 +19,13 @@ cd "$root"
 
 seconds="${1:-60}"
 [ $# -gt 0 ] && shift
-all=(obj camera manifest samples image layout strokes points asset)
+all=(obj camera manifest samples image layout strokes points asset wavelet)
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
 
 # Inputs longer than this are never tried: long enough for the seeds, short enough to stay fast.
 declare -A max_len=([obj]=32768 [camera]=4096 [manifest]=8192 [samples]=4096 [image]=32768
-                    [layout]=16384 [strokes]=8192 [points]=8192 [asset]=65536)
+                    [layout]=16384 [strokes]=8192 [points]=8192 [asset]=65536 [wavelet]=16384)
 for t in "${targets[@]}"; do
   [ -n "${max_len[$t]:-}" ] || { echo "fuzz: unknown target '$t' (${all[*]})" >&2; exit 2; }
 done

@@ -115,18 +115,18 @@ aspect_add_test(gpu_tests
 add_library(aspect_fuzz_targets STATIC
   fuzz/fuzz_support.cpp fuzz/obj_fuzz.cpp fuzz/camera_fuzz.cpp fuzz/manifest_fuzz.cpp
   fuzz/samples_fuzz.cpp fuzz/image_fuzz.cpp fuzz/layout_fuzz.cpp fuzz/strokes_fuzz.cpp
-  fuzz/points_fuzz.cpp fuzz/asset_fuzz.cpp)
+  fuzz/points_fuzz.cpp fuzz/asset_fuzz.cpp fuzz/wavelet_fuzz.cpp)
 target_include_directories(aspect_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 target_link_libraries(aspect_fuzz_targets
   PUBLIC aspect::mesh aspect::subd aspect::camera aspect::project aspect::io aspect::compress
-         aspect::capture aspect::paint aspect::asset nlohmann_json::nlohmann_json
+         aspect::capture aspect::paint aspect::asset nlohmann_json::nlohmann_json ZLIB::ZLIB
   PRIVATE aspect_warnings)
 aspect_add_test(fuzz_tests
   SOURCES fuzz/fuzz_replay_test.cpp
   DEPS aspect_fuzz_targets)
 target_compile_definitions(fuzz_tests PRIVATE ASPECT_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
 if(ASPECT_FUZZ)
-  foreach(target obj camera manifest samples image layout strokes points asset)
+  foreach(target obj camera manifest samples image layout strokes points asset wavelet)
     add_executable(${target}_fuzz fuzz/libfuzzer_main.cpp)
     target_compile_definitions(${target}_fuzz PRIVATE ASPECT_FUZZ_TARGET="${target}")
     target_link_libraries(${target}_fuzz PRIVATE aspect_fuzz_targets aspect_warnings)

@@ -25,6 +25,7 @@ bool layoutTarget(Bytes input);    // an image representation layout, beside fix
 bool strokesTarget(Bytes input);   // strokes JSON: parse, paint onto a layer, JSON round trip
 bool pointsTarget(Bytes input);    // picked points JSON: parse, solve a camera
 bool assetTarget(Bytes input);     // an exported glTF asset read by asset::importGltf
+bool waveletTarget(Bytes input);   // a wavelet representation's stored form (its body)
 
 // Inputs only a target's fixture can make because they name its files by content hash (a valid
 // manifest, layout or samples file), all of which it accepts. The replay test runs them, and the
@@ -33,6 +34,7 @@ std::vector<std::string> manifestFixtureSeeds();
 std::vector<std::string> samplesFixtureSeeds();
 std::vector<std::string> layoutFixtureSeeds();
 std::vector<std::string> assetFixtureSeeds();
+std::vector<std::string> waveletFixtureSeeds();
 
 struct Target {
   const char* name;  // the folder names under tests/fuzz/ and the program `<name>_fuzz`
@@ -50,6 +52,7 @@ inline constexpr Target kTargets[] = {
     {"strokes", strokesTarget, nullptr},
     {"points", pointsTarget, nullptr},
     {"asset", assetTarget, assetFixtureSeeds},
+    {"wavelet", waveletTarget, waveletFixtureSeeds},
 };
 
 }  // namespace aspect::fuzz
