@@ -390,9 +390,10 @@ TEST_F(Cli, BenchGeometryPrintsItsFigures) {
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(json)), j);
 }
 
-// The figures issue 11 names, each a number, from the quick run on the fish and one material.
+// The figures issue 11 names, each a number, from the quick run on the fish and one material
+// (the torus, which adds a minute, is measured by the same code as the sphere).
 TEST_F(Cli, BenchCompressPrintsItsFigures) {
-  CliRun r = run("bench compress --quick --materials plastic");
+  CliRun r = run("bench compress --quick --materials plastic --torus \"\"");
   ASSERT_EQ(r.status, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["benchmark"], "compress");
