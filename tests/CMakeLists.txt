@@ -72,7 +72,7 @@ aspect_add_test(directions_tests
 aspect_add_test(compress_tests
   SOURCES core/compress/image_representation_test.cpp core/compress/image_representation_file_test.cpp
           core/compress/wavelet_representation_test.cpp core/compress/fitted_representation_test.cpp
-  DEPS aspect::compress aspect::capture aspect::render nlohmann_json::nlohmann_json)
+  DEPS aspect::compress aspect::capture aspect::render nlohmann_json::nlohmann_json ZLIB::ZLIB)
 aspect_add_test(samples_tests
   SOURCES core/samples/sample_store_test.cpp core/samples/coverage_test.cpp
   DEPS aspect::samples)

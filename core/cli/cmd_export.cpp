@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "aspect/asset/gltf_export.h"
 #include "aspect/drawable/chart_mesh.h"
@@ -19,8 +20,9 @@ void addExportCommand(CLI::App& app) {
       "Export the project as a glTF 2.0 asset (.glb or .gltf): the surface, a view-independent "
       "base colour for any viewer, and the view-dependent image representation with its shader");
   struct Args {
-    std::string project, output, representation = "image", format = "jpeg";
+    std::string project, output, representation = "image", format = "jpeg", wavelet = "cdf53";
     int quality = 90;
+    double waveletStep = compress::WaveletOptions{}.step;
     ReconstructArgs reconstruct;
     LayoutArgs layout;
   };
@@ -30,10 +32,20 @@ void addExportCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--representation", args->representation,
                   "What the asset carries: image (the seed's image representation, the "
-                  "project's bake when it is fresh)")
-      ->check(CLI::IsMember({"image"}))
+                  "project's bake when it is fresh, its pages as images) or wavelet (the same "
+                  "pages through a 4D wavelet, its small coefficients dropped: smaller)")
+      ->check(CLI::IsMember({"image", "wavelet"}))
       ->capture_default_str();
-  cmd->add_option("--format", args->format, "How the atlas pages are stored: jpeg or png")
+  cmd->add_option("--wavelet", args->wavelet,
+                  "--representation wavelet: cdf53 (smooth, CDF 5/3) or haar (the seed's, blocky)")
+      ->check(CLI::IsMember({"cdf53", "haar"}))
+      ->capture_default_str();
+  cmd->add_option("--wavelet-step", args->waveletStep,
+                  "--representation wavelet: the quantizer step in sRGB units; coefficients under "
+                  "it are dropped (larger: smaller and blurrier)")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--format", args->format, "How the atlas pages are stored as images: jpeg or png")
       ->check(CLI::IsMember({"jpeg", "png"}))
       ->capture_default_str();
   cmd->add_option("--quality", args->quality, "JPEG quality, 1 to 100")
@@ -63,17 +75,30 @@ void addExportCommand(CLI::App& app) {
     // Every chart is drawn: the fallback texture takes each triangle's face chart, data or not.
     const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(*s.surface.atlas);
     asset::ExportOptions options;
+    const bool wavelet = args->representation == "wavelet";
+    options.representation =
+        wavelet ? asset::AssetRepresentation::Wavelet : asset::AssetRepresentation::Image;
+    options.wavelet.wavelet =
+        args->wavelet == "haar" ? compress::Wavelet::Haar : compress::Wavelet::Cdf53;
+    options.wavelet.step = args->waveletStep;
     options.format = args->format == "png" ? asset::PageFormat::Png : asset::PageFormat::Jpeg;
     options.quality = args->quality;
     options.generator = std::string("Aspect ") + ASPECT_VERSION;
+    std::string storedAs = args->format;
+    if (wavelet) {
+      char text[64];
+      std::snprintf(text, sizeof text, "a %s wavelet, step %g", args->wavelet.c_str(),
+                    args->waveletStep);
+      storedAs = text;
+    }
     asset::ExportStats stats;
     orBadInput(asset::exportGltf(rep, mesh, output, options, printProgress("export"), &stats));
     std::printf(
         "%s: %.2f MB: %d triangles, %d pages as %s (%.2f MB), base colour %dx%d (%.2f MB), "
         "%d charts, %ld cells\n",
-        args->output.c_str(), stats.fileBytes / 1e6, stats.triangles, stats.pages,
-        args->format.c_str(), stats.pageBytes / 1e6, stats.fallbackWidth, stats.fallbackHeight,
-        stats.fallbackBytes / 1e6, stats.charts, stats.cells);
+        args->output.c_str(), stats.fileBytes / 1e6, stats.triangles, stats.pages, storedAs.c_str(),
+        stats.pageBytes / 1e6, stats.fallbackWidth, stats.fallbackHeight, stats.fallbackBytes / 1e6,
+        stats.charts, stats.cells);
   });
 }
 

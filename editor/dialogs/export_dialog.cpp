@@ -2,6 +2,7 @@
 
 #include <QComboBox>
 #include <QDialogButtonBox>
+#include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
@@ -11,6 +12,12 @@
 #include <QSpinBox>
 
 namespace aspect::editor {
+namespace {
+
+// The choices of the "Atlas pages" box.
+enum class PagesAs { Jpeg, Png, SmoothWavelet, HaarWavelet };
+
+}  // namespace
 
 ExportDialog::ExportDialog(const std::filesystem::path& suggested, QWidget* parent)
     : QDialog(parent) {
@@ -31,17 +38,29 @@ ExportDialog::ExportDialog(const std::filesystem::path& suggested, QWidget* pare
   form->addRow(tr("File:"), row);
 
   format_ = new QComboBox(this);
-  format_->addItem(tr("JPEG (small)"), int(asset::PageFormat::Jpeg));
-  format_->addItem(tr("PNG (lossless, 8-bit)"), int(asset::PageFormat::Png));
+  format_->addItem(tr("JPEG (small)"), int(PagesAs::Jpeg));
+  format_->addItem(tr("PNG (lossless, 8-bit)"), int(PagesAs::Png));
+  format_->addItem(tr("Smooth wavelet (smallest at a coarse step)"), int(PagesAs::SmoothWavelet));
+  format_->addItem(tr("Haar wavelet (the report's; blocky at a coarse step)"),
+                   int(PagesAs::HaarWavelet));
   form->addRow(tr("Atlas pages:"), format_);
   quality_ = new QSpinBox(this);
   quality_->setRange(1, 100);
   quality_->setValue(90);
   form->addRow(tr("JPEG quality:"), quality_);
+  step_ = new QDoubleSpinBox(this);
+  step_->setDecimals(3);
+  step_->setRange(0.001, 1.0);
+  step_->setSingleStep(0.008);
+  step_->setValue(compress::WaveletOptions{}.step);
+  step_->setToolTip(
+      tr("The quantizer step in sRGB units: coefficients under it are dropped. "
+         "Larger is smaller and blurrier (0.064 halves the fish's pages)."));
+  form->addRow(tr("Wavelet step:"), step_);
   auto* note = new QLabel(
       tr("A glTF 2.0 asset: the surface with a view-independent base colour that any glTF "
-         "viewer shows, and the view-dependent image representation with the shader that draws "
-         "it."),
+         "viewer shows, and the view-dependent image representation (its pages as images or as "
+         "a wavelet) with the shader that draws it."),
       this);
   note->setWordWrap(true);
   form->addRow(note);
@@ -59,7 +78,9 @@ ExportDialog::ExportDialog(const std::filesystem::path& suggested, QWidget* pare
 }
 
 void ExportDialog::update() {
-  quality_->setEnabled(format_->currentData().toInt() == int(asset::PageFormat::Jpeg));
+  const auto pagesAs = PagesAs(format_->currentData().toInt());
+  quality_->setEnabled(pagesAs == PagesAs::Jpeg);
+  step_->setEnabled(pagesAs == PagesAs::SmoothWavelet || pagesAs == PagesAs::HaarWavelet);
   const QString suffix = QFileInfo(path_->text()).suffix().toLower();
   export_->setEnabled(suffix == "glb" || suffix == "gltf");
   export_->setToolTip(export_->isEnabled() ? QString() : tr("The file must end in .glb or .gltf"));
@@ -71,8 +92,15 @@ std::filesystem::path ExportDialog::path() const {
 
 asset::ExportOptions ExportDialog::options() const {
   asset::ExportOptions options;
-  options.format = asset::PageFormat(format_->currentData().toInt());
+  const auto pagesAs = PagesAs(format_->currentData().toInt());
+  options.format = pagesAs == PagesAs::Png ? asset::PageFormat::Png : asset::PageFormat::Jpeg;
   options.quality = quality_->value();
+  if (pagesAs == PagesAs::SmoothWavelet || pagesAs == PagesAs::HaarWavelet) {
+    options.representation = asset::AssetRepresentation::Wavelet;
+    options.wavelet.wavelet =
+        pagesAs == PagesAs::HaarWavelet ? compress::Wavelet::Haar : compress::Wavelet::Cdf53;
+    options.wavelet.step = step_->value();
+  }
   return options;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// File → Export Asset: where the glTF asset goes and how its atlas pages are stored
-// (asset/gltf_export.h; `aspect export` takes the same choices).
+// File → Export Asset: where the glTF asset goes and how its atlas pages are stored, as images
+// or as a wavelet (asset/gltf_export.h; `aspect export` takes the same choices).
 
 #include <QDialog>
 
@@ -9,6 +9,7 @@
 #include "aspect/asset/gltf_export.h"
 
 class QComboBox;
+class QDoubleSpinBox;
 class QLineEdit;
 class QPushButton;
 class QSpinBox;
@@ -31,6 +32,7 @@ class ExportDialog : public QDialog {
   QLineEdit* path_ = nullptr;
   QComboBox* format_ = nullptr;
   QSpinBox* quality_ = nullptr;
+  QDoubleSpinBox* step_ = nullptr;
   QPushButton* export_ = nullptr;
 };
 

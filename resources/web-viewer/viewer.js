@@ -10,6 +10,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { decodeWaveletPages } from './wavelet.js';
 
 const EXTENSION = 'ASPECT_view_dependent_texture';
 const TABLE_WIDTH = 4096;  // texels per row of the chart and cell tables
@@ -40,12 +41,21 @@ async function tableTexture(parser, bufferView, count) {
   return texture;
 }
 
-// The extension's pages, layer p at the top left of layer p.
+// The extension's pages, page p at the top left of layer p: its images, or its wavelet decoded.
 async function pagesTexture(parser, ext) {
   const [width, height] = ext.layerSize;
-  const layers = ext.pages.length;
-  const data = new Uint8Array(width * height * 4 * layers);
-  for (let p = 0; p < layers; ++p) {
+  let layers, data;
+  if (ext.wavelet) {
+    const stored = await parser.getDependency('bufferView', ext.wavelet.bufferView);
+    layers = ext.wavelet.pageCount;
+    data = decodeWaveletPages(stored, ext.charts.count, width, height, ext.colorScale);
+    if (data.length !== width * height * 4 * layers)
+      throw new Error('the wavelet does not hold pageCount pages');
+  } else {
+    layers = ext.pages.length;
+    data = new Uint8Array(width * height * 4 * layers);
+  }
+  for (let p = 0; p < (ext.wavelet ? 0 : layers); ++p) {
     const image = await decodeImage(parser, parser.json.textures[ext.pages[p].index].source);
     if (image.width > width || image.height > height) throw new Error('a page exceeds layerSize');
     for (let y = 0; y < image.height; ++y)

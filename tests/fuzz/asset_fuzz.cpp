@@ -1,9 +1,11 @@
 // An exported asset (.glb or .gltf) read by asset::importGltf, the way `aspect render --asset`
 // reads it: accepted or refused by name, never read past its buffers. The seeds are a small
-// asset of the cube exported both ways (asset/gltf_export.h), made once by the fixture.
+// asset of the cube exported both ways (asset/gltf_export.h), and once with its pages as a
+// wavelet, made once by the fixture.
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include "aspect/asset/gltf_export.h"
 #include "aspect/asset/gltf_import.h"
@@ -52,7 +54,11 @@ struct AssetFixture {
     exportOptions.fallback.gutter = 1;
     const fs::path folder = scratchFolder() / "asset";
     fs::create_directories(folder);
-    for (const char* name : {"seed.glb", "seed.gltf"}) {
+    for (const char* name : {"seed.glb", "seed.gltf", "wavelet.glb"}) {
+      // The third carries its pages as a wavelet (the importer decodes it).
+      exportOptions.representation = std::string(name) == "wavelet.glb"
+                                         ? asset::AssetRepresentation::Wavelet
+                                         : asset::AssetRepresentation::Image;
       const Status written = asset::exportGltf(*rep, chartMesh, folder / name, exportOptions);
       ASPECT_CHECK_MSG(written.ok(), written.error().message);
       saved.push_back(readFile(folder / name));

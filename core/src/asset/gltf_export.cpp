@@ -167,7 +167,8 @@ Status exportGltf(const compress::ImageRepresentation& rep, const drawable::Char
     sampler->wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
     sampler->wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
   }
-  model.samplers = {smooth, pages};
+  model.samplers = {smooth};
+  if (options.representation == AssetRepresentation::Image) model.samplers.push_back(pages);
 
   // Images: the fallback, then the pages, 8-bit sRGB (colour / colorScale: the function is
   // linear light and may pass 1, as a highlight does).
@@ -190,13 +191,39 @@ Status exportGltf(const compress::ImageRepresentation& rep, const drawable::Char
     texture.name = "fallback";
     model.textures.push_back(texture);
   }
+  // The pages as images, or as a wavelet: its stored form, and the pages a reader decodes from
+  // it (the colour scale is theirs, so that a reader's 8-bit textures clip nothing).
+  const bool wavelet = options.representation == AssetRepresentation::Wavelet;
+  std::string waveletBytes;
+  std::vector<std::vector<float>> decodedPages;
+  if (wavelet) {
+    auto compressed = compress::WaveletRepresentation::compress(
+        rep, options.wavelet, [&](double f) { return report(0.2 + 0.5 * f); });
+    if (!compressed)
+      return compressed.error().message == "cancelled"
+                 ? cancelled()
+                 : Error{name + ": " + compressed.error().message};
+    waveletBytes = compressed->serialize();
+    auto decoded =
+        compress::WaveletRepresentation::decodePages(waveletBytes, rep.chartCount(), name);
+    if (!decoded) return decoded.error();
+    decodedPages = std::move(decoded->pages);
+    if (!report(0.9)) return cancelled();
+  }
   float largest = 0.0f;
   for (int p = 0; p < rep.pageCount(); ++p)
-    for (float v : rep.page(p)) largest = std::max(largest, v);
+    for (float v : wavelet ? decodedPages[size_t(p)] : rep.page(p)) largest = std::max(largest, v);
   s.colorScale = std::max(1.0f, largest);
   nlohmann::json pageTextures = nlohmann::json::array();
   int layerWidth = 0, layerHeight = 0;
-  for (int p = 0; p < rep.pageCount(); ++p) {
+  if (wavelet) {
+    for (int p = 0; p < rep.pageCount(); ++p) {
+      layerWidth = std::max(layerWidth, rep.pageWidth(p));
+      layerHeight = std::max(layerHeight, rep.pageHeight(p));
+    }
+    s.pageBytes = waveletBytes.size();
+  }
+  for (int p = 0; p < rep.pageCount() && !wavelet; ++p) {
     io::ImageRGBA image(rep.pageWidth(p), rep.pageHeight(p));
     const std::vector<float>& pixels = rep.page(p);
     for (size_t i = 0; i < size_t(image.width) * image.height; ++i) {
@@ -242,24 +269,29 @@ Status exportGltf(const compress::ImageRepresentation& rep, const drawable::Char
   const int chartView = buffer.addView(chartTable.data(), chartTable.size() * sizeof(float));
   const int cellView = buffer.addView(cellTable.data(), cellTable.size() * sizeof(float));
 
-  const nlohmann::json extension = {
-      {"version", kExtensionVersion},
-      {"pages", pageTextures},
-      {"layerSize", {layerWidth, layerHeight}},
-      {"colorScale", s.colorScale},
-      {"holeColor",
-       {options.fallback.holeColour.x(), options.fallback.holeColour.y(),
-        options.fallback.holeColour.z()}},
-      {"charts", {{"bufferView", chartView}, {"count", rep.chartCount()}}},
-      {"cells", {{"bufferView", cellView}, {"count", cells}}},
-      {"attributes",
-       {{"grid01", "_ASPECT_GRID01"},
-        {"grid23", "_ASPECT_GRID23"},
-        {"chartWeights", "_ASPECT_WEIGHTS"},
-        {"chartIds", "_ASPECT_CHARTS"}}},
-      {"shader",
-       {{"vertex", std::string(shaders::shaderSource("asset.vert"))},
-        {"fragment", std::string(shaders::shaderSource("asset.frag"))}}}};
+  nlohmann::json extension = {{"version", kExtensionVersion},
+                              {"layerSize", {layerWidth, layerHeight}},
+                              {"colorScale", s.colorScale},
+                              {"holeColor",
+                               {options.fallback.holeColour.x(), options.fallback.holeColour.y(),
+                                options.fallback.holeColour.z()}},
+                              {"charts", {{"bufferView", chartView}, {"count", rep.chartCount()}}},
+                              {"cells", {{"bufferView", cellView}, {"count", cells}}},
+                              {"attributes",
+                               {{"grid01", "_ASPECT_GRID01"},
+                                {"grid23", "_ASPECT_GRID23"},
+                                {"chartWeights", "_ASPECT_WEIGHTS"},
+                                {"chartIds", "_ASPECT_CHARTS"}}},
+                              {"shader",
+                               {{"vertex", std::string(shaders::shaderSource("asset.vert"))},
+                                {"fragment", std::string(shaders::shaderSource("asset.frag"))}}}};
+  if (wavelet)
+    extension["wavelet"] = {
+        {"bufferView", buffer.addView(waveletBytes.data(), waveletBytes.size())},
+        {"filter", compress::waveletName(options.wavelet.wavelet)},
+        {"pageCount", rep.pageCount()}};
+  else
+    extension["pages"] = pageTextures;
 
   tinygltf::Material material;
   material.name = "view-dependent";

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aspect/asset/gltf_export.h"
+#include "aspect/compress/wavelet_representation.h"
 #include "aspect/util/input_file.h"
 
 namespace aspect::asset {
@@ -332,11 +333,52 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
       if (!data) return data.error();
       return io::decodeImage(*data, name + " (" + what + ")");
     };
-    const nlohmann::json& pages = ext.at("pages");
-    if (!pages.is_array() || pages.empty() || pages.size() > kMaxPages)
+    if (ext.contains("wavelet") == ext.contains("pages"))
+      return r.fail("the extension must carry its pages as either pages or wavelet");
+    if (ext.contains("wavelet")) {
+      // The pages as the wavelet's stored form: decoded here, checked against the chart table
+      // below like image pages, and kept as images would be (linear colour / colorScale).
+      auto index =
+          r.integer(ext.at("wavelet").at("bufferView"), "the wavelet's buffer view", 0, 1 << 30);
+      if (!index) return index.error();
+      auto data = r.view(int(*index), "the wavelet");
+      if (!data) return data.error();
+      auto waveletPages = compress::WaveletRepresentation::decodePages(*data, out.chartCount,
+                                                                       name + " (its wavelet)");
+      if (!waveletPages) return waveletPages.error();
+      const compress::WaveletRepresentation::Pages* stored = &*waveletPages;
+      if (stored->pageSizes.empty() || stored->pageSizes.size() > kMaxPages)
+        return r.fail("the wavelet must hold 1 to " + std::to_string(kMaxPages) + " pages");
+      for (size_t c = 0; c < stored->charts.size(); ++c) {
+        const compress::ChartLayout& L = stored->charts[c];
+        const float* t = out.chartTable.data() + c * 8;
+        const bool same = L.cells == 0 ? t[3] == 0.0f
+                                       : t[0] == float(L.x) && t[1] == float(L.y) &&
+                                             t[2] == float(L.page) && t[3] == float(L.cells) &&
+                                             t[4] == float(L.directions) && t[5] == L.radius;
+        if (!same)
+          return r.fail("chart " + std::to_string(c) +
+                        ": the wavelet's layout differs from the chart table");
+      }
+      for (size_t p = 0; p < stored->pages.size(); ++p) {
+        const auto [width, height] = stored->pageSizes[p];
+        if (width > out.layerWidth || height > out.layerHeight)
+          return r.fail("page " + std::to_string(p) + " is larger than layerSize");
+        io::ImageRGBA page(width, height);
+        const std::vector<float>& rgb = stored->pages[p];
+        for (size_t i = 0; i < size_t(width) * height; ++i) {
+          for (int ch = 0; ch < 3; ++ch)
+            page.pixels[i * 4 + ch] = std::min(rgb[i * 3 + ch] / out.colorScale, 1.0f);
+          page.pixels[i * 4 + 3] = 1.0f;
+        }
+        out.pages.push_back(std::move(page));
+      }
+    }
+    const nlohmann::json& pages = ext.contains("pages") ? ext.at("pages") : nlohmann::json();
+    if (ext.contains("pages") && (!pages.is_array() || pages.empty() || pages.size() > kMaxPages))
       return r.fail("the extension's pages must be 1 to " + std::to_string(kMaxPages) +
                     " textures");
-    for (size_t p = 0; p < pages.size(); ++p) {
+    for (size_t p = 0; p < (pages.is_array() ? pages.size() : 0); ++p) {
       const std::string what = "page " + std::to_string(p);
       auto texture = r.integer(pages[p].at("index"), what + "'s texture", 0, 1 << 30);
       if (!texture) return texture.error();

@@ -568,9 +568,15 @@ Status ImageRepresentation::checkLayout(const manifold::Atlas& atlas,
                                         const std::vector<ChartLayout>& charts,
                                         const std::vector<std::pair<int, int>>& pageSizes,
                                         const std::vector<std::vector<uint32_t>>& emptyCells) {
-  if (int(charts.size()) != atlas.chartCount())
+  return checkLayout(atlas.chartCount(), charts, pageSizes, emptyCells);
+}
+
+Status ImageRepresentation::checkLayout(int chartCount, const std::vector<ChartLayout>& charts,
+                                        const std::vector<std::pair<int, int>>& pageSizes,
+                                        const std::vector<std::vector<uint32_t>>& emptyCells) {
+  if (int(charts.size()) != chartCount)
     return Error{"the layout has " + std::to_string(charts.size()) + " charts, the mesh " +
-                 std::to_string(atlas.chartCount())};
+                 std::to_string(chartCount)};
   if (emptyCells.size() != charts.size())
     return Error{"the layout's empty cells do not match its charts"};
   long pagePixels = 0, pixels = 0, cells = 0;

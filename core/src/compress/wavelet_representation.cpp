@@ -13,6 +13,7 @@
 
 #include "aspect/io/image_io.h"
 #include "aspect/util/check.h"
+#include "aspect/util/memory.h"
 
 namespace aspect::compress {
 namespace {
@@ -362,6 +363,37 @@ long WaveletRepresentation::coefficientCount() const {
 }
 
 ImageRepresentation WaveletRepresentation::decode() const {
+  auto rep =
+      ImageRepresentation::assemble(*atlas_, charts_, pageSizes_, decodePixels(), emptyCells_);
+  // parse() and compress() checked the layout assemble checks, so this cannot fail.
+  ASPECT_CHECK_MSG(rep.ok(), "a wavelet's layout must assemble: " + rep.error().message);
+  return std::move(*rep);
+}
+
+Expected<WaveletRepresentation::Pages> WaveletRepresentation::decodePages(std::string_view bytes,
+                                                                          int chartCount,
+                                                                          const std::string& name) {
+  auto w = parseForCharts(bytes, chartCount, name);
+  if (!w) return w.error();
+  // A few coefficients can stand for a large layout (a flat colour keeps one a chart), so a
+  // small file may ask for gigabytes of pages: refused, with both figures, unless they fit (the
+  // pages, RGB, and a reader's RGBA copy of them).
+  double pagePixels = 0.0;
+  for (auto [width, height] : w->pageSizes_) pagePixels += double(width) * height;
+  const double need = pagePixels * (3 + 4) * sizeof(float);
+  if (const size_t can = allocatableBytes(); need > double(can))
+    return Error{name + ": its pages would need about " + formatBytes(need) + ", more than the " +
+                 formatBytes(double(can)) +
+                 " this process can allocate; refused before allocating"};
+  Pages out;
+  out.pages = w->decodePixels();
+  out.charts = std::move(w->charts_);
+  out.pageSizes = std::move(w->pageSizes_);
+  out.emptyCells = std::move(w->emptyCells_);
+  return out;
+}
+
+std::vector<std::vector<float>> WaveletRepresentation::decodePixels() const {
   std::vector<std::vector<float>> pages;
   for (auto [w, h] : pageSizes_) pages.emplace_back(size_t(w) * h * 3, 0.0f);
   tbb::parallel_for(0, int(charts_.size()), [&](int c) {
@@ -393,11 +425,7 @@ ImageRepresentation WaveletRepresentation::decode() const {
             }
           }
   });
-  auto rep =
-      ImageRepresentation::assemble(*atlas_, charts_, pageSizes_, std::move(pages), emptyCells_);
-  // parse() and compress() checked the layout assemble checks, so this cannot fail.
-  ASPECT_CHECK_MSG(rep.ok(), "a wavelet's layout must assemble: " + rep.error().message);
-  return std::move(*rep);
+  return pages;
 }
 
 std::string WaveletRepresentation::serialize() const {
@@ -451,6 +479,14 @@ std::string WaveletRepresentation::serialize() const {
 Expected<WaveletRepresentation> WaveletRepresentation::parse(std::string_view bytes,
                                                              const manifold::Atlas& atlas,
                                                              const std::string& name) {
+  auto w = parseForCharts(bytes, atlas.chartCount(), name);
+  if (w) w->atlas_ = &atlas;
+  return w;
+}
+
+Expected<WaveletRepresentation> WaveletRepresentation::parseForCharts(std::string_view bytes,
+                                                                      int chartCount,
+                                                                      const std::string& name) {
   if (bytes.size() < 4 || std::memcmp(bytes.data(), kMagic, 4) != 0)
     return Error{name + ": not an Aspect wavelet representation"};
   Reader header{bytes, 4};
@@ -472,17 +508,15 @@ Expected<WaveletRepresentation> WaveletRepresentation::parse(std::string_view by
   const std::string_view body = inflated;
   Reader r{body, 0};
   WaveletRepresentation w;
-  w.atlas_ = &atlas;
   const int64_t wavelet = r.integer(0, 1);
   w.wavelet_ = wavelet == 0 ? Wavelet::Haar : Wavelet::Cdf53;
   const float step = r.real();
   if (r.failed || !(step > 0.0f && step <= 1.0f)) return bad("bad wavelet or step");
   w.step_ = step;
-  const int64_t charts = r.integer(0, int64_t(atlas.chartCount()));
+  const int64_t charts = r.integer(0, int64_t(chartCount));
   const int64_t pages = r.integer(0, int64_t(body.size()));
-  if (r.failed || charts != atlas.chartCount())
-    return bad("it has a different number of charts from the mesh's " +
-               std::to_string(atlas.chartCount()));
+  if (r.failed || charts != chartCount)
+    return bad("it has a different number of charts from the mesh's " + std::to_string(chartCount));
   for (int64_t p = 0; p < pages && !r.failed; ++p) {
     const int width = int(r.integer(1, ImageRepresentation::kMaxPageSide));
     const int height = int(r.integer(1, ImageRepresentation::kMaxPageSide));
@@ -532,7 +566,8 @@ Expected<WaveletRepresentation> WaveletRepresentation::parse(std::string_view by
   }
   if (r.failed) return bad("damaged or truncated");
   if (r.at != body.size()) return bad("trailing bytes after the coefficients");
-  if (Status s = ImageRepresentation::checkLayout(atlas, w.charts_, w.pageSizes_, w.emptyCells_);
+  if (Status s =
+          ImageRepresentation::checkLayout(chartCount, w.charts_, w.pageSizes_, w.emptyCells_);
       !s.ok())
     return bad(s.error().message);
   return w;

@@ -11,6 +11,7 @@
 
 #include "aspect/asset/gltf_import.h"
 #include "aspect/capture/snapshot.h"
+#include "aspect/compress/wavelet_representation.h"
 #include "aspect/io/image_io.h"
 #include "test_scene.h"
 
@@ -140,6 +141,99 @@ TEST(GltfExport, ImportGivesBackTheRepresentationsTablesAndPages) {
   EXPECT_LE(worst, 0.5 / 255 + 1e-6);
   EXPECT_FALSE(a.vertexShader.empty());
   EXPECT_FALSE(a.fragmentShader.empty());
+}
+
+// The wavelet form carries the pages as the wavelet's stored form: the importer decodes the
+// pages WaveletRepresentation::decode gives, and the file is smaller than with PNG pages.
+TEST(GltfExport, AWaveletAssetCarriesTheWaveletsPages) {
+  const BakedCube& c = cube();
+  ASSERT_TRUE(c.rep);
+  ExportOptions options;
+  options.representation = AssetRepresentation::Wavelet;
+  options.wavelet.step = 0.064;
+  const fs::path path = scratch("wavelet.glb");
+  ExportStats stats;
+  ASSERT_TRUE(exportGltf(*c.rep, *c.mesh, path, options, {}, &stats).ok());
+  ExportOptions png;
+  png.format = PageFormat::Png;
+  ExportStats pngStats;
+  ASSERT_TRUE(exportGltf(*c.rep, *c.mesh, scratch("png.glb"), png, {}, &pngStats).ok());
+  EXPECT_LT(stats.pageBytes, pngStats.pageBytes);
+  EXPECT_LT(stats.fileBytes, pngStats.fileBytes);
+
+  auto imported = importGltf(path);
+  ASSERT_TRUE(imported.ok()) << imported.error().message;
+  const ImportedAsset& a = *imported;
+  const auto wavelet = compress::WaveletRepresentation::compress(*c.rep, options.wavelet);
+  ASSERT_TRUE(wavelet.ok());
+  const compress::ImageRepresentation decoded = wavelet->decode();
+  ASSERT_EQ(int(a.pages.size()), decoded.pageCount());
+  double worst = 0.0, fromImage = 0.0;
+  long values = 0;
+  for (int p = 0; p < decoded.pageCount(); ++p) {
+    ASSERT_EQ(a.pages[size_t(p)].width, decoded.pageWidth(p));
+    ASSERT_EQ(a.pages[size_t(p)].height, decoded.pageHeight(p));
+    const std::vector<float>& want = decoded.page(p);
+    for (size_t i = 0; i < want.size() / 3; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const float stored = a.pages[size_t(p)].pixels[i * 4 + size_t(k)] * a.colorScale;
+        worst = std::max(worst, double(std::abs(stored - want[i * 3 + k])));
+        const double d = stored - c.rep->page(p)[i * 3 + k];
+        fromImage += d * d;
+        ++values;
+      }
+  }
+  EXPECT_LE(worst, 1e-5 * a.colorScale);
+  // And the wavelet did drop something (the pages are not the bake's own), within about a step
+  // (RMS, linear).
+  const double rms = std::sqrt(fromImage / double(std::max(values, 1L)));
+  EXPECT_GT(rms, 1e-4);
+  EXPECT_LT(rms, 0.064);
+
+  // A damaged stored form is refused by name, and so is a layout that disagrees with the table.
+  std::ifstream glb(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(glb)), {});
+  glb.close();
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, bytes.data() + 12, 4);
+  const nlohmann::json j = nlohmann::json::parse(bytes.substr(20, jsonLength));
+  const nlohmann::json& ext = j["meshes"][0]["primitives"][0]["extensions"][kExtensionName];
+  ASSERT_TRUE(ext.contains("wavelet"));
+  ASSERT_FALSE(ext.contains("pages"));
+  const int view = ext["wavelet"]["bufferView"];
+  const size_t at =
+      20 + ((jsonLength + 3) & ~3u) + 8 + j["bufferViews"][view]["byteOffset"].get<size_t>();
+  const size_t length = j["bufferViews"][view]["byteLength"].get<size_t>();
+  std::string damaged = bytes;
+  damaged[at + length / 2] = char(damaged[at + length / 2] ^ 0x5a);
+  const fs::path bad = scratch("wavelet-damaged.glb");
+  std::ofstream(bad, std::ios::binary) << damaged;
+  auto refused = importGltf(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(bad.string() + " (its wavelet)"), std::string::npos)
+      << refused.error().message;
+  std::string foreign = bytes;
+  foreign.replace(at, 4, "ASPX");
+  std::ofstream(bad, std::ios::binary) << foreign;
+  refused = importGltf(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("not an Aspect wavelet"), std::string::npos)
+      << refused.error().message;
+  const int charts = ext["charts"]["bufferView"];
+  const size_t table =
+      20 + ((jsonLength + 3) & ~3u) + 8 + j["bufferViews"][charts]["byteOffset"].get<size_t>();
+  std::string moved = bytes;
+  for (int chart = 0; chart < c.rep->chartCount(); ++chart)
+    if (c.rep->chart(chart).cells > 0) {
+      const float x = float(c.rep->chart(chart).x + 1);
+      std::memcpy(moved.data() + table + size_t(chart) * 32, &x, 4);
+      break;
+    }
+  std::ofstream(bad, std::ios::binary) << moved;
+  refused = importGltf(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("layout differs from the chart table"), std::string::npos)
+      << refused.error().message;
 }
 
 // One colour seen from every view: the base colour texture holds it wherever the views saw the

@@ -448,6 +448,31 @@ TEST_F(ProjectCli, AnExportedAssetRendersLikeTheProject) {
   }
   EXPECT_GT(both, kWidth * kHeight / 10);
   EXPECT_EQ(both, either);
+
+  // With the pages as a wavelet: the asset draws what render --method wavelet draws, at the same
+  // step, and it refuses a step out of range like render does.
+  const std::string wglb = (dir / "wavelet.glb").string();
+  CliRun wavelet = run("export " + project + " -o " + wglb +
+                       " --representation wavelet --wavelet haar --wavelet-step 0.03");
+  ASSERT_EQ(wavelet.status, 0) << wavelet.err;
+  EXPECT_TRUE(contains(wavelet.out, "haar wavelet, step 0.03")) << wavelet.out;
+  const std::string byWavelet = (dir / "wavelet.exr").string();
+  const std::string byWaveletAsset = (dir / "wavelet-asset.exr").string();
+  ASSERT_EQ(run("render " + project + " --camera " + side +
+                " --method wavelet --wavelet haar --wavelet-step 0.03 -o " + byWavelet)
+                .status,
+            0);
+  CliRun drawnWavelet =
+      run("render --asset " + wglb + " --camera " + side + " -o " + byWaveletAsset);
+  ASSERT_EQ(drawnWavelet.status, 0) << drawnWavelet.err;
+  CliRun agree = run("eval " + byWaveletAsset + " " + byWavelet + " --margin 1 --json");
+  ASSERT_EQ(agree.status, 0) << agree.err;
+  EXPECT_GE(psnrOf(agree), 33.0) << agree.out;
+  expectRefused("export " + project + " -o " + wglb +
+                    ".glb --representation wavelet "
+                    "--wavelet-step 2",
+                "--wavelet-step");
+  EXPECT_FALSE(fs::exists(wglb + ".glb"));
 }
 
 // render --method wavelet: the image representation through a 4D wavelet. A fine step draws the
@@ -506,8 +531,10 @@ TEST_F(ProjectCli, ExportAndRenderAssetRefuseWhatTheyCannotUse) {
                 {"does not exist"});
   expectRefused("export " + project + " -o " + (dir / "out.obj").string(), "out.obj",
                 {".glb or .gltf"});
-  expectRefused("export " + project + " -o " + out + " --representation wavelet",
+  expectRefused("export " + project + " -o " + out + " --representation network",
                 "--representation");
+  expectRefused("export " + project + " -o " + out + " --representation wavelet --wavelet db4",
+                "--wavelet");
   expectRefused("export " + project + " -o " + out + " --format webp", "--format");
   expectRefused("export " + project + " -o " + out + " --quality 0", "--quality");
   expectRefused("export " + project + " -o " + out + " --quality 101", "--quality");

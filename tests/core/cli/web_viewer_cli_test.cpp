@@ -106,11 +106,13 @@ TEST_F(WebViewer, ValidatorAndBrowserAgreeWithAspect) {
   std::ofstream(between) << cameras[2];
 
   const std::string glb = (dir / "cube.glb").string(), gltf = (dir / "cube.gltf").string();
+  const std::string wavelet = (dir / "cube-wavelet.glb").string();
   ASSERT_EQ(aspect("export " + project + " -o " + glb).status, 0);
   ASSERT_EQ(aspect("export " + project + " -o " + gltf + " --format png").status, 0);
+  ASSERT_EQ(aspect("export " + project + " -o " + wavelet + " --representation wavelet").status, 0);
 
-  // The validator: no errors, no warnings, in either form.
-  for (const std::string& asset : {glb, gltf}) {
+  // The validator: no errors, no warnings, in every form.
+  for (const std::string& asset : {glb, gltf, wavelet}) {
     const CliRun report = node("validate.mjs", asset);
     ASSERT_FALSE(report.out.empty()) << report.err;
     const json j = json::parse(report.out);
@@ -145,10 +147,21 @@ TEST_F(WebViewer, ValidatorAndBrowserAgreeWithAspect) {
   ASSERT_EQ(jpeg.status, 0) << jpeg.err;
   const double jpegAgainstCpu = psnr(web, cpu);
   EXPECT_GE(jpegAgainstCpu, 35.0);  // JPEG 90 pages
+  // The wavelet form, decoded by the viewer's JavaScript: against the CPU wavelet method.
+  const std::string cpuWavelet = (dir / "cpu-wavelet.png").string();
+  ASSERT_EQ(
+      aspect("render " + project + " --camera " + between + " --method wavelet -o " + cpuWavelet)
+          .status,
+      0);
+  const CliRun decoded = node("capture.mjs", wavelet + " " + between + " " + web);
+  ASSERT_EQ(decoded.status, 0) << decoded.err;
+  const double waveletAgainstCpu = psnr(web, cpuWavelet);
+  EXPECT_GE(waveletAgainstCpu, 40.0);
   std::printf(
       "Chromium against: the CPU image method %.2f dB (JPEG 90 pages %.2f), Aspect's OpenGL "
-      "%.2f; base colour against Aspect's %.2f (against the shaded picture %.2f)\n",
-      againstCpu, jpegAgainstCpu, againstOwn, base, baseAgainstShaded);
+      "%.2f; base colour against Aspect's %.2f (against the shaded picture %.2f); the wavelet "
+      "asset against the CPU wavelet method %.2f\n",
+      againstCpu, jpegAgainstCpu, againstOwn, base, baseAgainstShaded, waveletAgainstCpu);
 }
 
 }  // namespace

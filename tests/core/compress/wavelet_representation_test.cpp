@@ -2,10 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+#include <zlib.h>
+
 #include <cmath>
+#include <fstream>
 
 #include "aspect/capture/snapshot.h"
 #include "aspect/io/image_io.h"
+#include "aspect/util/memory.h"
 #include "test_scene.h"
 
 namespace aspect::compress {
@@ -204,6 +210,85 @@ TEST(WaveletRepresentation, DamagedOrForeignBytesAreRefusedWithTheirName) {
   // Another mesh's atlas: a different number of charts.
   test::SurfaceScene fish("fish.obj");
   EXPECT_TRUE(refused(bytes, *fish.atlas));
+}
+
+// A reader without the atlas (an exported asset's) decodes the pages decode() gives.
+TEST(WaveletRepresentation, PagesDecodedWithoutTheAtlasAreDecodesOwn) {
+  Baked baked;
+  ASSERT_TRUE(baked.image);
+  const auto w = WaveletRepresentation::compress(*baked.image);
+  ASSERT_TRUE(w);
+  const std::string bytes = w->serialize();
+  const int charts = baked.s.atlas->chartCount();
+  auto pages = WaveletRepresentation::decodePages(bytes, charts, "cube.wavelet");
+  ASSERT_TRUE(pages.ok()) << pages.error().message;
+  const ImageRepresentation decoded = w->decode();
+  ASSERT_EQ(int(pages->pages.size()), decoded.pageCount());
+  for (int p = 0; p < decoded.pageCount(); ++p) {
+    EXPECT_EQ(pages->pageSizes[size_t(p)],
+              std::make_pair(decoded.pageWidth(p), decoded.pageHeight(p)));
+    EXPECT_EQ(pages->pages[size_t(p)], decoded.page(p));
+  }
+  for (int c = 0; c < charts; ++c) {
+    EXPECT_EQ(pages->charts[size_t(c)].cells, decoded.chart(c).cells);
+    EXPECT_EQ(pages->charts[size_t(c)].x, decoded.chart(c).x);
+    EXPECT_EQ(pages->emptyCells[size_t(c)], decoded.emptyCells(c));
+  }
+  auto refused = WaveletRepresentation::decodePages(bytes, charts + 1, "cube.wavelet");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("different number of charts"), std::string::npos)
+      << refused.error().message;
+}
+
+// A stored form of a few hundred bytes may describe gigabytes of pages (no coefficients kept):
+// refused before allocating when they would not fit.
+TEST(WaveletRepresentation, PagesThatWouldNotFitAreRefusedBeforeAllocating) {
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_AS, &saved), 0);
+  if (saved.rlim_cur != RLIM_INFINITY) GTEST_SKIP() << "already limited";
+  // One 8192 x 8192 tile (1024 cells of 8 x 8 directions) on a 16384 x 16384 page: 7.5 GB for
+  // the pages and a reader's copy.
+  constexpr int kCharts = 3;
+  std::string body;
+  auto varintTo = [](std::string& out, uint64_t v) {
+    for (; v >= 0x80; v >>= 7) out.push_back(char(uint8_t(v) | 0x80));
+    out.push_back(char(v));
+  };
+  auto varint = [&](uint64_t v) { varintTo(body, v); };
+  auto real = [&](float v) { body.append(reinterpret_cast<const char*>(&v), 4); };
+  varint(1);
+  real(0.016f);
+  varint(kCharts);
+  varint(1);
+  varint(16384);
+  varint(16384);
+  varint(1024), varint(8), real(1.0f), varint(0), varint(0), varint(0), varint(0), varint(0);
+  for (int c = 1; c < kCharts; ++c) varint(0);
+  uLongf size = compressBound(uLong(body.size()));
+  std::string deflated(size, '\0');
+  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(deflated.data()), &size,
+                      reinterpret_cast<const Bytef*>(body.data()), uLong(body.size()), 9),
+            Z_OK);
+  deflated.resize(size);
+  std::string stored = "ASPW";
+  varintTo(stored, 1);
+  varintTo(stored, body.size());
+  stored += deflated;
+  ASSERT_LT(stored.size(), 100u);
+
+  rlimit tight = saved;
+  std::ifstream statm("/proc/self/statm");
+  size_t mappedPages = 0;
+  statm >> mappedPages;
+  tight.rlim_cur = rlim_t(mappedPages * size_t(::sysconf(_SC_PAGESIZE)) + (size_t(1) << 30));
+  ASSERT_EQ(::setrlimit(RLIMIT_AS, &tight), 0);
+  auto refused = WaveletRepresentation::decodePages(stored, kCharts, "huge.wavelet");
+  ASSERT_EQ(::setrlimit(RLIMIT_AS, &saved), 0);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("huge.wavelet: its pages would need about 7.5 GB"),
+            std::string::npos)
+      << refused.error().message;
+  EXPECT_NE(refused.error().message.find("refused before allocating"), std::string::npos);
 }
 
 // What a stored form (a wavelet's, a layout file's) may ask of assemble(): tiles that overlap

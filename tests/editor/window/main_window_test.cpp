@@ -37,6 +37,7 @@
 #include "aspect/render/reconstruction_render.h"
 #include "bench/editor_bench.h"
 #include "dialogs/camera_dialog.h"
+#include "dialogs/export_dialog.h"
 #include "dialogs/point_pairs_dialog.h"
 #include "docks/blend_dock.h"
 #include "docks/direction_sphere.h"
@@ -184,6 +185,31 @@ TEST_F(MainWindowTest, ExportWritesThePreviewAsAnAssetAndCancelWritesNothing) {
   ASSERT_TRUE(imported.ok()) << imported.error().message;
   EXPECT_EQ(imported->chartCount, rep.chartCount());
   EXPECT_EQ(imported->pages.size(), size_t(rep.pageCount()));
+
+  // The dialog's wavelet choice: its options carry the wavelet and the step, and the asset
+  // written from them holds the same pages, smaller.
+  ExportDialog choose(*dir / "choice.glb", window.get());
+  auto* pages = choose.findChild<QComboBox*>();
+  auto* step = choose.findChild<QDoubleSpinBox*>();
+  ASSERT_NE(pages, nullptr);
+  ASSERT_NE(step, nullptr);
+  EXPECT_FALSE(step->isEnabled());  // JPEG first
+  EXPECT_EQ(choose.options().representation, asset::AssetRepresentation::Image);
+  pages->setCurrentIndex(pages->findText("Haar", Qt::MatchContains));
+  EXPECT_TRUE(step->isEnabled());
+  step->setValue(0.064);
+  const asset::ExportOptions waveletOptions = choose.options();
+  EXPECT_EQ(waveletOptions.representation, asset::AssetRepresentation::Wavelet);
+  EXPECT_EQ(waveletOptions.wavelet.wavelet, compress::Wavelet::Haar);
+  EXPECT_DOUBLE_EQ(waveletOptions.wavelet.step, 0.064);
+  const fs::path wavelet = *dir / "wavelet.glb";
+  ASSERT_TRUE(window->exportAsset(wavelet, waveletOptions));
+  ASSERT_TRUE(waitFor([&] { return !window->exporting(); }, 300));
+  EXPECT_TRUE(window->exportProblem().isEmpty()) << window->exportProblem().toStdString();
+  auto fromWavelet = asset::importGltf(wavelet);
+  ASSERT_TRUE(fromWavelet.ok()) << fromWavelet.error().message;
+  EXPECT_EQ(fromWavelet->pages.size(), size_t(rep.pageCount()));
+  EXPECT_LT(fs::file_size(wavelet), fs::file_size(out));
 
   const fs::path cancelled = *dir / "cancelled.glb";
   ASSERT_TRUE(window->exportAsset(cancelled, options));

@@ -7,7 +7,8 @@
 //     unlit material (KHR_materials_unlit: the function is emitted light), for plain viewers;
 //   * the view-dependent data in the primitive's ASPECT_view_dependent_texture extension: the
 //     per-vertex chart coordinates and weights (as application-specific attributes), the atlas
-//     pages (images), the chart and cell tables (buffer views) and the reference shader
+//     pages (images, or a wavelet's stored form), the chart and cell tables (buffer views) and
+//     the reference shader
 //     (resources/shaders/asset.vert and asset.frag) that draws them.
 // Everything is embedded (a .glb's binary chunk, or a .gltf's base64 buffer), and the file is
 // written to a temporary and renamed: one file, never half written.
@@ -17,6 +18,7 @@
 
 #include "aspect/asset/fallback_texture.h"
 #include "aspect/compress/image_representation.h"
+#include "aspect/compress/wavelet_representation.h"
 #include "aspect/drawable/chart_mesh.h"
 #include "aspect/util/expected.h"
 #include "aspect/util/progress.h"
@@ -28,16 +30,23 @@ inline constexpr int kExtensionVersion = 1;
 
 enum class PageFormat { Jpeg, Png };
 
+// How the atlas pages travel: as images, or as the wavelet representation's stored form
+// (compress/wavelet_representation.h), one buffer view that a reader inverts into the same
+// pages (the web viewer does it in JavaScript).
+enum class AssetRepresentation { Image, Wavelet };
+
 struct ExportOptions {
-  PageFormat format = PageFormat::Jpeg;
-  int quality = 90;  // JPEG quality, 1 to 100
+  AssetRepresentation representation = AssetRepresentation::Image;
+  PageFormat format = PageFormat::Jpeg;  // the pages, when they are images
+  int quality = 90;                      // JPEG quality, 1 to 100
+  compress::WaveletOptions wavelet;      // the pages, when they are a wavelet
   FallbackTextureOptions fallback;
   std::string generator = "Aspect";
 };
 
 struct ExportStats {
   size_t fileBytes = 0;
-  size_t pageBytes = 0;      // the atlas pages as stored (JPEG or PNG)
+  size_t pageBytes = 0;      // the atlas pages as stored (JPEG, PNG or the wavelet's bytes)
   size_t fallbackBytes = 0;  // the baseColorTexture as stored
   int pages = 0, triangles = 0, vertices = 0, charts = 0;
   long cells = 0;

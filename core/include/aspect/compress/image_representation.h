@@ -130,6 +130,10 @@ class ImageRepresentation {
   static Status checkLayout(const manifold::Atlas& atlas, const std::vector<ChartLayout>& charts,
                             const std::vector<std::pair<int, int>>& pageSizes,
                             const std::vector<std::vector<uint32_t>>& emptyCells);
+  // The same for a reader without the atlas, which knows only how many charts there must be.
+  static Status checkLayout(int chartCount, const std::vector<ChartLayout>& charts,
+                            const std::vector<std::pair<int, int>>& pageSizes,
+                            const std::vector<std::vector<uint32_t>>& emptyCells);
 
   // The colour of surface point `p` toward `outgoing` (unit, surface to eye), blended over the
   // charts there; nullopt where no chart has data.

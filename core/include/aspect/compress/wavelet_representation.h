@@ -61,6 +61,19 @@ class WaveletRepresentation {
   // The image representation the kept coefficients give back (the inverse transform).
   ImageRepresentation decode() const;
 
+  // The same pixels without an atlas, for a reader that has only the stored form and the
+  // number of charts it must have (an exported asset's: asset/gltf_import.h): the layout, each
+  // chart's empty cells and the pages (RGB, linear, row-major, top row first), checked as
+  // parse() checks them.
+  struct Pages {
+    std::vector<ChartLayout> charts;
+    std::vector<std::pair<int, int>> pageSizes;
+    std::vector<std::vector<uint32_t>> emptyCells;
+    std::vector<std::vector<float>> pages;
+  };
+  static Expected<Pages> decodePages(std::string_view bytes, int chartCount,
+                                     const std::string& name);
+
   std::string serialize() const;
   // The stored form, checked against the atlas it must be over (the same as its bake's); errors
   // name `name`. The atlas must outlive the result.
@@ -80,6 +93,9 @@ class WaveletRepresentation {
     std::vector<int32_t> value;
   };
   WaveletRepresentation() = default;
+  static Expected<WaveletRepresentation> parseForCharts(std::string_view bytes, int chartCount,
+                                                        const std::string& name);
+  std::vector<std::vector<float>> decodePixels() const;
 
   const manifold::Atlas* atlas_ = nullptr;
   Wavelet wavelet_ = Wavelet::Cdf53;
