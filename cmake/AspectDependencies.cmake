@@ -21,6 +21,8 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # libpng directly, to check PNGs quietly before OpenImageIO reads them (image_io.cpp).
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)  # the wavelet representation deflates its coefficients
+# Half floats (an exported asset's cell frames); Imath comes with OpenImageIO.
+pkg_check_modules(IMATH REQUIRED IMPORTED_TARGET Imath)
 # OpenGL and EGL entry points, loaded at run time (the GPU renderer; DESIGN.md section 4).
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 

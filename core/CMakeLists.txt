@@ -153,7 +153,8 @@ aspect_module(gpu
 aspect_module(asset PARSES
   SOURCES src/asset/fallback_texture.cpp src/asset/gltf_export.cpp src/asset/gltf_import.cpp
   DEPS aspect::compress aspect::drawable
-  PRIVATE_DEPS aspect::shaders TBB::tbb TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS aspect::shaders TBB::tbb TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+               PkgConfig::IMATH)
 
 aspect_module(scene
   SOURCES src/scene/environment.cpp src/scene/material.cpp src/scene/synthetic_scene.cpp

@@ -103,7 +103,8 @@ aspect_add_test(drawable_tests
 # Labelled apart: OpenGL (Mesa) is not built for the sanitizers' run (.ci/run runs -L core).
 aspect_add_test(asset_tests
   SOURCES core/asset/gltf_export_test.cpp
-  DEPS aspect::asset aspect::capture nlohmann_json::nlohmann_json)
+  DEPS aspect::asset aspect::capture nlohmann_json::nlohmann_json
+       PkgConfig::IMATH)
 aspect_add_test(gpu_tests
   LABEL gpu
   SOURCES core/gpu/surface_renderer_test.cpp core/gpu/asset_renderer_test.cpp

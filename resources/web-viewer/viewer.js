@@ -28,14 +28,17 @@ async function decodeImage(parser, imageIndex) {
   return { data, width: bitmap.width, height: bitmap.height };
 }
 
-// A buffer view of RGBA float texels as a texture TABLE_WIDTH texels wide.
-async function tableTexture(parser, bufferView, count) {
+// A buffer view of RGBA texels, two an entry, as a texture TABLE_WIDTH texels wide: float32, or
+// half floats (the cell frames from version 2 on).
+async function tableTexture(parser, bufferView, count, halves = false) {
   const bytes = await parser.getDependency('bufferView', bufferView);
   const texels = count * 2;
   const rows = Math.max(1, Math.ceil(texels / TABLE_WIDTH));
-  const data = new Float32Array(rows * TABLE_WIDTH * 4);
-  data.set(new Float32Array(bytes, 0, count * 8));
-  const texture = new THREE.DataTexture(data, TABLE_WIDTH, rows, THREE.RGBAFormat, THREE.FloatType);
+  const data = halves ? new Uint16Array(rows * TABLE_WIDTH * 4)
+                      : new Float32Array(rows * TABLE_WIDTH * 4);
+  data.set(halves ? new Uint16Array(bytes, 0, count * 8) : new Float32Array(bytes, 0, count * 8));
+  const texture = new THREE.DataTexture(data, TABLE_WIDTH, rows, THREE.RGBAFormat,
+                                        halves ? THREE.HalfFloatType : THREE.FloatType);
   texture.minFilter = texture.magFilter = THREE.NearestFilter;
   texture.needsUpdate = true;
   return texture;
@@ -91,7 +94,8 @@ async function viewDependentMaterial(parser, ext, geometry) {
       eyeModel: { value: new THREE.Vector3() },
       pages: { value: await pagesTexture(parser, ext) },
       chartTable: { value: await tableTexture(parser, ext.charts.bufferView, ext.charts.count) },
-      cellFrames: { value: await tableTexture(parser, ext.cells.bufferView, ext.cells.count) },
+      cellFrames: { value: await tableTexture(parser, ext.cells.bufferView, ext.cells.count,
+                                              ext.version >= 2) },
       colorScale: { value: ext.colorScale },
       holeColor: { value: new THREE.Vector3(...ext.holeColor) },
       encodeSrgb: { value: true },  // the canvas is sRGB; a raw shader's output is not converted

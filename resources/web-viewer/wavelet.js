@@ -160,8 +160,11 @@ export function decodeWaveletPages(stored, chartCount, width, height, colorScale
   const header = new Reader(bytes);
   header.at = 4;
   if (header.varint() !== 1) throw new Error('the wavelet has an unknown version');
+  // The inflated size, bounded as the C++ reader bounds it before inflating.
   const size = header.varint();
-  const body = unzlibSync(bytes.subarray(header.at));
+  const deflated = bytes.subarray(header.at);
+  if (size > 2 ** 30 || size > 1032 * deflated.length + 64) throw damaged();
+  const body = unzlibSync(deflated);
   if (body.length !== size) throw damaged();
   const r = new Reader(body);
   const wavelet = r.integer(0, 1);
@@ -196,7 +199,7 @@ export function decodeWaveletPages(stored, chartCount, width, height, colorScale
     for (let k = 0; k < kept; ++k) {
       index += 1 + r.integer(0, count * 3);
       const q = r.signed();
-      if (index >= count * 3 || q === 0) throw damaged();
+      if (index >= count * 3 || q === 0 || Math.abs(q) > 2 ** 30) throw damaged();
       const at = Math.floor(index / 3);
       channels[index % 3][at] = Math.sign(q) * (Math.abs(q) + 0.5) * step / weights[at];
     }

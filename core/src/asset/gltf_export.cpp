@@ -1,5 +1,6 @@
 #include "aspect/asset/gltf_export.h"
 
+#include <Imath/half.h>
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -266,8 +267,12 @@ Status exportGltf(const compress::ImageRepresentation& rep, const drawable::Char
                  std::to_string(rep.chartCount()) +
                  " charts: the asset's tables hold at most 2^24 of each (fewer --cells)"};
   if (cellTable.empty()) cellTable.assign(8, 0.0f);  // a buffer view is never empty
+  // The frames as half floats: unit vectors to within 2^-11 (a direction off by 0.03 degrees,
+  // a few thousandths of a page pixel), half the bytes of the largest table.
+  std::vector<uint16_t> cellHalves(cellTable.size());
+  for (size_t i = 0; i < cellTable.size(); ++i) cellHalves[i] = Imath::half(cellTable[i]).bits();
   const int chartView = buffer.addView(chartTable.data(), chartTable.size() * sizeof(float));
-  const int cellView = buffer.addView(cellTable.data(), cellTable.size() * sizeof(float));
+  const int cellView = buffer.addView(cellHalves.data(), cellHalves.size() * sizeof(uint16_t));
 
   nlohmann::json extension = {{"version", kExtensionVersion},
                               {"layerSize", {layerWidth, layerHeight}},

@@ -1,5 +1,6 @@
 #include "aspect/asset/gltf_import.h"
 
+#include <Imath/half.h>
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -241,9 +242,11 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
   try {
     auto version = r.integer(ext.at("version"), "the extension's version", 0, 1 << 30);
     if (!version) return version.error();
-    if (*version != kExtensionVersion)
+    if (*version != kExtensionVersion && *version != 1)
       return r.fail(std::string(kExtensionName) + " version " + std::to_string(*version) +
-                    " (this Aspect reads " + std::to_string(kExtensionVersion) + ")");
+                    " (this Aspect reads 1 to " + std::to_string(kExtensionVersion) + ")");
+    // Version 1 stored the cell frames as floats, version 2 as half floats.
+    const bool halfCells = *version >= 2;
     const nlohmann::json& attributes = ext.at("attributes");
     auto attribute = [&](const std::string& semantic, int width, std::vector<float>& to) -> Status {
       const auto it = primitive.attributes.find(semantic);
@@ -290,10 +293,19 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
       if (!index) return index.error();
       auto table = r.view(int(*index), key);
       if (!table) return table.error();
-      if (size_t(count) > table->size() / (8 * sizeof(float)))
+      const bool halves = halfCells && to == &out.cellTable;
+      const size_t entryBytes = 8 * (halves ? sizeof(uint16_t) : sizeof(float));
+      if (size_t(count) > table->size() / entryBytes)
         return r.fail(std::string(key) + ": the buffer view is too short for its count");
       to->resize(size_t(count) * 8);
-      if (count > 0) std::memcpy(to->data(), table->data(), to->size() * sizeof(float));
+      if (count > 0 && !halves) std::memcpy(to->data(), table->data(), to->size() * sizeof(float));
+      for (size_t i = 0; halves && i < to->size(); ++i) {
+        uint16_t bits;
+        std::memcpy(&bits, table->data() + i * sizeof(bits), sizeof(bits));
+        Imath::half h;
+        h.setBits(bits);
+        (*to)[i] = float(h);
+      }
       for (float f : *to)
         if (!(std::abs(f) <= float(kMaxIndex)))
           return r.fail(std::string(key) + ": a value that is not finite or is past 2^24");
@@ -343,12 +355,21 @@ Expected<ImportedAsset> importGltf(const std::filesystem::path& path) {
       if (!index) return index.error();
       auto data = r.view(int(*index), "the wavelet");
       if (!data) return data.error();
-      auto waveletPages = compress::WaveletRepresentation::decodePages(*data, out.chartCount,
-                                                                       name + " (its wavelet)");
+      auto pageCount = r.integer(ext.at("wavelet").at("pageCount"), "the wavelet's page count", 1,
+                                 long(kMaxPages));
+      if (!pageCount) return pageCount.error();
+      // Pages past the extension's own counts are refused before anything is decoded.
+      compress::WaveletRepresentation::PageLimits limits;
+      limits.pages = int(*pageCount);
+      limits.width = out.layerWidth;
+      limits.height = out.layerHeight;
+      auto waveletPages = compress::WaveletRepresentation::decodePages(
+          *data, out.chartCount, name + " (its wavelet)", limits);
       if (!waveletPages) return waveletPages.error();
       const compress::WaveletRepresentation::Pages* stored = &*waveletPages;
-      if (stored->pageSizes.empty() || stored->pageSizes.size() > kMaxPages)
-        return r.fail("the wavelet must hold 1 to " + std::to_string(kMaxPages) + " pages");
+      if (long(stored->pageSizes.size()) != *pageCount)
+        return r.fail("the wavelet holds " + std::to_string(stored->pageSizes.size()) +
+                      " pages, not its pageCount " + std::to_string(*pageCount));
       for (size_t c = 0; c < stored->charts.size(); ++c) {
         const compress::ChartLayout& L = stored->charts[c];
         const float* t = out.chartTable.data() + c * 8;

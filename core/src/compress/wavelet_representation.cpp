@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 
 #include <zlib.h>
 
@@ -305,6 +306,8 @@ Expected<WaveletRepresentation> WaveletRepresentation::compress(const ImageRepre
   w.coefficients_.resize(size_t(charts));
   std::atomic<int> done{0};
   std::atomic<bool> cancelled{false};
+  std::mutex progressMutex;
+  int reported = 0;
   const float step = float(w.step_);
   // A layout the stored form cannot hold (a bake with very many cells) is refused here, not
   // when it is read back.
@@ -335,9 +338,13 @@ Expected<WaveletRepresentation> WaveletRepresentation::compress(const ImageRepre
         }
     }
     const int finished = ++done;
-    if (progress && (finished % 64 == 0 || finished == charts) &&
-        !progress(double(finished) / charts))
-      cancelled = true;
+    if (progress && (finished % 64 == 0 || finished == charts)) {
+      // One report at a time, never going back (ProgressCallback's contract), though the
+      // charts finish on several threads.
+      std::lock_guard lock(progressMutex);
+      reported = std::max(reported, finished);
+      if (!progress(double(reported) / charts)) cancelled = true;
+    }
   });
   if (cancelled.load()) return Error{"cancelled"};
   if (stats) {
@@ -370,11 +377,19 @@ ImageRepresentation WaveletRepresentation::decode() const {
   return std::move(*rep);
 }
 
-Expected<WaveletRepresentation::Pages> WaveletRepresentation::decodePages(std::string_view bytes,
-                                                                          int chartCount,
-                                                                          const std::string& name) {
+Expected<WaveletRepresentation::Pages> WaveletRepresentation::decodePages(
+    std::string_view bytes, int chartCount, const std::string& name, const PageLimits& limits) {
   auto w = parseForCharts(bytes, chartCount, name);
   if (!w) return w.error();
+  if (w->pageSizes_.empty() || int(w->pageSizes_.size()) > limits.pages)
+    return Error{name + ": it holds " + std::to_string(w->pageSizes_.size()) +
+                 " pages, where 1 to " + std::to_string(limits.pages) + " are allowed"};
+  for (size_t p = 0; p < w->pageSizes_.size(); ++p)
+    if (w->pageSizes_[p].first > limits.width || w->pageSizes_[p].second > limits.height)
+      return Error{
+          name + ": page " + std::to_string(p) + " is " + std::to_string(w->pageSizes_[p].first) +
+          " x " + std::to_string(w->pageSizes_[p].second) + ", larger than the " +
+          std::to_string(limits.width) + " x " + std::to_string(limits.height) + " allowed"};
   // A few coefficients can stand for a large layout (a flat colour keeps one a chart), so a
   // small file may ask for gigabytes of pages: refused, with both figures, unless they fit (the
   // pages, RGB, and a reader's RGBA copy of them).

@@ -1,5 +1,6 @@
 #include "aspect/asset/gltf_export.h"
 
+#include <Imath/half.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -74,6 +75,33 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
+// A .glb's JSON and binary chunk, and a .glb written from them (the tests' surgery on assets).
+struct Glb {
+  nlohmann::json json;
+  std::string bin;
+};
+Glb readGlb(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string glb((std::istreambuf_iterator<char>(in)), {});
+  uint32_t jsonLength = 0, binLength = 0;
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  const size_t binStart = 20 + jsonLength;
+  std::memcpy(&binLength, glb.data() + binStart, 4);
+  return {nlohmann::json::parse(glb.substr(20, jsonLength)), glb.substr(binStart + 8, binLength)};
+}
+void writeGlb(const fs::path& path, const Glb& glb) {
+  std::string json = glb.json.dump();
+  json.resize((json.size() + 3) & ~size_t(3), ' ');
+  const uint32_t header[] = {0x46546C67u, 2u, uint32_t(28 + json.size() + glb.bin.size()),
+                             uint32_t(json.size()), 0x4E4F534Au};
+  const uint32_t binHeader[] = {uint32_t(glb.bin.size()), 0x004E4942u};
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(header), sizeof header);
+  out << json;
+  out.write(reinterpret_cast<const char*>(binHeader), sizeof binHeader);
+  out << glb.bin;
+}
+
 TEST(GltfExport, ImportGivesBackTheRepresentationsTablesAndPages) {
   const BakedCube& c = cube();
   ASSERT_TRUE(c.rep);
@@ -117,8 +145,9 @@ TEST(GltfExport, ImportGivesBackTheRepresentationsTablesAndPages) {
       for (int cx = 0; cx < L.cells; ++cx, ++cell) {
         const float* f = a.cellTable.data() + size_t(cell) * 8;
         const manifold::Frame& frame = c.rep->cellFrame(chart, cx, cy);
-        EXPECT_FLOAT_EQ(f[0], float(frame.T.x()));
-        EXPECT_FLOAT_EQ(f[6], float(frame.N.z()));
+        // Half floats: unit vectors to within 2^-11.
+        EXPECT_NEAR(f[0], frame.T.x(), 1.0 / 2048);
+        EXPECT_NEAR(f[6], frame.N.z(), 1.0 / 2048);
         EXPECT_EQ(f[3] > 0.5f, c.rep->cellEmpty(chart, cx, cy));
       }
   }
@@ -141,6 +170,49 @@ TEST(GltfExport, ImportGivesBackTheRepresentationsTablesAndPages) {
   EXPECT_LE(worst, 0.5 / 255 + 1e-6);
   EXPECT_FALSE(a.vertexShader.empty());
   EXPECT_FALSE(a.fragmentShader.empty());
+}
+
+// An asset of the extension's version 1, whose cell frames were floats, still reads, to the same
+// frames (as exact as version 2's halves allow).
+TEST(GltfImport, ReadsVersionOneWithFloatCellFrames) {
+  const BakedCube& c = cube();
+  ExportOptions options;
+  options.format = PageFormat::Png;
+  const fs::path v2 = scratch("v2.glb");
+  ASSERT_TRUE(exportGltf(*c.rep, *c.mesh, v2, options).ok());
+  Glb glb = readGlb(v2);
+  // The cells rewritten as floats, in a view of their own at the end of the binary chunk.
+  nlohmann::json& ext = glb.json["meshes"][0]["primitives"][0]["extensions"][kExtensionName];
+  const nlohmann::json& halves = glb.json["bufferViews"][ext["cells"]["bufferView"].get<int>()];
+  const size_t count = ext["cells"]["count"].get<size_t>() * 8;
+  std::vector<float> floats(count);
+  for (size_t i = 0; i < count; ++i) {
+    uint16_t bits;
+    std::memcpy(&bits, glb.bin.data() + halves["byteOffset"].get<size_t>() + 2 * i, 2);
+    Imath::half h;
+    h.setBits(bits);
+    floats[i] = float(h);
+  }
+  glb.json["bufferViews"].push_back(
+      {{"buffer", 0}, {"byteOffset", glb.bin.size()}, {"byteLength", count * sizeof(float)}});
+  glb.bin.append(reinterpret_cast<const char*>(floats.data()), count * sizeof(float));
+  glb.json["buffers"][0]["byteLength"] = glb.bin.size();
+  ext["cells"]["bufferView"] = glb.json["bufferViews"].size() - 1;
+  auto write = [&](const fs::path& path, int version) {
+    ext["version"] = version;
+    writeGlb(path, glb);
+  };
+  const fs::path v1 = scratch("v1.glb");
+  write(v1, 1);
+  auto fromV1 = importGltf(v1), fromV2 = importGltf(v2);
+  ASSERT_TRUE(fromV1.ok()) << fromV1.error().message;
+  ASSERT_TRUE(fromV2.ok()) << fromV2.error().message;
+  EXPECT_EQ(fromV1->cellTable, fromV2->cellTable);
+  EXPECT_EQ(fromV1->chartTable, fromV2->chartTable);
+  // The version is what tells the two apart: the same floats read as halves are another table.
+  write(v1, 2);
+  auto misread = importGltf(v1);
+  EXPECT_TRUE(!misread.ok() || misread->cellTable != fromV2->cellTable);
 }
 
 // The wavelet form carries the pages as the wavelet's stored form: the importer decodes the
@@ -178,12 +250,29 @@ TEST(GltfExport, AWaveletAssetCarriesTheWaveletsPages) {
       for (int k = 0; k < 3; ++k) {
         const float stored = a.pages[size_t(p)].pixels[i * 4 + size_t(k)] * a.colorScale;
         worst = std::max(worst, double(std::abs(stored - want[i * 3 + k])));
-        const double d = stored - c.rep->page(p)[i * 3 + k];
-        fromImage += d * d;
-        ++values;
       }
   }
   EXPECT_LE(worst, 1e-5 * a.colorScale);
+  // Against the bake's own pixels, in the cells that saw something (the wavelet fills empty
+  // ones with the chart's mean, where the bake holds none).
+  for (int chart = 0; chart < c.rep->chartCount(); ++chart) {
+    const compress::ChartLayout& L = c.rep->chart(chart);
+    for (int cy = 0; cy < L.cells; ++cy)
+      for (int cx = 0; cx < L.cells; ++cx) {
+        if (c.rep->cellEmpty(chart, cx, cy)) continue;
+        for (int j = 0; j < L.directions; ++j)
+          for (int i = 0; i < L.directions; ++i) {
+            const int px = cx * L.directions + i, py = cy * L.directions + j;
+            const Vec3f want = c.rep->pixel(chart, px, py);
+            const float* got = a.pages[size_t(L.page)].at(L.x + px, L.y + py);
+            for (int k = 0; k < 3; ++k) {
+              const double d = got[k] * a.colorScale - want[k];
+              fromImage += d * d;
+              ++values;
+            }
+          }
+      }
+  }
   // And the wavelet did drop something (the pages are not the bake's own), within about a step
   // (RMS, linear).
   const double rms = std::sqrt(fromImage / double(std::max(values, 1L)));
@@ -212,6 +301,22 @@ TEST(GltfExport, AWaveletAssetCarriesTheWaveletsPages) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find(bad.string() + " (its wavelet)"), std::string::npos)
       << refused.error().message;
+  // Pages past the extension's pageCount or layerSize: refused before they are decoded.
+  Glb edited = readGlb(path);
+  nlohmann::json& wext = edited.json["meshes"][0]["primitives"][0]["extensions"][kExtensionName];
+  wext["wavelet"]["pageCount"] = wext["wavelet"]["pageCount"].get<int>() + 1;
+  writeGlb(bad, edited);
+  refused = importGltf(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("not its pageCount"), std::string::npos)
+      << refused.error().message;
+  wext["wavelet"]["pageCount"] = wext["wavelet"]["pageCount"].get<int>() - 1;
+  wext["layerSize"][0] = wext["layerSize"][0].get<int>() - 1;
+  writeGlb(bad, edited);
+  refused = importGltf(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("allowed"), std::string::npos) << refused.error().message;
+
   std::string foreign = bytes;
   foreign.replace(at, 4, "ASPX");
   std::ofstream(bad, std::ios::binary) << foreign;

@@ -230,14 +230,30 @@ TEST(WaveletRepresentation, PagesDecodedWithoutTheAtlasAreDecodesOwn) {
     EXPECT_EQ(pages->pages[size_t(p)], decoded.page(p));
   }
   for (int c = 0; c < charts; ++c) {
-    EXPECT_EQ(pages->charts[size_t(c)].cells, decoded.chart(c).cells);
-    EXPECT_EQ(pages->charts[size_t(c)].x, decoded.chart(c).x);
+    const ChartLayout &got = pages->charts[size_t(c)], &want = decoded.chart(c);
+    EXPECT_EQ(got.cells, want.cells);
+    if (want.cells == 0) continue;
+    EXPECT_EQ(got.directions, want.directions);
+    EXPECT_EQ(got.radius, want.radius);
+    EXPECT_EQ(got.page, want.page);
+    EXPECT_EQ(got.x, want.x);
+    EXPECT_EQ(got.y, want.y);
     EXPECT_EQ(pages->emptyCells[size_t(c)], decoded.emptyCells(c));
   }
   auto refused = WaveletRepresentation::decodePages(bytes, charts + 1, "cube.wavelet");
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("different number of charts"), std::string::npos)
       << refused.error().message;
+  WaveletRepresentation::PageLimits small;
+  small.width = decoded.pageWidth(0) - 1;
+  refused = WaveletRepresentation::decodePages(bytes, charts, "cube.wavelet", small);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("larger than the"), std::string::npos)
+      << refused.error().message;
+  small = {};
+  small.pages = decoded.pageCount() - 1;
+  refused = WaveletRepresentation::decodePages(bytes, charts, "cube.wavelet", small);
+  EXPECT_FALSE(refused.ok());
 }
 
 // A stored form of a few hundred bytes may describe gigabytes of pages (no coefficients kept):

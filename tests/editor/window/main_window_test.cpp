@@ -187,7 +187,7 @@ TEST_F(MainWindowTest, ExportWritesThePreviewAsAnAssetAndCancelWritesNothing) {
   EXPECT_EQ(imported->pages.size(), size_t(rep.pageCount()));
 
   // The dialog's wavelet choice: its options carry the wavelet and the step, and the asset
-  // written from them holds the same pages, smaller.
+  // written from them reads back with the preview's pages, in a smaller file.
   ExportDialog choose(*dir / "choice.glb", window.get());
   auto* pages = choose.findChild<QComboBox*>();
   auto* step = choose.findChild<QDoubleSpinBox*>();

@@ -26,7 +26,8 @@
 namespace aspect::asset {
 
 inline constexpr const char* kExtensionName = "ASPECT_view_dependent_texture";
-inline constexpr int kExtensionVersion = 1;
+// Version 2 stores the cell frames as half floats (version 1, still read, as floats).
+inline constexpr int kExtensionVersion = 2;
 
 enum class PageFormat { Jpeg, Png };
 

@@ -64,7 +64,12 @@ class WaveletRepresentation {
   // The same pixels without an atlas, for a reader that has only the stored form and the
   // number of charts it must have (an exported asset's: asset/gltf_import.h): the layout, each
   // chart's empty cells and the pages (RGB, linear, row-major, top row first), checked as
-  // parse() checks them.
+  // parse() checks them, and refused before anything is decoded when the pages are more or
+  // larger than `limits` or would not fit in memory.
+  struct PageLimits {
+    int pages = 2048;
+    int width = ImageRepresentation::kMaxPageSide, height = ImageRepresentation::kMaxPageSide;
+  };
   struct Pages {
     std::vector<ChartLayout> charts;
     std::vector<std::pair<int, int>> pageSizes;
@@ -72,7 +77,11 @@ class WaveletRepresentation {
     std::vector<std::vector<float>> pages;
   };
   static Expected<Pages> decodePages(std::string_view bytes, int chartCount,
-                                     const std::string& name);
+                                     const std::string& name, const PageLimits& limits);
+  static Expected<Pages> decodePages(std::string_view bytes, int chartCount,
+                                     const std::string& name) {
+    return decodePages(bytes, chartCount, name, PageLimits());
+  }
 
   std::string serialize() const;
   // The stored form, checked against the atlas it must be over (the same as its bake's); errors
