@@ -6,6 +6,7 @@
 
 #include "aspect/asset/gltf_export.h"
 #include "aspect/capture/snapshot.h"
+#include "aspect/compress/wavelet_representation.h"
 #include "aspect/gpu/headless_context.h"
 #include "aspect/io/image_metrics.h"
 #include "aspect/render/reconstruction_render.h"
@@ -101,6 +102,39 @@ TEST(AssetRenderer, DrawsWhatTheImageRepresentationLooksUp) {
     ASSERT_TRUE(psnr.ok()) << psnr.error().message;
     EXPECT_GE(psnr->psnr, 45.0) << "azimuth " << azimuth;
   }
+}
+
+// With its pages as a wavelet the asset draws what the CPU looks up in the wavelet's decoded
+// representation.
+TEST(AssetRenderer, AWaveletAssetDrawsTheWaveletsRepresentation) {
+  REQUIRE_GL();
+  ExportedFish& f = fish();
+  asset::ExportOptions options;
+  options.representation = asset::AssetRepresentation::Wavelet;
+  options.wavelet.step = 0.03;
+  const fs::path path = fs::temp_directory_path() / "aspect-asset-renderer-fish-wavelet.glb";
+  const drawable::ChartMesh mesh = drawable::ChartMesh::buildForDisplay(*f.s.atlas);
+  ASSERT_TRUE(asset::exportGltf(*f.rep, mesh, path, options).ok());
+  auto imported = asset::importGltf(path);
+  ASSERT_TRUE(imported.ok()) << imported.error().message;
+  auto renderer = AssetRenderer::create(*imported);
+  ASSERT_TRUE(renderer.ok()) << renderer.error().message;
+  const auto wavelet = compress::WaveletRepresentation::compress(*f.rep, options.wavelet);
+  ASSERT_TRUE(wavelet.ok());
+  const compress::ImageRepresentation decoded = wavelet->decode();
+  const camera::Camera cam = orbitCamera(f.s, 20, 10, 480, 360);
+  auto drawn = (*renderer)->render(cam, AssetLook::ViewDependent);
+  ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+  auto cpu = render::renderRadiance(
+      [&](const subd::PtexCoord& p, const Vec3& d) { return decoded.radiance(p, d); }, *f.s.scene,
+      cam);
+  ASSERT_TRUE(cpu);
+  io::CompareOptions compare;
+  compare.silhouetteMargin = 1;
+  auto psnr = io::compareImages(*drawn, *cpu, compare);
+  ASSERT_TRUE(psnr.ok()) << psnr.error().message;
+  EXPECT_GE(psnr->psnr, 45.0);
+  fs::remove(path);
 }
 
 // What a plain glTF viewer shows: the base colour texture, the hemisphere mean of the function,
