@@ -16,6 +16,9 @@ struct BakeInput {
   samples::SampleStore store;
   compress::BakeOptions options;
   std::shared_ptr<const compress::ImageRepresentation> previous;
+  // The preview shown (kept alive while this bake reads it): its meshes and its slice's surface
+  // points are reused where the charts with data and the tiles are unchanged.
+  std::shared_ptr<const Preview> shown;
   std::filesystem::path manifest;  // empty: no project bake to look up
   std::string key;
   uint64_t revision = 0;
@@ -51,11 +54,23 @@ std::shared_ptr<Preview> bakePreview(BakeInput input, std::shared_ptr<std::atomi
   if (*cancel) return nullptr;
   const compress::ImageRepresentation& rep = *preview->representation;
   auto hasData = [&](int c) { return rep.chart(c).cells > 0; };
-  preview->mesh = drawable::ChartMesh::buildForDisplay(atlas, hasData);
-  preview->navigationMesh =
-      drawable::ChartMesh::buildForDisplay(atlas, hasData, drawable::kNavigationRelativeTolerance,
-                                           drawable::kNavigationMinSegmentsPerEdge);
-  preview->slice = std::make_unique<drawable::EyeSlice>(rep);
+  const Preview* shown = input.shown.get();
+  bool sameCharts = shown && shown->representation && &shown->representation->atlas() == &atlas &&
+                    shown->representation->chartCount() == rep.chartCount();
+  for (int c = 0; sameCharts && c < rep.chartCount(); ++c)
+    sameCharts = hasData(c) == (shown->representation->chart(c).cells > 0);
+  if (sameCharts) {  // a mesh depends on the atlas and which charts it draws, nothing else
+    preview->mesh = shown->mesh;
+    preview->navigationMesh = shown->navigationMesh;
+  } else {
+    preview->mesh = drawable::ChartMesh::buildForDisplay(atlas, hasData);
+    preview->navigationMesh =
+        drawable::ChartMesh::buildForDisplay(atlas, hasData, drawable::kNavigationRelativeTolerance,
+                                             drawable::kNavigationMinSegmentsPerEdge);
+  }
+  if (*cancel) return nullptr;
+  preview->slice = std::make_unique<drawable::EyeSlice>(
+      rep, drawable::EyeSliceOptions{}, shown && shown->slice ? shown->slice.get() : nullptr);
   return preview;
 }
 
@@ -125,6 +140,7 @@ void PreviewEngine::start() {
   BakeInput input{document_.store(),
                   workspace::bakeOptions(document_.project().settings()),
                   preview_ ? preview_->representation : nullptr,
+                  preview_,
                   {},
                   {},
                   document_.samplesRevision()};

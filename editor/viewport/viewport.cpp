@@ -414,8 +414,8 @@ void Viewport::buildCoverage() {
     linear[n] = Vec3(io::srgbToLinear(float(c.redF())), io::srgbToLinear(float(c.greenF())),
                      io::srgbToLinear(float(c.blueF())));
   }
-  coverageSlice_ =
-      std::make_unique<drawable::EyeSlice>(*preview_->representation, preview_->slice->options());
+  coverageSlice_ = std::make_unique<drawable::EyeSlice>(
+      *preview_->representation, preview_->slice->options(), preview_->slice.get());
   coverageSlice_->fillWith([&](int chart, const Vec2& st) -> std::optional<Vec3> {
     const int views = map.viewsSeeing(chart, st);
     if (views <= 0) return std::nullopt;

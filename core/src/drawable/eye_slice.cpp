@@ -31,12 +31,12 @@ Eye Eye::of(const camera::Camera& camera) {
 }
 
 EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
-                   const EyeSliceOptions& options)
+                   const EyeSliceOptions& options, const EyeSlice* reuse)
     : representation_(&representation), options_(options) {
   const int charts = representation.chartCount();
   tiles_.assign(charts, {});
   state_.assign(charts, {});
-  pointOffset_.assign(charts + 1, 0);
+  points_.assign(charts, nullptr);
 
   // Shelf packing, tallest first: tiles are square, so rows of equal sizes waste little. Each
   // tile has a one-texel gutter copying its edge, so bilinear taps at its outermost texel
@@ -72,16 +72,22 @@ EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
   atlasHeight_ = std::max(y + shelf, 1);
   texels_.assign(size_t(atlasWidth_) * atlasHeight_ * 4, 0.0f);
 
-  for (int c = 0; c < charts; ++c)
-    pointOffset_[c + 1] = pointOffset_[c] + size_t(tiles_[c].size) * tiles_[c].size;
-  points_.resize(pointOffset_[charts]);
   const manifold::Atlas& atlas = representation.atlas();
+  if (reuse && (&reuse->representation().atlas() != &atlas || reuse->chartCount() != charts ||
+                reuse->options_.minTexelsPerChart != options.minTexelsPerChart))
+    reuse = nullptr;
   tbb::parallel_for(0, charts, [&](int c) {
     const int size = tiles_[c].size;
+    if (reuse && reuse->tiles_[c].size == size) {
+      points_[c] = reuse->points_[c];
+      state_[c].box = reuse->state_[c].box;
+      return;
+    }
+    auto points = std::make_shared<std::vector<TexelPoint>>(size_t(size) * size);
     Bounds3 box;
     for (int j = 0; j < size; ++j)
       for (int i = 0; i < size; ++i) {
-        TexelPoint& p = points_[pointOffset_[c] + size_t(j) * size + i];
+        TexelPoint& p = (*points)[size_t(j) * size + i];
         const Vec2 g((i + 0.5) / size, (j + 0.5) / size);
         p.st = compress::chartFromGrid(atlas, c, g);
         if (auto e = atlas.embed(c, p.st)) {
@@ -92,16 +98,22 @@ EyeSlice::EyeSlice(const compress::ImageRepresentation& representation,
         }
       }
     state_[c].box = box;
+    points_[c] = std::move(points);
   });
 }
 
 long EyeSlice::texelCount() const {
-  return long(points_.size());
+  long sum = 0;
+  for (const SliceTile& t : tiles_) sum += long(t.size) * t.size;
+  return sum;
 }
 
 size_t EyeSlice::memoryBytes() const {
-  return texels_.capacity() * sizeof(float) + points_.capacity() * sizeof(TexelPoint) +
-         tiles_.capacity() * sizeof(SliceTile) + state_.capacity() * sizeof(ChartState);
+  // The points count whole, though another slice may share them.
+  size_t points = 0;
+  for (const auto& p : points_) points += p ? p->capacity() * sizeof(TexelPoint) : 0;
+  return texels_.capacity() * sizeof(float) + points + tiles_.capacity() * sizeof(SliceTile) +
+         state_.capacity() * sizeof(ChartState);
 }
 
 void EyeSlice::invalidate(const std::vector<int>& charts) {
@@ -130,9 +142,7 @@ bool EyeSlice::needsFill(int chart, const Eye& eye, double cosAngle) const {
     }
   }
   // Facing: some texel sees the eye (within the slack).
-  const size_t begin = pointOffset_[chart], end = pointOffset_[chart + 1];
-  for (size_t i = begin; i < end; ++i) {
-    const TexelPoint& p = points_[i];
+  for (const TexelPoint& p : *points_[chart]) {
     if (p.valid && p.normal.cast<double>().dot(eye.from(p.position.cast<double>())) > -kFacingSlack)
       return true;
   }
@@ -144,7 +154,7 @@ void EyeSlice::fill(int chart, const Eye& eye) {
   for (int j = 0; j < t.size; ++j) {
     float* row = texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x) * 4;
     for (int i = 0; i < t.size; ++i) {
-      const TexelPoint& p = points_[pointOffset_[chart] + size_t(j) * t.size + i];
+      const TexelPoint& p = (*points_[chart])[size_t(j) * t.size + i];
       float* texel = row + size_t(i) * 4;
       std::optional<Vec3> colour;
       if (p.valid)
@@ -183,7 +193,7 @@ void EyeSlice::fillWith(
     for (int j = 0; j < t.size; ++j) {
       float* row = texels_.data() + (size_t(t.y + j) * atlasWidth_ + t.x) * 4;
       for (int i = 0; i < t.size; ++i) {
-        const TexelPoint& p = points_[pointOffset_[chart] + size_t(j) * t.size + i];
+        const TexelPoint& p = (*points_[chart])[size_t(j) * t.size + i];
         const std::optional<Vec3> c = p.valid ? colour(chart, p.st) : std::nullopt;
         float* texel = row + size_t(i) * 4;
         for (int k = 0; k < 3; ++k) texel[k] = c ? float((*c)[k]) : 0.0f;

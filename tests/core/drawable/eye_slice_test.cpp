@@ -132,6 +132,54 @@ TEST(EyeSlice, TexelsHoldTheLookupTowardTheEye) {
   EXPECT_GT(checked, 100);
 }
 
+// A slice that reuses another's surface points (the editor's, after an edit) is the slice made
+// from scratch: the same tiles and, filled for the same eye, the same texels; whether the tiles
+// kept their sizes (reused), lost their data (size 0) or are new.
+TEST(EyeSlice, ReusingAnotherSlicesPointsGivesTheSliceMadeFromScratch) {
+  BakedCube& c = cube();
+  ASSERT_TRUE(c.rep);
+  // Two of the six views: charts only the others saw have no data.
+  samples::SampleStore fewer = c.store;
+  for (int i = 3; i <= 6; ++i) fewer.removeSource(samples::SourceId(i));
+  compress::BakeOptions options;
+  options.layout.fixedCells = 5;
+  options.layout.fixedDirections = 6;
+  const auto partial =
+      compress::ImageRepresentation::bake(reconstruct::Reconstructor(fewer), options);
+  ASSERT_TRUE(partial);
+  options.layout.fixedCells = 7;
+  const auto finer =
+      compress::ImageRepresentation::bake(reconstruct::Reconstructor(c.store), options);
+  ASSERT_TRUE(finer);
+  int lost = 0;
+  for (int chart = 0; chart < c.rep->chartCount(); ++chart)
+    lost += c.rep->chart(chart).cells > 0 && partial->chart(chart).cells == 0;
+  ASSERT_GT(lost, 0);
+
+  const Eye eye = Eye::of(orbitCamera(c.s, 20, 25));
+  auto same = [&](EyeSlice& a, EyeSlice& b) {
+    ASSERT_EQ(a.chartCount(), b.chartCount());
+    for (int chart = 0; chart < a.chartCount(); ++chart) {
+      EXPECT_EQ(a.tile(chart).x, b.tile(chart).x);
+      EXPECT_EQ(a.tile(chart).y, b.tile(chart).y);
+      EXPECT_EQ(a.tile(chart).size, b.tile(chart).size);
+    }
+    EXPECT_EQ(a.update(eye, 0.0), b.update(eye, 0.0));
+    EXPECT_EQ(a.texels(), b.texels());
+  };
+  EyeSlice all(*c.rep);
+  all.update(Eye::of(orbitCamera(c.s, -70, 10)), 0.0);  // filled for another eye meanwhile
+  const compress::ImageRepresentation* reps[] = {&*partial, &*finer, &*c.rep};
+  for (const compress::ImageRepresentation* rep : reps) {
+    EyeSlice reused(*rep, {}, &all), scratch(*rep);
+    same(reused, scratch);
+  }
+  // And the other way: charts that gained data are computed, the rest copied.
+  EyeSlice fromPartial(*partial);
+  EyeSlice reused(*c.rep, {}, &fromPartial), scratch(*c.rep);
+  same(reused, scratch);
+}
+
 // A colour that is the same from every eye (the editor's coverage heat map) fills every texel
 // of the surface, gutters included, and leaves the rest transparent.
 TEST(EyeSlice, AnEyeIndependentFillColoursEveryTexelOfTheSurface) {

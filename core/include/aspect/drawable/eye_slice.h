@@ -20,6 +20,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -55,9 +56,14 @@ struct Eye {
 class EyeSlice {
  public:
   // Evaluates every texel's surface point once (parallel); the representation must outlive the
-  // slice. No texel is filled until update().
+  // slice. No texel is filled until update(). With `reuse` (a slice over a representation of the
+  // same atlas, with the same options, e.g. the one before an edit) the surface points of every
+  // chart whose tile size is unchanged are copied from it instead: they depend on nothing else,
+  // so the slice is the same as one made from scratch, at a fraction of the cost (the fish: 0.9
+  // s). They are shared, not copied; `reuse` is only read, and only its points, which nothing
+  // changes after construction: it may be updated by another thread meanwhile.
   explicit EyeSlice(const compress::ImageRepresentation& representation,
-                    const EyeSliceOptions& options = {});
+                    const EyeSliceOptions& options = {}, const EyeSlice* reuse = nullptr);
 
   // Refills the charts that face `eye` and whose direction to it turned by more than
   // `angleDegrees` since they were filled (0: every facing chart not filled for exactly this
@@ -105,8 +111,9 @@ class EyeSlice {
   const compress::ImageRepresentation* representation_;
   EyeSliceOptions options_;
   std::vector<SliceTile> tiles_;
-  std::vector<size_t> pointOffset_;  // per chart, into points_
-  std::vector<TexelPoint> points_;
+  // Per chart, its texels' surface points, row by row; shared with the slices that reuse them
+  // (immutable once made).
+  std::vector<std::shared_ptr<const std::vector<TexelPoint>>> points_;
   std::vector<ChartState> state_;
   int atlasWidth_ = 0, atlasHeight_ = 0;
   std::vector<float> texels_;
