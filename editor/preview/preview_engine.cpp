@@ -79,7 +79,6 @@ std::shared_ptr<Preview> bakePreview(BakeInput input, std::shared_ptr<std::atomi
 PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
     : QObject(parent), document_(document) {
   delay_.setSingleShot(true);
-  delay_.setInterval(400);
   connect(&delay_, &QTimer::timeout, this, &PreviewEngine::start);
   connect(&watcher_, &QFutureWatcher<std::shared_ptr<Preview>>::finished, this,
           &PreviewEngine::finished);
@@ -88,8 +87,11 @@ PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
     const Status s = store_.result();
     Q_EMIT bakeKept(s.ok() ? QString() : QString::fromStdString(s.error().message));
   });
-  connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent&) {
-    if (!upToDate()) schedule();
+  connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
+    if (upToDate()) return;
+    const bool inRuns =
+        e.kind == ChangeEvent::Kind::Settings || e.kind == ChangeEvent::Kind::StrokeSamples;
+    schedule(inRuns ? gatherMs_ : std::min(gatherMs_, kPromptDelayMs));
   });
   QTimer::singleShot(0, this, &PreviewEngine::start);
 }
@@ -121,9 +123,10 @@ bool PreviewEngine::upToDate() const {
   return preview_ && preview_->revision == document_.samplesRevision();
 }
 
-void PreviewEngine::schedule() {
+void PreviewEngine::schedule(int milliseconds) {
+  pendingMs_ = milliseconds;
   if (cancel_ && baking_) *cancel_ = true;  // its result is out of date already
-  delay_.start();
+  delay_.start(milliseconds);
 }
 
 void PreviewEngine::start() {
@@ -180,7 +183,7 @@ void PreviewEngine::finished() {
     Q_EMIT statusChanged(tr("Preview ready (%1)").arg(how));
     Q_EMIT previewReady();
   }
-  if (!upToDate()) delay_.start();
+  if (!upToDate()) delay_.start(pendingMs_);
 }
 
 }  // namespace aspect::editor

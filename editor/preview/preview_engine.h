@@ -48,8 +48,11 @@ class PreviewEngine : public QObject {
   // --method image) need not bake again. True when a store was started.
   bool keepBakeInProject();
   bool storingBake() const { return storing_; }
-  // Milliseconds the document waits after an edit before baking (0 in tests).
-  void setDelay(int milliseconds) { delay_.setInterval(milliseconds); }
+  // Milliseconds the engine waits after an edit that comes in runs (a slider drag, a stroke
+  // under way) before baking, so that a run bakes once; other edits (a stroke's end, an undo)
+  // wait at most kPromptDelayMs. 0 in tests.
+  void setDelay(int milliseconds) { gatherMs_ = milliseconds; }
+  static constexpr int kPromptDelayMs = 50;
 
  Q_SIGNALS:
   void previewReady();                    // preview() is new
@@ -58,12 +61,14 @@ class PreviewEngine : public QObject {
   void bakeKept(const QString& problem);  // empty on success
 
  private:
-  void schedule();
+  void schedule(int milliseconds);
   void start();
   void finished();
 
   ProjectDocument& document_;
   QTimer delay_;
+  int gatherMs_ = 400;
+  int pendingMs_ = 400;  // the delay the latest edit asked for
   QFutureWatcher<std::shared_ptr<Preview>> watcher_;
   QFutureWatcher<Status> store_;
   bool storing_ = false;
