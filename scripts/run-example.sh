@@ -4,9 +4,9 @@
 # imported as views and its image representation baked, by examples/fish/make_fish_project.sh),
 # renders with one and with four samples per direction at the imported views and between them,
 # and the image representation drawn between the views on the CPU and by OpenGL (EGL, headless);
-# exports the fish as a glTF asset and draws it by OpenGL and in headless Chromium. Also draws the
-# chart pictures of every bundled example. Says where the pictures are; with a
-# display, opens the fish in the editor.
+# exports the fish as a glTF asset (its pages as JPEG, and as a wavelet) and draws it by OpenGL and
+# in headless Chromium. Also draws the chart pictures of every bundled example. Says where the
+# pictures are; with a display, opens the fish in the editor.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -70,6 +70,18 @@ if node resources/web-viewer/capture.mjs "$out/asset/fish.glb" "$camera" "$out/a
   printf 'The asset in Chromium (three.js) against the CPU image method: '
   "$aspect" eval "$out/asset/browser.png" "$out/image/right_front-cpu.png" --margin 1
 fi
+# The same with its pages as the smooth wavelet at a coarse step: a smaller file, which the
+# viewer decodes in JavaScript.
+"$aspect" export "$project" -o "$out/asset/fish-wavelet.glb" --representation wavelet \
+  --wavelet-step 0.064
+node resources/web-viewer/validate.mjs "$out/asset/fish-wavelet.glb" \
+  > "$out/asset/validator-wavelet.json" &&
+  echo "glTF-Validator on the wavelet asset: no errors or warnings"
+if node resources/web-viewer/capture.mjs "$out/asset/fish-wavelet.glb" "$camera" \
+  "$out/asset/browser-wavelet.png"; then
+  printf 'The wavelet asset in Chromium against the CPU image method: '
+  "$aspect" eval "$out/asset/browser-wavelet.png" "$out/image/right_front-cpu.png" --margin 1
+fi
 
 echo "== Chart pictures of the bundled examples"
 charts="$root/out/examples"
@@ -84,7 +96,7 @@ echo "The fish project is $project (open it in build/release/editor/aspect-edito
 echo "Renders at the nine imported views, one and four samples per direction: $out/imported/"
 echo "Renders between them (the report's Figure 19): $out/between/"
 echo "The image representation between them, on the CPU and by OpenGL: $out/image/"
-echo "The fish as a glTF asset ($out/asset/fish.glb), drawn by OpenGL and in a browser, with its plain-viewer base colour: $out/asset/"
+echo "The fish as a glTF asset ($out/asset/fish.glb, and fish-wavelet.glb with its pages as a wavelet), drawn by OpenGL and in a browser, with its plain-viewer base colour: $out/asset/"
 echo "Chart pictures of the examples: $charts/"
 
 # With a display, the fish in the editor (headless machines stop here).
