@@ -88,10 +88,25 @@ PreviewEngine::PreviewEngine(ProjectDocument& document, QObject* parent)
     Q_EMIT bakeKept(s.ok() ? QString() : QString::fromStdString(s.error().message));
   });
   connect(&document_, &ProjectDocument::changed, this, [this](const ChangeEvent& e) {
+    using Kind = ChangeEvent::Kind;
+    const bool samplesEdit = e.kind == Kind::ViewSamples || e.kind == Kind::StrokeSamples ||
+                             e.kind == Kind::Settings || e.kind == Kind::ViewRemoved ||
+                             e.kind == Kind::ViewAdded || e.kind == Kind::ViewCamera;
+    // A save, a rename or a reorder changes no samples: it leaves a wait under way alone.
+    if (!samplesEdit) {
+      if (!upToDate() && !delay_.isActive() && !baking_) schedule(pendingMs_);
+      return;
+    }
+    // Prompt for an edit on its own (an undo, an import) and for a stroke's end (its samples
+    // right after the stroke's own); the gather for edits in runs (slider drags, a camera
+    // alignment, a stroke under way), which come within a moment of the one before.
+    const bool strokeEnd = e.kind == Kind::ViewSamples && lastKind_ == Kind::StrokeSamples;
+    const bool alone =
+        e.kind == Kind::ViewSamples && (!lastEdit_.isValid() || lastEdit_.elapsed() > kRunGapMs);
+    lastKind_ = e.kind;
+    lastEdit_.start();
     if (upToDate()) return;
-    const bool inRuns =
-        e.kind == ChangeEvent::Kind::Settings || e.kind == ChangeEvent::Kind::StrokeSamples;
-    schedule(inRuns ? gatherMs_ : std::min(gatherMs_, kPromptDelayMs));
+    schedule(strokeEnd || alone ? std::min(gatherMs_, kPromptDelayMs) : gatherMs_);
   });
   QTimer::singleShot(0, this, &PreviewEngine::start);
 }

@@ -6,6 +6,7 @@
 // (compress::ImageRepresentation::update). A newer edit cancels a bake under way. The result is
 // a Preview: the representation, the chart triangles to draw it with and the per-eye slice.
 
+#include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QObject>
 #include <QTimer>
@@ -48,11 +49,13 @@ class PreviewEngine : public QObject {
   // --method image) need not bake again. True when a store was started.
   bool keepBakeInProject();
   bool storingBake() const { return storing_; }
-  // Milliseconds the engine waits after an edit that comes in runs (a slider drag, a stroke
-  // under way) before baking, so that a run bakes once; other edits (a stroke's end, an undo)
-  // wait at most kPromptDelayMs. 0 in tests.
-  void setDelay(int milliseconds) { gatherMs_ = milliseconds; }
+  // Milliseconds the engine waits after an edit that comes in runs (a slider drag, a camera
+  // alignment, a stroke under way: edits within kRunGapMs of the one before) before baking, so
+  // that a run bakes once; an edit on its own (an undo, an import) and a stroke's end wait at
+  // most kPromptDelayMs.
+  void setDelay(int milliseconds) { gatherMs_ = pendingMs_ = milliseconds; }
   static constexpr int kPromptDelayMs = 50;
+  static constexpr int kRunGapMs = 300;
 
  Q_SIGNALS:
   void previewReady();                    // preview() is new
@@ -68,7 +71,9 @@ class PreviewEngine : public QObject {
   ProjectDocument& document_;
   QTimer delay_;
   int gatherMs_ = 400;
-  int pendingMs_ = 400;  // the delay the latest edit asked for
+  int pendingMs_ = 400;     // the delay the latest edit asked for
+  QElapsedTimer lastEdit_;  // since the latest edit of samples or settings
+  ChangeEvent::Kind lastKind_ = ChangeEvent::Kind::Saved;
   QFutureWatcher<std::shared_ptr<Preview>> watcher_;
   QFutureWatcher<Status> store_;
   bool storing_ = false;

@@ -156,7 +156,10 @@ TEST(EyeSlice, ReusingAnotherSlicesPointsGivesTheSliceMadeFromScratch) {
     lost += c.rep->chart(chart).cells > 0 && partial->chart(chart).cells == 0;
   ASSERT_GT(lost, 0);
 
-  const Eye eye = Eye::of(orbitCamera(c.s, 20, 25));
+  const Eye eye = Eye::of(orbitCamera(c.s, 20, 25)), turned = Eye::of(orbitCamera(c.s, 50, 5));
+  // Equal tiles; the same texels filled for one eye, then the same charts refilled for another
+  // (which reads each chart's bounding box), then the same everywhere from a colour of each
+  // texel's own surface point (which reads every point, facing or not).
   auto same = [&](EyeSlice& a, EyeSlice& b) {
     ASSERT_EQ(a.chartCount(), b.chartCount());
     for (int chart = 0; chart < a.chartCount(); ++chart) {
@@ -164,19 +167,48 @@ TEST(EyeSlice, ReusingAnotherSlicesPointsGivesTheSliceMadeFromScratch) {
       EXPECT_EQ(a.tile(chart).y, b.tile(chart).y);
       EXPECT_EQ(a.tile(chart).size, b.tile(chart).size);
     }
-    EXPECT_EQ(a.update(eye, 0.0), b.update(eye, 0.0));
+    const std::vector<int> filled = a.update(eye, 0.0);
+    EXPECT_FALSE(filled.empty());
+    EXPECT_EQ(filled, b.update(eye, 0.0));
     EXPECT_EQ(a.texels(), b.texels());
+    EXPECT_EQ(a.update(turned, 0.5), b.update(turned, 0.5));
+    EXPECT_EQ(a.texels(), b.texels());
+    const manifold::Atlas& atlas = *c.s.atlas;
+    auto colour = [&](int chart, const Vec2& st) -> std::optional<Vec3> {
+      const auto e = atlas.embed(chart, st);
+      if (!e) return std::nullopt;
+      return Vec3(0.5 + 0.5 * e->normal.x(), 0.5 + 0.5 * e->normal.y(), st.x() * st.y());
+    };
+    a.fillWith(colour);
+    b.fillWith(colour);
+    EXPECT_EQ(a.texels(), b.texels());
+  };
+  // How many charts of `slice` share `reused`'s points: exactly those whose tile kept its size.
+  auto shared = [](const EyeSlice& slice, const EyeSlice& reused) {
+    int count = 0;
+    for (int chart = 0; chart < slice.chartCount(); ++chart) {
+      const bool kept = slice.tile(chart).size == reused.tile(chart).size;
+      EXPECT_EQ(slice.sharesPoints(chart, reused), kept) << chart;
+      count += slice.sharesPoints(chart, reused);
+    }
+    return count;
   };
   EyeSlice all(*c.rep);
   all.update(Eye::of(orbitCamera(c.s, -70, 10)), 0.0);  // filled for another eye meanwhile
   const compress::ImageRepresentation* reps[] = {&*partial, &*finer, &*c.rep};
-  for (const compress::ImageRepresentation* rep : reps) {
-    EyeSlice reused(*rep, {}, &all), scratch(*rep);
+  int sharedCharts[3];
+  for (int r = 0; r < 3; ++r) {
+    EyeSlice reused(*reps[r], {}, &all), scratch(*reps[r]);
+    sharedCharts[r] = shared(reused, all);
     same(reused, scratch);
   }
-  // And the other way: charts that gained data are computed, the rest copied.
+  EXPECT_GT(sharedCharts[0], 0);                    // the charts that kept their data
+  EXPECT_LT(sharedCharts[0], c.rep->chartCount());  // but not those that lost it
+  EXPECT_EQ(sharedCharts[2], c.rep->chartCount());  // the same representation: all
+  // And the other way: charts that gained data are computed, the rest shared.
   EyeSlice fromPartial(*partial);
   EyeSlice reused(*c.rep, {}, &fromPartial), scratch(*c.rep);
+  EXPECT_GT(shared(reused, fromPartial), 0);
   same(reused, scratch);
 }
 

@@ -58,10 +58,10 @@ class EyeSlice {
   // Evaluates every texel's surface point once (parallel); the representation must outlive the
   // slice. No texel is filled until update(). With `reuse` (a slice over a representation of the
   // same atlas, with the same options, e.g. the one before an edit) the surface points of every
-  // chart whose tile size is unchanged are copied from it instead: they depend on nothing else,
+  // chart whose tile size is unchanged are taken from it instead: they depend on nothing else,
   // so the slice is the same as one made from scratch, at a fraction of the cost (the fish: 0.9
-  // s). They are shared, not copied; `reuse` is only read, and only its points, which nothing
-  // changes after construction: it may be updated by another thread meanwhile.
+  // s). They are shared, not copied (sharesPoints); `reuse` is only read, and only its points,
+  // which nothing changes after construction: it may be updated by another thread meanwhile.
   explicit EyeSlice(const compress::ImageRepresentation& representation,
                     const EyeSliceOptions& options = {}, const EyeSlice* reuse = nullptr);
 
@@ -89,6 +89,10 @@ class EyeSlice {
   const SliceTile& tile(int chart) const { return tiles_[chart]; }
   int chartCount() const { return int(tiles_.size()); }
   long texelCount() const;  // in tiles
+  // Whether the chart's surface points are `other`'s own (one slice made reusing the other).
+  bool sharesPoints(int chart, const EyeSlice& other) const {
+    return points_[chart] == other.points_[chart];
+  }
   size_t memoryBytes() const;
 
  private:
